@@ -119,6 +119,7 @@ FLOOR_Z = -0.73
 CHEEK_WIDTH = 0.050
 KEY_BED_TOP_Z = -WHITE_KEY_THICKNESS - 0.004
 KEY_SLIP_DEPTH = 0.012  # front rail below the key fronts (y < 0)
+KEY_SLIP_TOP_Z = -0.012  # its top, below the white key tops
 FALLBOARD_Y = WHITE_KEY_LENGTH + 0.002  # where the keys disappear under the fallboard
 CABINET_FRONT_Y = 0.20
 CABINET_BACK_Y = 0.62

@@ -4,11 +4,10 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from ..assets import hand_geometry as hg
 from . import constants as C
 from .fingertips import hand_fingertips, legato_limits
 from .keys import key_curves, pedal_curves
-from .model import CONSTANT, LINEAR, Curve, HandMotion, PerformanceMotion
+from .model import LINEAR, Curve, HandMotion, PerformanceMotion
 from .posing_input import PoseArrays, hand_poses, stroke_lookup
 from .reaching import minimum_jerk
 from .timing import key_timing, release_by
@@ -20,16 +19,6 @@ def _hand_key_poses(pose_plan) -> Mapping[str, Sequence]:
     (posing's PosePlan, whose hands hold them in ``optimised``)."""
     hands = getattr(pose_plan, "hands", pose_plan)
     return {h: tuple(getattr(v, "optimised", v)) for h, v in hands.items()}
-
-
-def _relaxed_fk(t0):
-    """Constant FK pose (one key per bone) blended in where IK influence drops."""
-    out = {}
-    for finger, flex in C.RELAXED_FLEXION_DEG.items():
-        for k, deg in enumerate(flex, start=1):
-            out[f"{hg.RIG_NAMES[finger - 1]}.0{k}"] = Curve(
-                np.array([t0]), np.array([[np.radians(deg), 0.0, 0.0]]), CONSTANT)
-    return out
 
 
 def _wrist(hp: PoseArrays, fps):
@@ -64,7 +53,7 @@ def _hand_motion(hp: PoseArrays, strokes, wrist, fps, hand_size="M"):
         wrist_rotation=Curve(wrist.times, wrist.rotation, LINEAR),
         fingertip_targets={f: Curve(p.times, p.pos, LINEAR) for f, p in paths.items()},
         ik_influence={f: p.influence for f, p in paths.items()},
-        fk_angles=_relaxed_fk(float(wrist.times[0])),
+        fk_angles={bone: Curve(p.fk_times, v, LINEAR) for p in paths.values() for bone, v in p.fk.items()},
     )
     return motion, sum(p.dropped for p in paths.values())
 

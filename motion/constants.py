@@ -96,12 +96,8 @@ SYMPATHY_RETURN_TIME = 0.10  # back at the waiting height this long after the on
 # --- IK / FK (section 4: IK for strike, hold, release; FK in between) -------------------
 IK_FREE_INFLUENCE = 0.6  # IK weight mid-way through a long free movement
 IK_BLEND_MIN_TIME = 0.40  # free movements shorter than this stay on IK
-# FK pose blended in where IK influence < 1: a relaxed, rounded finger (MCP 20, PIP 40,
-# DIP 20 degrees flexion, inside the functional ranges of Hume et al. 1990 quoted in
-# assets.hand_geometry; the values are our estimate), thumb slightly flexed. Degrees,
-# bone-local x (flexion).
-RELAXED_FLEXION_DEG = {1: (0.0, 10.0, 10.0), 2: (20.0, 40.0, 20.0), 3: (20.0, 40.0, 20.0),
-                       4: (20.0, 40.0, 20.0), 5: (20.0, 40.0, 20.0)}
+# The FK pose blended in where IK influence < 1 is the one that reaches the target
+# (motion.finger_reach.fk_angles), so the blend moves the pad along its path.
 
 # --- Spacing between fingertips of one hand ----------------------------------------------
 # Fingertip pads are about 15 mm wide; waiting fingertips keep at least this x distance

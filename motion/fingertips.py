@@ -10,7 +10,9 @@ top they pass over; waiting places keep MIN_FINGERTIP_GAP across x from their ne
 and a moving fingertip that comes closer to one passes over it. Free fingertips of
 fingers 2-5 then keep MIN_MOVING_GAP across x from their neighbours at every key
 (_spaced_free_moves), and free targets are kept inside the finger's reach from the wrist
-as it is at each moment (_within_reach), so IK does not stretch a pad into the keys.
+as it is at each moment and above the keys (_within_reach, finger_reach), so IK does not
+stretch a pad into the keys; the FK pose blended in between strokes reaches the same
+targets.
 """
 
 from dataclasses import dataclass
@@ -19,6 +21,7 @@ import numpy as np
 
 from . import constants as C
 from .finger_dependence import Y_MAX, dependence, sympathy_offsets
+from .finger_reach import fk_angles, reachable_above_keys
 from .keys import hover_floor, pressed_top_z, rest_top_z
 from .model import LINEAR, Curve
 from .posing_input import PoseArrays
@@ -36,6 +39,8 @@ class FingerPath:
     kind: np.ndarray  # (n,) CONTACT, HOVER or WAIT
     influence: Curve  # (m,)
     dropped: int  # strokes this finger could not play (planned while it held another key)
+    fk: dict = None  # chain bone -> (k, 3) Euler radians at ``fk_times``: the pose that reaches ``pos``
+    fk_times: np.ndarray = None  # (k,) the times where FK is blended in (IK influence < 1)
 
 
 def spaced_waiting_places(tips, instructed, side, crossing):
@@ -152,7 +157,8 @@ def _wrist_shift(wrist: WristPath, t0, t1):
 
 def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fps, size="M"):
     """The five fingers' paths, spaced apart, within reach of the wrist and above the
-    keys; -> {finger: FingerPath} with final (deduplicated) keys."""
+    keys, with the FK pose that reaches them; -> {finger: FingerPath} with final
+    (deduplicated) keys."""
     places = spaced_waiting_places(poses.tips, poses.instructed, poses.side, poses.crossing)
     paths = {f: finger_path(poses, f, strokes, wrist, places, fps) for f in range(1, 6)}
     _keep_apart(paths, poses)
@@ -160,9 +166,29 @@ def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fp
     out = {}
     for f, p in paths.items():
         t, pos, kind = _within_reach(*final[f], f, wrist, poses.side, size)
-        pos = _above_keys(pos, kind)
-        out[f] = FingerPath(t, pos, kind, p.influence, p.dropped)
+        pos = _above_keys(pos, kind)  # (where the straight pieces between keys pass over black keys)
+        blended = _while_blended(t, p.influence)
+        fk = fk_angles(pos[blended], f, *_wrist_at(wrist, t[blended]), poses.side, size)
+        out[f] = FingerPath(t, pos, kind, p.influence, p.dropped, fk, t[blended])
     return out
+
+
+def _while_blended(t, influence):
+    """Keys at times ``t`` where FK counts (IK influence below 1, and the keys either
+    side of such a span); at least the first key, so every FK channel has one."""
+    it, iv = influence.times, influence.values
+    dips = np.flatnonzero(iv < 1.0)
+    if not len(dips):
+        return np.arange(len(t)) == 0
+    lo, hi = it[np.maximum(dips - 1, 0)], it[np.minimum(dips + 1, len(it) - 1)]
+    j = np.searchsorted(lo, t, side="right") - 1
+    inside = (j >= 0) & (t <= hi[np.maximum(j, 0)])
+    near = np.zeros(len(t), bool)
+    near[:-1] |= inside[1:]
+    near[1:] |= inside[:-1]
+    keep = inside | near
+    keep[0] |= not keep.any()
+    return keep
 
 
 def _spaced_free_moves(curves, side):
@@ -211,31 +237,6 @@ def _spaced_free_moves(curves, side):
     return out
 
 
-def _into_workspace(model, i, hand_p):
-    """Hand-frame pad targets of finger index i (n, 3) moved into the finger's workspace
-    by the posing model (posing.kinematics): side-to-side and base-flexion angles into
-    their limits, tip-base distance into its range with REACH_SLACK from full extension;
-    points already inside stay where they are."""
-    fi = np.full(len(hand_p), i)
-    local = model.to_local(hand_p, fi)
-    gamma, phi, _theta, d = model.angles(local, fi)
-    gl, pl, (dlo, dhi) = model.gamma_lim[i], model.phi_lim[i], model.d_lim[i]
-    dhi = max(dlo, dhi - C.REACH_SLACK)
-    g2, d2 = np.clip(gamma, *gl), np.clip(d, dlo, dhi)
-    # keep the direction from the base where only the distance is clipped (pulled
-    # straight towards the base), then the base flexion into its limits
-    alpha, _ = model._poly(model.alpha_poly, d, fi)
-    alpha2, _ = model._poly(model.alpha_poly, d2, fi)
-    p2 = np.clip(phi + alpha - alpha2, *pl)
-    moved = (g2 != gamma) | (p2 + alpha2 != phi + alpha) | (d2 != d)
-    if not moved.any():
-        return hand_p
-    beta = p2 + alpha2
-    loc2 = d2[:, None] * np.column_stack([-np.sin(g2) * np.cos(beta), np.cos(g2) * np.cos(beta), np.sin(beta)])
-    back = model.base[i] + loc2 @ model.axes[i].T
-    return np.where(moved[:, None], back, hand_p)
-
-
 def _wrist_at(wrist: WristPath, t):
     loc = np.column_stack([np.interp(t, wrist.times, wrist.location[:, d]) for d in range(3)])
     rot = np.column_stack([np.interp(t, wrist.times, wrist.rotation[:, d]) for d in range(3)])
@@ -243,16 +244,10 @@ def _wrist_at(wrist: WristPath, t):
 
 
 def _within_reach(t, pos, kind, f, wrist: WristPath, side, size):
-    """Free targets (not CONTACT) pulled towards the finger's base until they are
-    REACH_SLACK inside its reach from the wrist as it is at that moment; keys are added
-    at the wrist's keys inside free spans (a waiting target stays in reach while the
-    hand moves). A target out of reach would make IK stretch the chain towards it and
-    the pad would end up below the target, into the keys."""
-    from ..assets.hand_size import hand_size
-    from ..posing.kinematics import euler_matrices, hand_model, mirror_points, mirror_rotation
-
-    model = hand_model(hand_size(size))
-    # add the wrist's keys where the finger is free
+    """Free targets (not CONTACT) moved inside the finger's reach from the wrist as it
+    is at that moment (REACH_SLACK inside) and above the keys (finger_reach); keys are
+    added at the wrist's keys inside free spans (a waiting target stays in reach while
+    the hand moves)."""
     wt = wrist.times[(wrist.times > t[0] - 1.0) & (wrist.times < t[-1] + 1.0)]
     t, pos, kind = _insert_free_keys(t, pos, kind, wt, min_step=C.MIN_KEY_STEP)
     # the approach and lift-off keys next to a stroke stay (they lead straight on or off
@@ -264,18 +259,8 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size):
     free = np.flatnonzero(~contact & ~beside)
     if not len(free):
         return t, pos, kind
-    loc, rot = _wrist_at(wrist, t[free])
-    p = pos[free]
-    if side == "L":
-        loc, rot, p = mirror_points(loc), mirror_rotation(rot), mirror_points(p)
-    r = euler_matrices(rot)  # (n, 3, 3)
-    hand_p = np.einsum("nji,nj->ni", r, p - loc)
-    hand_p = _into_workspace(model, f - 1, hand_p)
-    p = np.einsum("nij,nj->ni", r, hand_p) + loc
-    if side == "L":
-        p = mirror_points(p)
     pos = pos.copy()
-    pos[free] = p
+    pos[free] = reachable_above_keys(pos[free], f, *_wrist_at(wrist, t[free]), side, size)
     return t, pos, kind
 
 

@@ -32,14 +32,16 @@ def hover_floor(x0, x1, y0, y1, margin=0.0):
     """Highest key top at rest under the box [x0, x1] x [y0, y1] (arrays) widened by
     ``margin`` on every side (a fingertip pad is not a point): the black keys' top where
     the box reaches one (their tops start at BLACK_KEY_FRONT_Y), else the white keys'
-    top. A fingertip moving in a straight line inside the box above this (plus a
-    clearance) touches no key."""
+    top, or the key slip's top where the box is all in front of the keys. A fingertip
+    moving in a straight line inside the box above this (plus a clearance) touches no
+    key."""
     lo, hi = np.minimum(x0, x1) - margin, np.maximum(x0, x1) + margin
     half = kb.BLACK_KEY_WIDTH / 2
     i = np.searchsorted(_BLACK_X + half, lo)
     hits = (i < len(_BLACK_X)) & (_BLACK_X[np.minimum(i, len(_BLACK_X) - 1)] - half <= hi)
     over_black = hits & (np.maximum(y0, y1) + margin >= kb.BLACK_KEY_FRONT_Y)
-    return np.where(over_black, kb.BLACK_KEY_HEIGHT, 0.0)
+    in_front = np.maximum(y0, y1) + margin < 0.0
+    return np.where(over_black, kb.BLACK_KEY_HEIGHT, np.where(in_front, kb.KEY_SLIP_TOP_Z, 0.0))
 
 
 def key_curves(strokes: KeyStrokes) -> dict[int, Curve]:

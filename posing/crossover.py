@@ -27,10 +27,13 @@ _TURNS = np.radians(np.linspace(-30.0, 30.0, 241))
 
 def crossings(chords, tips, instructed):
     """(departure index i, anchor finger, crossing finger, crossed finger j, technique)
-    for every crossover: chord i + 1 carries the fingering's flag."""
+    for every crossover: chord i + 1 carries the fingering's flag (and is not a jump:
+    there the hand lifts and moves, nothing passes under or over)."""
     out = []
     for i in range(len(chords) - 1):
         flags = chords[i + 1].flags
+        if fm.JUMP in flags:
+            continue
         if fm.THUMB_UNDER in flags and instructed[i + 1, 0]:
             x_new = tips[i + 1, 0, 0]
             # The thumb passes under to beyond the finger it crosses (to its little-finger side).

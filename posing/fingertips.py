@@ -59,6 +59,22 @@ def _key_under(x):
     return int(_ALL_PITCHES[~_BLACK][np.argmin(np.abs(_CENTRES[~_BLACK] - x))])
 
 
+def _in_finger_order(x, instructed, hand):
+    """Waiting places (5,) moved across so every waiting finger is at least
+    WAITING_GAP beyond its neighbour on the thumb side and short of its neighbour on the
+    little-finger side (thumb lowest for the right hand, highest for the left): a
+    pre-placed finger (section 3.2) stays on its own side of the playing ones."""
+    u = x * (1.0 if hand == "R" else -1.0)
+    free = ~instructed
+    for f in range(1, 5):
+        if free[f]:
+            u[f] = max(u[f], u[f - 1] + C.WAITING_GAP)
+    for f in range(3, -1, -1):
+        if free[f]:
+            u[f] = min(u[f], u[f + 1] - C.WAITING_GAP)
+    return u * (1.0 if hand == "R" else -1.0)
+
+
 def chord_targets(model: HandModel, fc: FingeredChord):
     """(tips (5, 3), instructed (5,) bool, pitch per finger or -1) for one fingered
     chord, thumb first. Held keys count as played (they are down)."""
@@ -76,7 +92,7 @@ def chord_targets(model: HandModel, fc: FingeredChord):
             pitch[f - 1] = played[f]
     idle = np.nonzero(~instructed)[0]
     if len(idle):
-        x = np.asarray(fc.finger_x)[idle]
+        x = _in_finger_order(np.asarray(fc.finger_x, float), instructed, fc.chord.hand)[idle]
         tips[idle] = contact_points(model, [_key_under(v) for v in x], idle + 1, pressed=False)
         tips[idle, 0] = x
         tips[idle, 2] += C.HOVER_Z

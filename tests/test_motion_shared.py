@@ -127,7 +127,10 @@ def test_ik_is_full_while_a_finger_strikes_holds_and_releases(played):
     for name, perf, plan, motion in played[::4]:
         for side, note, finger in fingered_notes(plan):
             infl = motion.hands[side].ik_influence[finger]
-            for t in (note.start - C.STRIKE_TIME_SOFT, note.start, 0.5 * (note.start + note.end)):
+            key = motion.keys[note.pitch].times  # strike, onset, hold end, up per stroke
+            i = int(np.argmin(np.abs(key - note.start)))
+            held = key[i + 1] if i + 1 < len(key) else note.end  # (released early where the hand must leave)
+            for t in (note.start - C.STRIKE_TIME_SOFT, note.start, 0.5 * (note.start + held)):
                 if infl.times[0] <= t:
                     assert np.interp(t, infl.times, infl.values) == pytest.approx(1.0), (name, note)
         dips += sum(np.any(c.values < 1) for h in motion.hands.values() for c in h.ik_influence.values())

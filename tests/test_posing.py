@@ -171,6 +171,32 @@ def test_finger_over_the_thumb_keeps_the_thumb_on_its_key():
     assert_reachable(poses.optimised)
 
 
+def test_a_thumb_under_flag_on_a_jump_moves_no_waiting_finger_across_the_hand():
+    # Left hand G4-C5 (5-2), then a leap down to D3-A3-C4 (5-2-1) that the fingering
+    # flags as a jump with the thumb passing under: the hand lifts and moves; the thumb
+    # does not wait 14 cm away, under the hand, on C4 (as in Mozart K545, bar 28).
+    chords = (fingered("L", [67, 72], [5, 2], 0.0), fingered("L", [50, 57, 60], [5, 2, 1], 0.5,
+                                                              flags=(fm.THUMB_UNDER, fm.JUMP)))
+    poses = pose_hand(HandPlan("L", chords), SIZE)
+    first = poses.initial[0]
+    assert first.technique == ""
+    assert first.fingertips[0][0] > first.fingertips[1][0]  # the left thumb beyond the index
+    assert not poses.infeasible
+    assert_reachable(poses.optimised)
+
+
+def test_waiting_fingers_keep_their_side_of_the_playing_ones():
+    # Waiting places from the fingering that put a left thumb left of the index and the
+    # ring finger right of the middle one: posing keeps the hand's finger order.
+    c = fingered("L", [67, 71], [5, 2], 0.0)
+    x = (keyboard.key_centre_x(69), c.finger_x[1], keyboard.key_centre_x(64), keyboard.key_centre_x(72),
+         c.finger_x[4])
+    tips, instructed, _ = chord_targets(MODEL, FingeredChord(c.chord, c.fingers, x, 0.0, frozenset()))
+    u = -tips[:, 0]  # left hand: thumb highest
+    assert (np.diff(u) >= C.WAITING_GAP - 1e-12).all()
+    assert tips[1, 0] == keyboard.key_centre_x(71) and tips[4, 0] == keyboard.key_centre_x(67)
+
+
 def test_rolled_chord_shifts_the_wrist_by_eq11():
     # The paper's example: C3 G3 C4 E4 with the left hand's 5 3 2 1, rolled upwards.
     chord = fingered("L", [48, 55, 60, 64], [5, 3, 2, 1], 0.0, roll=1)

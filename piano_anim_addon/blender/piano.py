@@ -120,7 +120,7 @@ def _case_boxes():
     return [
         # key bed under the keys, and its front edge (key slip) below the key fronts
         (-outer, outer, -kb.KEY_SLIP_DEPTH, kb.CABINET_FRONT_Y, kz - 0.035, kz, case),
-        (-half, half, -kb.KEY_SLIP_DEPTH, -0.002, kz - 0.035, -0.012, case),
+        (-half, half, -kb.KEY_SLIP_DEPTH, -0.002, kz - 0.035, kb.KEY_SLIP_TOP_Z, case),
         # cheek blocks at both ends of the keyboard
         (-outer, -half - 0.001, -kb.KEY_SLIP_DEPTH, kb.CABINET_FRONT_Y, kz, 0.030, case),
         (half + 0.001, outer, -kb.KEY_SLIP_DEPTH, kb.CABINET_FRONT_Y, kz, 0.030, case),

@@ -1,0 +1,98 @@
+"""Free fingertip targets kept reachable and above the keys, and the FK pose that reaches
+a target (motion.finger_reach), checked against the rig's own forward kinematics
+(assets.hand_geometry), not against the model that computed them."""
+
+import numpy as np
+import pytest
+
+from piano_anim.assets import hand_geometry as hg
+from piano_anim.assets import keyboard as kb
+from piano_anim.assets.hand_size import hand_size
+from piano_anim.motion import finger_reach as fr
+from piano_anim.motion.keys import hover_floor
+from piano_anim.posing.kinematics import euler_matrices, hand_model, mirror_points, mirror_rotation
+
+
+def _wrists(n, rng, low=False):
+    """Wrist poses above the middle of the keyboard, like the posing stage gives: a few
+    cm in front of the keys, pitched and turned a little; ``low``: at or below the key
+    tops, where much of a finger's workspace is inside the keys."""
+    loc = np.column_stack([rng.uniform(-0.3, 0.3, n), rng.uniform(-0.11, -0.07, n),
+                           rng.uniform(-0.01, 0.01, n) if low else rng.uniform(0.01, 0.07, n)])
+    rot = np.radians(np.column_stack([rng.uniform(-5, 10, n), rng.uniform(-5, 5, n), rng.uniform(-30, 30, n)]))
+    return loc, rot
+
+
+def _pad_world(f, angles_rad, loc, rot, side):
+    """Pad of finger f posed with the rig channels ``angles_rad`` (bone -> (3,)), by
+    hand_geometry's forward kinematics, in the keyboard frame."""
+    geo = hg.hand_geometry(hand_size("M"), "R")
+    names = [f"{hg.RIG_NAMES[f - 1]}.0{k}" for k in (1, 2, 3)]
+    deg = [dict(zip("xyz", np.degrees(angles_rad[b]))) for b in names]
+    if side == "L":  # the left hand's channels are the mirror image of the right's
+        deg = [hg.mirror_angles(a) for a in deg]
+    pad_hand = hg.forward_kinematics(geo.finger(f), deg)[-1]
+    l, r = (mirror_points(loc), mirror_rotation(rot)) if side == "L" else (loc, rot)
+    p = euler_matrices(r) @ pad_hand + l
+    return mirror_points(p) if side == "L" else p, deg, geo.finger(f)
+
+
+@pytest.mark.parametrize("side", ["R", "L"])
+@pytest.mark.parametrize("finger", [1, 2, 3, 4, 5])
+def test_free_targets_end_up_reachable_and_above_the_keys(side, finger):
+    rng = np.random.default_rng(finger + (10 if side == "L" else 0))
+    n = 400
+    loc, rot = _wrists(n, rng)
+    # targets scattered around the keys, many out of reach, many inside the keys
+    pos = loc + np.column_stack([rng.uniform(-0.12, 0.12, n), rng.uniform(0.0, 0.25, n), rng.uniform(-0.12, 0.02, n)])
+    out = fr.reachable_above_keys(pos, finger, loc, rot, side, "M")
+    floor = hover_floor(out[:, 0], out[:, 0], out[:, 1], out[:, 1], 0.0)
+    assert (out[:, 2] >= floor).all()
+    fk = fr.fk_angles(out, finger, loc, rot, side, "M")
+    misses = []
+    for k in range(n):
+        pad, deg, fg = _pad_world(finger, {b: v[k] for b, v in fk.items()}, loc[k], rot[k], side)
+        assert hg.within_limits(fg, deg, tol_deg=1e-6)
+        misses.append(np.linalg.norm(pad - out[k]))
+    # the model reaches what it moved into reach: FK puts the pad on the target
+    # FK puts the pad on the target wherever the workspace has room above the keys (a
+    # wrist low enough for the whole workspace to be in the keys leaves it short)
+    l, r = fr._frames(loc, rot, side)
+    grid = fr._workspace_grid(hand_model(hand_size("M")), finger - 1)
+    w = fr._to_world(np.tile(grid, (n, 1)), np.repeat(l, len(grid), 0), np.repeat(r, len(grid), 0), side)
+    room = (w[:, 2] >= fr.point_floor(w)).reshape(n, len(grid)).any(1)
+    assert room.mean() > 0.9
+    assert (np.array(misses)[room] < 1e-3).all()
+
+
+@pytest.mark.parametrize("finger", [1, 3, 5])
+def test_reachable_targets_above_the_keys_stay_where_they_are(finger):
+    rng = np.random.default_rng(finger)
+    n, i = 2000, finger - 1
+    loc, rot = _wrists(n, rng)
+    model = hand_model(hand_size("M"))
+    (g0, g1), (p0, p1), (d0, d1) = model.gamma_lim[i], model.phi_lim[i], model.d_lim[i]
+    local = fr._direction(model, i, rng.uniform(g0, g1, n), rng.uniform(p0, p1, n),
+                          rng.uniform(d0, d1 - 0.005, n))
+    hand_p = model.base[i] + local @ model.axes[i].T
+    pos = fr._to_world(hand_p, *fr._frames(loc, rot, "R"), "R")
+    ok = (pos[:, 2] >= fr.point_floor(pos)) & (local[:, 1] > 0)  # above the keys, in front of the base
+    assert ok.sum() > 100
+    out = fr.reachable_above_keys(pos[ok], finger, loc[ok], rot[ok], "R", "M")
+    assert np.abs(out - pos[ok]).max() < 1e-9
+
+
+def test_a_low_wrist_lets_the_thumb_hang_in_front_of_the_keys_rather_than_into_them():
+    rng = np.random.default_rng(5)
+    loc, rot = _wrists(300, rng, low=True)
+    pos = loc + np.array([0.0, 0.12, 0.0])  # on the keys, out of the thumb's reach
+    out = fr.reachable_above_keys(pos, 1, loc, rot, "L", "M")
+    floor = hover_floor(out[:, 0], out[:, 0], out[:, 1], out[:, 1], 0.0)
+    assert (out[:, 2] >= floor).all()
+    assert (out[:, 1] < 0).any()  # some in front of the keys, above the key slip
+
+
+def test_the_floor_in_front_of_the_keys_is_the_key_slip():
+    x = np.full(3, kb.key_centre_x(61))  # C#4
+    y = np.array([-0.03, 0.01, kb.BLACK_KEY_FRONT_Y + 0.01])
+    assert hover_floor(x, x, y, y).tolist() == [kb.KEY_SLIP_TOP_Z, 0.0, kb.BLACK_KEY_HEIGHT]
