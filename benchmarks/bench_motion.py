@@ -5,24 +5,14 @@ Run: .venv/bin/python benchmarks/bench_motion.py
 
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 from piano_anim.motion.build import build_motion
 from piano_anim.score import load_performance
-from synthetic import two_hand_piece
+from synthetic import best_of, two_hand_piece
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from motion_fixtures import pose_plan  # noqa: E402
-
-
-def best_of(fn, repeat=3):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
 
 
 def main():

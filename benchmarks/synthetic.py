@@ -1,7 +1,20 @@
-"""Long synthetic two-hand pieces for benchmarks: scales, arpeggios and chords in turn."""
+"""Shared by the benchmarks: long synthetic two-hand pieces (scales, arpeggios and chords
+in turn) and the best-of-n timer."""
+
+import time
 
 import mido
 import numpy as np
+
+
+def best_of(fn, repeat=3):
+    """(fastest of ``repeat`` calls of ``fn`` in seconds, what the last call returned)."""
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return min(times), out
 
 
 def two_hand_piece(n_notes: int, path, ticks_per_beat=480, single_track=False, seed=0):

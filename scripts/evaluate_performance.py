@@ -2,7 +2,7 @@
 
     .venv/bin/python scripts/evaluate_performance.py FILE.mid [FILE.mid ...]
     .venv/bin/python scripts/evaluate_performance.py --all          # every shared MIDI file
-    options: --hand-size M  --fps 30  --no-optimise  --json OUT.json  --grid-step 1
+    options: --hand-size M  --fps 30  --no-optimise  --json OUT.json  --grid-step 1  --details
 
 Each file is animated with ``piano_anim.blender.performance.load`` (the whole pipeline,
 as the add-on runs it) in an empty scene; then the scene is evaluated with
@@ -176,22 +176,19 @@ def swing_twist_deg(r):
 
 # --- sampling the evaluated scene -----------------------------------------------------
 class _Sampler:
-    """Reads pads, chain-bone matrices and key angles from the evaluated depsgraph."""
+    """Reads pads, chain-bone matrices and key angles from the evaluated depsgraph (the
+    keys' hinges once: a key turns about its origin, which does not move)."""
 
-    def __init__(self, objs, pitches):
-        import bpy
-
-        self.bpy = bpy
-        self.objs = objs
+    def __init__(self, objs, dg, pitches):
         self.sides = [s for s in ("R", "L") if s in objs.hands]
         self.rigs = {s: objs.hands[s] for s in self.sides}
         self.keys = [objs.piano.keys[int(p)] for p in pitches]
-        # bone indices: tips (fingers 1-5) and chain bones with their parents
-        self.tip_idx, self.chain = {}, {}
+        self.hinges = np.array([k.evaluated_get(dg).matrix_world.translation for k in self.keys])
+        # bone indices: tips (fingers 1-5), IK targets and chain bones with their parents
+        self.tip_idx, self.target_idx, self.chain = {}, {}, {}
         for s, rig in self.rigs.items():
             names = [b.name for b in rig.armature.pose.bones]
             self.tip_idx[s] = [names.index(rig.tip_bone(f)) for f in range(1, 6)]
-            self.target_idx = getattr(self, "target_idx", {})
             self.target_idx[s] = [names.index(rig.ik_target(f)) for f in range(1, 6)]
             chain = []
             for f in range(1, 6):
@@ -203,7 +200,6 @@ class _Sampler:
                     chain.append((f, joint, bone, names.index(bone), names.index(pb.parent.name),
                                   prest.T @ rest))
             self.chain[s] = chain
-            self.n_bones = len(names)
 
     def read(self, dg):
         out = {}
@@ -219,12 +215,10 @@ class _Sampler:
             out[s] = (np.array(ev.matrix_world), m.reshape(n, 4, 4).transpose(0, 2, 1), tails.reshape(n, 3),
                       heads.reshape(n, 3))
         angles = np.empty(len(self.keys))
-        hinges = np.empty((len(self.keys), 3))
         for i, k in enumerate(self.keys):
             mw = k.evaluated_get(dg).matrix_world
             angles[i] = np.arctan2(mw[2][1], mw[1][1])
-            hinges[i] = mw.translation
-        return out, angles, hinges
+        return out, angles
 
 
 def _hide_meshes(objs, hide):
@@ -253,20 +247,20 @@ def evaluate_loaded(result, record, grid_step=1, keep_notes=20) -> FileReport:
     onset_frames = np.array([n["start_frame"] for n in notes], float)
     grid = np.arange(record["frame_start"], record["frame_end"] + 1, grid_step, dtype=float)
     frames = np.unique(np.concatenate([onset_frames, grid]))
-    sampler = _Sampler(objs, pitches)
+    sampler = _Sampler(objs, bpy.context.evaluated_depsgraph_get(), pitches)
     S, sides = len(frames), sampler.sides
     tips = np.zeros((len(sides), S, 5, 3))
     targets = np.zeros((len(sides), S, 5, 3))  # IK targets (where motion put the pads)
     angles = np.zeros((S, len(pitches)))
     rots = {s: np.zeros((S, len(sampler.chain[s]), 3, 3)) for s in sides}
-    hinges = None
+    hinges = sampler.hinges
     _hide_meshes(objs, True)
     try:
         for k, f in enumerate(frames):
             fi = int(np.floor(f))
             scene.frame_set(fi, subframe=float(f - fi))
             dg = bpy.context.evaluated_depsgraph_get()
-            read, angles[k], hinges = sampler.read(dg)
+            read, angles[k] = sampler.read(dg)
             for si, s in enumerate(sides):
                 mw, mats, tails, heads = read[s]
                 t = tails[sampler.tip_idx[s]].astype(float)

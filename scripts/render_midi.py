@@ -3,11 +3,12 @@
     blender -b --python scripts/render_midi.py -- FILE.mid -o OUT.mp4 [options]
     .venv/bin/python scripts/render_midi.py FILE.mid -o OUT.mp4 [options]   # bpy module
 
-Options: --engine workbench|cycles (default workbench), --resolution 1280x720, --aa 8
-(Workbench anti-aliasing),
---frames N (only the first N frames), --fps 30, --samples 16 (Cycles), --hand-size M,
---tempo-scale 1, --hands SPEC, --tracks N,N, --audio FILE.wav (a sound strip in the MP4),
---blend OUT.blend (also save the animated scene), --no-optimise (quick preview).
+Options: --engine workbench|cycles|eevee (default workbench), --resolution 1280x720,
+--aa 8 (Workbench anti-aliasing), --frames N (only the first N frames), --fps 30,
+--samples 16 (Cycles, no denoising), --hand-size M, --tempo-scale 1, --hands SPEC,
+--tracks N,N, --audio FILE.wav (a sound strip in the MP4), --audio-offset S (seconds the
+audio starts after the MIDI's 0), --blend OUT.blend (also save the animated scene),
+--no-optimise (quick preview).
 
 Starts from an empty file, animates with the add-on's operator (the installed extension
 ``bl_ext.*.piano_anim`` when Blender has one, else the ``piano_anim`` package of this
@@ -113,19 +114,8 @@ def setup_render(scene, args):
     r = scene.render
     r.resolution_x, r.resolution_y = args.size
     r.resolution_percentage = 100
-    if args.engine == "workbench":
-        from importlib import import_module
-
-        render = import_module(f"{PACKAGE}.blender.render")
-        render.setup_workbench(scene)
-        scene.display.render_aa = args.aa
-    elif args.engine == "cycles":
-        r.engine = "CYCLES"
-        scene.cycles.device = "CPU"
-        scene.cycles.samples = args.samples
-        scene.cycles.use_denoising = False
-    else:
-        r.engine = "BLENDER_EEVEE"
+    render = importlib.import_module(f"{PACKAGE}.blender.render")
+    render.setup_engine(scene, args.engine, samples=args.samples, aa=args.aa, denoise=False)
     ims = r.image_settings
     ims.media_type = "VIDEO"  # Blender 5.0: before file_format
     ims.file_format = "FFMPEG"
@@ -141,7 +131,8 @@ def setup_render(scene, args):
         ff.audio_mixrate = 44100
         ff.audio_bitrate = 192
         se = scene.sequence_editor_create()
-        frame = int(round(scene.frame_start + args.audio_offset * scene.render.fps))
+        fps = importlib.import_module(f"{PACKAGE}.blender.keyframes").scene_fps(scene)
+        frame = int(round(scene.frame_start + args.audio_offset * fps))
         se.strips.new_sound("midi_audio", str(Path(args.audio).resolve()), channel=1, frame_start=frame)
     else:
         ff.audio_codec = "NONE"

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import bpy
 
-from piano_anim.blender import performance, render
+from piano_anim.blender import keyframes, performance, render
 
 
 def main(argv=None):
@@ -26,7 +26,7 @@ def main(argv=None):
     args.out_dir.mkdir(parents=True, exist_ok=True)
     for moment in args.moments:
         name, seconds = moment.split("=")
-        frame = scene.frame_start + float(seconds) * scene.render.fps
+        frame = scene.frame_start + float(seconds) * keyframes.scene_fps(scene)
         scene.frame_set(int(frame), subframe=frame % 1)
         render.render_still(args.out_dir / f"{name}.png", resolution=(960, 540))
     return 0

@@ -154,21 +154,16 @@ class PIANO_PT_animate_from_midi(bpy.types.Panel):
     bl_category = "Piano"
 
     def draw(self, context):
+        from .scene import COLLECTION, SUMMARY  # what performance.load stored on its collection
+
         layout = self.layout
         layout.operator(PIANO_OT_animate_from_midi.bl_idname, text="Animate from MIDI...", icon="FILE_SOUND")
-        text = bpy.data.texts.get("piano_performance.json")
-        info = None
-        if text is not None:
-            import json
-
-            try:
-                info = json.loads(text.as_string())
-            except ValueError:
-                info = None
-        if info:
+        coll = bpy.data.collections.get(COLLECTION)
+        info = coll.get(SUMMARY) if coll is not None else None
+        if info is not None:
             col = layout.column(align=True)
             col.label(text=f"File: {info.get('source_name', '')}")
-            col.label(text=f"{len(info.get('notes', ()))} notes, {info.get('duration_s', 0):.1f} s")
+            col.label(text=f"{info.get('notes', 0)} notes, {info.get('duration_s', 0):.1f} s")
             col.label(text=f"Frames {info.get('frame_start')}-{info.get('frame_end')} at {info.get('fps')} fps")
             col.label(text=f"Hands: {info.get('hand_size')}")
 

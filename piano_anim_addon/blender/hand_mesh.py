@@ -15,12 +15,12 @@ import bpy
 import numpy as np
 
 from . import materials
+from .objects import new_object
 
 
-# The last skin vertex of a finger sits this many (tip) radii short of the pad point
-# (the .03 bone's tail), so that the subdivided fingertip surface meets the key there.
-PAD_SETBACK = 0.0
-THUMB_PAD_SETBACK = 0.55  # the thumb meets the key with the side of its tip
+# The last skin vertex of a finger is the pad point (the .03 bone's tail); the thumb's
+# sits this many tip radii short of it: the thumb meets the key with the side of its tip.
+THUMB_PAD_SETBACK = 0.55
 
 
 def _skeleton(geo):
@@ -72,7 +72,7 @@ def _skeleton(geo):
             continue
         r0, r1, r2 = finger_r[f.finger]
         pts = [joints[0], 0.5 * (joints[0] + joints[1]), joints[1],
-               0.5 * (joints[1] + joints[2]), joints[2], joints[3] - PAD_SETBACK * r2 * d]
+               0.5 * (joints[1] + joints[2]), joints[2], joints[3]]
         rs = [knuckle_r[f.finger], 0.92 * r0, r0, 0.93 * r1, r1, r2]
         chain(pts, rs, palm[2])
     return verts, edges, radii
@@ -92,9 +92,6 @@ def build_hand_mesh(collection, rig, right_mesh_obj=None):
         obj = _skinned(name, rig.geometry, collection)
         _bind_automatic(obj, arm)
         _add_nails(obj, rig.geometry)
-    for m in list(obj.modifiers):
-        if m.type == "SUBSURF":
-            obj.modifiers.remove(m)
     sub = obj.modifiers.new("Subdivision", "SUBSURF")
     sub.levels = 1
     sub.render_levels = 2
@@ -156,10 +153,7 @@ def _skinned(name, geo, collection):
     hand_me["piano_anim"] = True
     bpy.data.objects.remove(tmp)
     bpy.data.meshes.remove(me)
-    obj = bpy.data.objects.new(name, hand_me)
-    obj["piano_anim"] = True
-    collection.objects.link(obj)
-    return obj
+    return new_object(name, hand_me, collection)
 
 
 def _bind_automatic(obj, arm):
@@ -189,9 +183,7 @@ def _mirror(src, name, collection):
     me.vertices.foreach_set("co", co)
     me.flip_normals()
     me.update()
-    obj = bpy.data.objects.new(name, me)
-    obj["piano_anim"] = True
-    collection.objects.link(obj)
+    obj = new_object(name, me, collection)
     # vertex group names travel with the mesh copy; rename them for the left bones
     for vg in obj.vertex_groups:
         if vg.name.endswith(".R"):

@@ -56,6 +56,7 @@ from mathutils import Matrix, Vector
 from ..assets import hand_geometry as hg
 from ..assets.hand_geometry import NATURAL_CURL
 from ..assets.hand_size import hand_size as _hand_size
+from .objects import new_object
 
 IK_NAME = "IK"
 FOREARM = "forearm"
@@ -94,9 +95,6 @@ class HandRig:
     def ik_target(self, finger: int) -> str:
         return ik_bone(self.geometry.finger(finger).rig_name, self.side)
 
-    def pole(self, finger: int) -> str:
-        return pole_bone(self.geometry.finger(finger).rig_name, self.side)
-
     def ik_constraint(self, finger: int):
         return self.armature.pose.bones[self.tip_bone(finger)].constraints[IK_NAME]
 
@@ -114,10 +112,6 @@ class HandRig:
     def place_ik_target(self, finger: int, world_point):
         """Move finger's IK target so its head (where the pad goes) is at world_point."""
         place_bone_head(self.armature, self.ik_target(finger), world_point)
-
-    def joint_angles(self, finger: int, depsgraph=None) -> list:
-        """Evaluated bone-local Euler XYZ angles (degrees) of the chain, as dicts."""
-        return [local_euler_deg(self.armature, b, depsgraph) for b in self.chain(finger)]
 
 
 def _evaluated(obj, depsgraph):
@@ -146,12 +140,20 @@ def local_euler_deg(arm_obj, bone_name, depsgraph=None) -> dict:
     return {a: float(np.degrees(v)) for a, v in zip("xyz", e)}
 
 
+def head_locations(arm_obj, bone_name, points_world) -> np.ndarray:
+    """Pose ``location`` values (n, 3) that put a parentless bone's head at each of
+    ``points_world`` (n, 3, world)."""
+    rest = arm_obj.data.bones[bone_name].matrix_local
+    inv_obj = np.array(arm_obj.matrix_world.inverted())
+    p = np.asarray(points_world, dtype=np.float64)
+    p_arm = p @ inv_obj[:3, :3].T + inv_obj[:3, 3]
+    r = np.array(rest.to_3x3())
+    return (p_arm - np.array(rest.translation)) @ r  # r^T (p - head), row-wise
+
+
 def place_bone_head(arm_obj, bone_name, world_point):
     """Set a parentless pose bone's location so its head lands on world_point."""
-    pb = arm_obj.pose.bones[bone_name]
-    p_arm = arm_obj.matrix_world.inverted() @ Vector(world_point)
-    rest = pb.bone.matrix_local
-    pb.location = rest.to_3x3().inverted() @ (p_arm - rest.translation)
+    arm_obj.pose.bones[bone_name].location = head_locations(arm_obj, bone_name, [world_point])[0]
 
 
 # --- stage 1: bones (edit mode) ---------------------------------------------------------
@@ -262,6 +264,8 @@ def _rig_bones(arm_obj, geo, pole_angle):
     for f in geo.fingers:
         for joint in f.joints:
             _lock_constraints(pbs[geo.bone(joint.bone)], joint.limits)
+        # the IK constraint comes after the tip's Limit Rotation, so the IK result wins over
+        # the FK limits (the IK limits hold it)
         tip = pbs[geo.bone(f.joints[-1].bone)]
         ik = tip.constraints.new("IK")
         ik.name = IK_NAME
@@ -275,9 +279,6 @@ def _rig_bones(arm_obj, geo, pole_angle):
         ik.use_tail = True
         ik.use_stretch = False
         ik.iterations = 500
-        # The IK result should win over the FK limits (the IK limits hold it): put the
-        # IK constraint after the Limit Rotation one on the tip bone.
-        tip.constraints.move(tip.constraints.find(IK_NAME), len(tip.constraints) - 1)
 
 
 POLE_ANGLE = -np.pi / 2
@@ -290,12 +291,10 @@ def build_hand_rig(collection, side="R", hand_size="M", name=None) -> HandRig:
     data = bpy.data.armatures.new(name)
     data["piano_anim"] = True
     data.display_type = "OCTAHEDRAL"
-    obj = bpy.data.objects.new(name, data)
-    obj["piano_anim"] = True
+    obj = new_object(name, data, collection)
     obj["hand_side"] = geo.side
     obj["hand_span_cm"] = _hand_size(hand_size).span_cm
     obj["hand_scale"] = geo.scale
-    collection.objects.link(obj)
     view_layer = bpy.context.view_layer
     prev_active = view_layer.objects.active
     view_layer.objects.active = obj
@@ -341,18 +340,20 @@ def _rotation_matrix(rotation_deg):
     return hg.euler_matrix(dict(zip("xyz", rotation_deg)))
 
 
-def wrist_for_pads(geo, pads, rotation_deg, curl=None, weights=(2.0, 1.0, 2.0, 1.0, 1.0)):
-    """Wrist location that puts the pads of a hand in the natural curl (or ``curl``:
-    {finger: angles}) as close as possible (weighted least squares) to ``pads`` (5x3,
-    world, thumb first) with the wrist rotated by ``rotation_deg``."""
+PAD_WEIGHTS = (2.0, 1.0, 2.0, 1.0, 1.0)  # of wrist_for_pads, thumb first
+
+
+def wrist_for_pads(geo, pads, rotation_deg):
+    """Wrist location that puts the pads of a hand in the natural curl as close as
+    possible (least squares weighted by PAD_WEIGHTS) to ``pads`` (5x3, world, thumb
+    first) with the wrist rotated by ``rotation_deg``."""
     r = _rotation_matrix(rotation_deg)
     pads = np.asarray(pads, float)
     offs = []
     for i in range(1, 6):
-        ang = (curl or {}).get(i) or natural_curl(geo.side, i)
-        tip = hg.forward_kinematics(geo.finger(i), ang)[-1]
+        tip = hg.forward_kinematics(geo.finger(i), natural_curl(geo.side, i))[-1]
         offs.append(pads[i - 1] - r @ tip)
-    w = np.asarray(weights, float)
+    w = np.asarray(PAD_WEIGHTS, float)
     return (np.asarray(offs) * w[:, None]).sum(0) / w.sum()
 
 
@@ -375,7 +376,7 @@ def pose_on_pads(rig: HandRig, pads, rotation_deg, wrist=None, fk=True):
     return wrist
 
 
-def solve_hand_pose(geo, pads, rotation_deg, wrist_guess=None, curl_weight=0.03, iterations=60):
+def solve_hand_pose(geo, pads, rotation_deg, curl_weight=0.03, iterations=60):
     """Wrist location and FK angles that put the five pads on ``pads`` (world, thumb
     first) with the wrist rotated by ``rotation_deg``, staying close to the natural
     curl: bounded (projected) Levenberg-Marquardt on assets.hand_geometry's forward
@@ -412,8 +413,7 @@ def solve_hand_pose(geo, pads, rotation_deg, wrist_guess=None, curl_weight=0.03,
     def residual(w, theta, tips):
         return np.r_[1000.0 * (tips + w - pads).ravel(), curl_weight * (theta - nat0)]
 
-    w = np.asarray(wrist_guess if wrist_guess is not None else
-                   wrist_for_pads(geo, pads, rotation_deg), float)
+    w = np.asarray(wrist_for_pads(geo, pads, rotation_deg), float)
     theta = nat0.copy()
     n = len(theta)
     tips = np.array([tip(theta, fi) for fi in range(5)])

@@ -25,8 +25,6 @@ from dataclasses import dataclass
 import bpy
 import numpy as np
 
-from ..assets import hand_geometry as hg
-from ..assets.hand_size import hand_size
 from . import hand_rig
 
 ACTION_PREFIX = "Piano Performance"
@@ -62,14 +60,12 @@ def _new_action(name):
 
 
 def _assign(obj, action, slot_name=None):
-    """Assign ``action`` to ``obj`` (with a slot of its own when the action is shared)."""
+    """Assign ``action`` (new in this run) to ``obj``, with a new slot ``slot_name`` of
+    its own when the action is shared."""
     ad = obj.animation_data or obj.animation_data_create()
     ad.action = action
     if slot_name is not None and hasattr(action, "slots"):
-        slot = next((s for s in action.slots if s.name_display == slot_name), None)
-        if slot is None:
-            slot = action.slots.new(id_type="OBJECT", name=slot_name)
-        ad.action_slot = slot
+        ad.action_slot = action.slots.new(id_type="OBJECT", name=slot_name)
     return ad
 
 
@@ -112,31 +108,20 @@ def _frames(curve, start_frame, fps):
     return start_frame + np.asarray(curve.times, dtype=np.float64) * fps
 
 
-def _to_bone_local(arm_obj, bone_name, points_world):
-    """Pose ``location`` values that put a parentless bone's head at ``points_world``."""
-    rest = arm_obj.data.bones[bone_name].matrix_local
-    inv_obj = np.array(arm_obj.matrix_world.inverted())
-    p = np.asarray(points_world, dtype=np.float64)
-    p_arm = p @ inv_obj[:3, :3].T + inv_obj[:3, 3]
-    r = np.array(rest.to_3x3())
-    return (p_arm - np.array(rest.translation)) @ r  # r^T (p - head), row-wise
-
-
 def _bone(arm_obj, name):
     if name not in arm_obj.pose.bones:
         raise KeyError(f"the armature {arm_obj.name!r} has no bone {name!r}")
     return arm_obj.pose.bones[name]
 
 
-def write_hand(arm_obj, hand, start_frame, fps, stats, geometry=None):
-    side = hand.hand
-    geometry = geometry or hg.hand_geometry(hand_size(arm_obj.get("hand_span_cm", "M")), side)
+def write_hand(rig, hand, start_frame, fps, stats):
+    """The motion of one hand (motion.model.HandMotion) onto its rig (hand_rig.HandRig)."""
+    side, arm_obj = rig.side, rig.armature
     action = _new_action(f"{ACTION_PREFIX} {arm_obj.name}")
     _assign(arm_obj, action)
-    rig = hand_rig.HandRig(side, arm_obj, geometry)
     wrist = _bone(arm_obj, rig.wrist)
     wrist_path = wrist.path_from_id()
-    loc = _to_bone_local(arm_obj, rig.wrist, np.asarray(hand.wrist_location.values).reshape(-1, 3))
+    loc = hand_rig.head_locations(arm_obj, rig.wrist, np.asarray(hand.wrist_location.values).reshape(-1, 3))
     write_channels(action, arm_obj, f"{wrist_path}.location", hand.wrist_location,
                    _frames(hand.wrist_location, start_frame, fps), stats, rig.wrist, values=loc)
     write_channels(action, arm_obj, f"{wrist_path}.rotation_euler", hand.wrist_rotation,
@@ -144,7 +129,7 @@ def write_hand(arm_obj, hand, start_frame, fps, stats, geometry=None):
     for finger, curve in sorted(hand.fingertip_targets.items()):
         name = rig.ik_target(finger)
         pb = _bone(arm_obj, name)
-        loc = _to_bone_local(arm_obj, name, np.asarray(curve.values).reshape(-1, 3))
+        loc = hand_rig.head_locations(arm_obj, name, np.asarray(curve.values).reshape(-1, 3))
         write_channels(action, arm_obj, f"{pb.path_from_id()}.location", curve,
                        _frames(curve, start_frame, fps), stats, name, values=loc)
     for finger, curve in sorted(hand.ik_influence.items()):
@@ -238,7 +223,7 @@ def write_motion(motion, objs, start_frame=1, fps=None, scene=None) -> KeyframeS
         rig = objs.hands.get(side)
         if rig is None:
             raise KeyError(f"the scene has no armature for hand {side!r}")
-        write_hand(rig.armature, hand, start_frame, fps, stats, rig.geometry)
+        write_hand(rig, hand, start_frame, fps, stats)
     write_keys(objs.piano.keys, motion.keys, start_frame, fps, stats)
     write_pedals(objs.piano.pedals, motion.pedals, start_frame, fps, stats)
     stats.seconds = time.perf_counter() - t0

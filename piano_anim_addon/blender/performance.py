@@ -18,6 +18,9 @@ Text blocks written (replaced each run):
     ``piano_performance.json``: source, options, frame range, and per note: pitch, name,
         hand, finger, start/end seconds and frames, velocity.
     ``piano_fingering.txt``: the fingering as PIG text, what ``piano-anim finger`` prints.
+The ``Piano Performance`` collection's custom property ``piano_performance``
+(``scene.SUMMARY``) holds what the sidebar panel shows: ``source_name``, ``notes`` (count),
+``duration_s``, ``frame_start``, ``frame_end``, ``fps``, ``hand_size``.
 """
 
 import dataclasses
@@ -30,8 +33,8 @@ import bpy
 
 from ..assets import keyboard as kb
 from ..assets.hand_size import hand_size as _hand_size
-from ..score import ImportOptions, MidiImportError, load_performance
-from ..score.importer import parse_hands
+from ..commands.midi_options import parse_import_options
+from ..score import MidiImportError, load_performance
 from . import keyframes
 from . import scene as scene_mod
 
@@ -106,27 +109,14 @@ STAGES = ("MIDI", "fingering", "poses", "motion", "scene", "keyframes", "text")
 
 
 # --- options ---------------------------------------------------------------------------
-def import_options(hands="", tracks="", chord_tolerance=0.030) -> ImportOptions:
-    fields = parse_hands(hands) if hands and hands.strip() else {}
-    if tracks and tracks.strip():
-        try:
-            fields["tracks"] = tuple(int(t) for t in tracks.replace(" ", "").split(",") if t)
-        except ValueError:
-            raise ValueError(f"tracks must be track numbers separated by commas, not {tracks!r}") from None
-    if not 0 <= chord_tolerance <= 0.5:
-        raise ValueError("the chord tolerance must be between 0 and 0.5 s")
-    return ImportOptions(chord_tolerance=chord_tolerance, **fields)
-
-
 def scale_tempo(perf, tempo_scale: float):
     """The performance played ``tempo_scale`` times as fast (2 = twice as fast)."""
     if tempo_scale == 1.0:
         return perf
     k = 1.0 / tempo_scale
     new = {n: dataclasses.replace(n, start=n.start * k, end=n.end * k) for n in perf.notes}
-    chords = {h: tuple(dataclasses.replace(c, notes=tuple(new.get(n) or dataclasses.replace(n, start=n.start * k, end=n.end * k)
-                                                              for n in c.notes))
-                       for c in cs) for h, cs in perf.chords.items()}
+    chords = {h: tuple(dataclasses.replace(c, notes=tuple(new[n] for n in c.notes)) for c in cs)
+              for h, cs in perf.chords.items()}
     return dataclasses.replace(
         perf,
         notes=tuple(new[n] for n in perf.notes),
@@ -137,15 +127,15 @@ def scale_tempo(perf, tempo_scale: float):
 
 
 # --- the pure stages (touch nothing in the file) ---------------------------------------
-def _poses_and_motion(perf, plan, size, fps, progress, optimise_poses=True):
-    """Key poses (posing) and the motion curves (motion) they give."""
+def _motion(perf, plan, size, fps, progress, optimise_poses=True):
+    """The motion curves (motion) of the key poses (posing) of ``plan``."""
     from ..motion.build import build_motion
     from ..posing.plan import pose_performance
 
     progress.step("poses")
     poses = pose_performance(perf, plan, size, optimise_poses=optimise_poses)
     progress.step("motion")
-    return poses, build_motion(perf, poses, float(fps), hand_size=size)
+    return build_motion(perf, poses, float(fps), hand_size=size)
 
 
 # --- the file: names we create, what is in the way, set aside, roll back --------------
@@ -314,6 +304,13 @@ def performance_record(perf, plan, filepath, fps, start_frame, tempo_scale, span
     }
 
 
+def performance_summary(record) -> dict:
+    """The figures of ``performance_record`` the sidebar panel shows."""
+    return {"source_name": record["source_name"], "notes": len(record["notes"]),
+            "duration_s": record["duration_s"], "frame_start": record["frame_start"],
+            "frame_end": record["frame_end"], "fps": record["fps"], "hand_size": record["hand_size"]}
+
+
 def _write_text(name, body):
     text = bpy.data.texts.new(name)
     text.from_string(body)
@@ -336,7 +333,7 @@ def load(context, filepath, *, hand_size="M", frame_rate=30, tempo_scale=1.0, st
     if not 0.1 <= tempo_scale <= 10.0:
         raise ValueError(f"the tempo scale must be between 0.1 and 10, not {tempo_scale!r}")
     size = _hand_size(hand_size)
-    options = import_options(hands, tracks, chord_tolerance)
+    options = parse_import_options(hands, tracks, chord_tolerance)
     check_names_free()
     if context.mode != "OBJECT":
         raise PerformanceError("switch to Object Mode first")
@@ -355,7 +352,7 @@ def load(context, filepath, *, hand_size="M", frame_rate=30, tempo_scale=1.0, st
 
         plan = plan_performance(perf, size)
         warnings += list(plan.notices)
-        _poses, motion = _poses_and_motion(perf, plan, size, frame_rate, progress, optimise_poses)
+        motion = _motion(perf, plan, size, frame_rate, progress, optimise_poses)
 
         # Blender stages: build next to the previous performance, swap at the end
         snapshot = _snapshot()
@@ -374,6 +371,7 @@ def load(context, filepath, *, hand_size="M", frame_rate=30, tempo_scale=1.0, st
                                         size.span_cm, frame_end)
             _write_text(TEXT_JSON, json.dumps(record, indent=1))
             _write_text(TEXT_PIG, plan_to_pig(plan))
+            objs.collection[scene_mod.SUMMARY] = performance_summary(record)
             scene.frame_start, scene.frame_end = start_frame, frame_end
             scene.frame_current = start_frame
             aside.remove(objs.collection)

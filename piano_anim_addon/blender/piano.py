@@ -23,6 +23,7 @@ import numpy as np
 
 from ..assets import keyboard as kb
 from . import materials
+from .objects import new_object
 
 KEY_NAME = "Key.{:03d}"
 PEDAL_CC = {"soft": 67, "sostenuto": 66, "sustain": 64}
@@ -152,19 +153,10 @@ def _pedal_geometry():
     return verts, faces
 
 
-def _new_object(name, data, collection, parent=None):
-    obj = bpy.data.objects.new(name, data)
-    obj["piano_anim"] = True
-    collection.objects.link(obj)
-    if parent is not None:
-        obj.parent = parent
-    return obj
-
-
 def build_piano(collection) -> PianoObjects:
     """Create the piano in ``collection`` (which should be empty of piano objects)."""
     ivory, ebony = materials.material("PA Ivory"), materials.material("PA Ebony")
-    root = _new_object("Piano", None, collection)
+    root = new_object("Piano", None, collection)
     root.empty_display_type = "PLAIN_AXES"
     root.empty_display_size = 0.05
     piano = PianoObjects(root)
@@ -184,7 +176,7 @@ def build_piano(collection) -> PianoObjects:
             me = _mesh("Key.black" if black else f"Key.white.{len(shared)}", verts, faces,
                        ebony if black else ivory)
             shared[sig] = me
-        obj = _new_object(key_object_name(pitch), me, collection, root)
+        obj = new_object(key_object_name(pitch), me, collection, root)
         obj.location = (float(kb.key_centre_x(pitch)), kb.KEY_PIVOT_Y, kb.KEY_PIVOT_Z)
         obj.rotation_mode = "XYZ"
         obj.lock_location = (True, True, True)
@@ -198,13 +190,13 @@ def build_piano(collection) -> PianoObjects:
 
     case_me = _boxes_mesh("Piano.Case", _case_boxes(),
                           [materials.material("PA Case"), materials.material("PA Felt")])
-    piano.case = _new_object("Piano.Case", case_me, collection, root)
+    piano.case = new_object("Piano.Case", case_me, collection, root)
 
     brass = materials.material("PA Brass")
     verts, faces = _pedal_geometry()
     pedal_me = _mesh("Pedal", verts, faces, brass)
     for name, x in zip(kb.PEDAL_NAMES, kb.PEDAL_X):
-        obj = _new_object(f"Pedal.{name}", pedal_me, collection, root)
+        obj = new_object(f"Pedal.{name}", pedal_me, collection, root)
         obj.location = (x, kb.PEDAL_PIVOT_Y, kb.PEDAL_PIVOT_Z)
         obj.rotation_mode = "XYZ"
         obj.lock_location = (True, True, True)

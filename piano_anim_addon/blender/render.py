@@ -25,17 +25,31 @@ def setup_workbench(scene=None):
     scene.world.color = (0.20, 0.21, 0.23)
 
 
+ENGINES = {"workbench": "BLENDER_WORKBENCH", "cycles": "CYCLES", "eevee": "BLENDER_EEVEE"}
+
+
+def setup_engine(scene, engine="BLENDER_WORKBENCH", samples=32, aa="8", denoise=None):
+    """The render engine (Blender's name, or a key of ENGINES): Workbench with the
+    shading of ``setup_workbench`` and ``aa`` anti-aliasing; Cycles on the CPU with
+    ``samples`` per pixel and, unless ``denoise`` is None, denoising on or off."""
+    engine = ENGINES.get(engine, engine)
+    if engine == "BLENDER_WORKBENCH":
+        setup_workbench(scene)
+        scene.display.render_aa = aa
+        return
+    scene.render.engine = engine
+    if engine == "CYCLES":
+        scene.cycles.samples = samples
+        scene.cycles.device = "CPU"
+        if denoise is not None:
+            scene.cycles.use_denoising = denoise
+
+
 def render_still(filepath, scene=None, resolution=(1280, 720), engine="BLENDER_WORKBENCH",
                  samples=32):
     """Render the scene camera's view to ``filepath`` (PNG)."""
     scene = scene or bpy.context.scene
-    if engine == "BLENDER_WORKBENCH":
-        setup_workbench(scene)
-    else:
-        scene.render.engine = engine
-        if engine == "CYCLES":
-            scene.cycles.samples = samples
-            scene.cycles.device = "CPU"
+    setup_engine(scene, engine, samples)
     r = scene.render
     r.resolution_x, r.resolution_y = resolution
     r.resolution_percentage = 100

@@ -6,7 +6,9 @@ Scene contract (what later stages and users can rely on):
   holds everything this package creates. Everything is in metres, in the keyboard
   frame of ``assets.keyboard`` (x across the keys, bass to treble, x = 0 at the middle
   of the keyboard; y along the keys away from the player, y = 0 at the front edge of
-  the white keys; z up, z = 0 at the white key tops).
+  the white keys; z up, z = 0 at the white key tops). Once animated, the collection's
+  custom property ``piano_performance`` (``SUMMARY``) sums up the performance (see
+  ``blender.performance``).
 * ``Piano``: an empty at the origin, parent of
     - ``Key.021`` .. ``Key.108``: one object per key (MIDI pitch in the name and in
       ``obj["midi_note"]``; also ``note_name``, ``is_black``, ``press_angle``). Origin at
@@ -35,7 +37,7 @@ Scene contract (what later stages and users can rely on):
   touched.
 
 Python API (for the later stages):
-    ``build_scene(hand_size="M", scene=None, rest_pose=True) -> SceneObjects``
+    ``build_scene(hand_size="M", scene=None) -> SceneObjects``
     ``scene_objects(scene=None) -> SceneObjects``  (look up an existing build)
     ``SceneObjects``: ``collection``, ``piano`` (``.root``, ``.keys[pitch]``,
         ``.pedals[name]``, ``.case``), ``hands["R"/"L"]`` (``hand_rig.HandRig``),
@@ -44,10 +46,10 @@ Python API (for the later stages):
     ``fingertip_world_positions(depsgraph=None) -> {"R": (5,3), "L": (5,3)}``
         evaluated world pad positions, thumb first
     ``pose_hands_at_rest(objs)``, ``pad_point(pitch, finger)``, ``wrist_rotation(side)``
-    ``hand_rig.HandRig``: ``chain(i)``, ``tip_bone(i)``, ``ik_target(i)``, ``pole(i)``,
+    ``hand_rig.HandRig``: ``chain(i)``, ``tip_bone(i)``, ``ik_target(i)``,
         ``ik_constraint(i)``, ``set_ik_influence(i, v)``, ``place_ik_target(i, p)``,
-        ``fingertip_world(i)``, ``fingertips_world()``, ``joint_angles(i)``;
-        ``hand_rig.set_wrist``, ``set_fk``, ``solve_hand_pose``, ``pose_on_pads``.
+        ``fingertip_world(i)``, ``fingertips_world()``; ``hand_rig.set_wrist``, ``set_fk``,
+        ``solve_hand_pose``, ``pose_on_pads``, ``local_euler_deg``, ``head_locations``.
 """
 
 import time
@@ -61,12 +63,14 @@ from ..assets import hand_geometry as hg
 from ..assets import keyboard as kb
 from ..assets.hand_size import hand_size as _hand_size
 from . import hand_mesh, hand_rig, materials, piano
+from .objects import new_object
 
 COLLECTION = "Piano Performance"
 CAMERA = "Piano Camera"
 KEY_LIGHT = "Key Light"
 FILL_LIGHT = "Fill Light"
 FLOOR = "Stage.Floor"
+SUMMARY = "piano_performance"  # custom property of the collection (written by performance.load)
 SIDES = ("R", "L")
 
 # The resting five-finger position, thumb first (paper's finger numbers 1..5).
@@ -170,19 +174,12 @@ def _collection(scene):
     return coll
 
 
-def _new(name, data, coll):
-    obj = bpy.data.objects.new(name, data)
-    obj["piano_anim"] = True
-    coll.objects.link(obj)
-    return obj
-
-
 def _camera_and_lights(objs, scene):
     coll = objs.collection
     cam_data = bpy.data.cameras.new(CAMERA)
     cam_data.lens = 38
     cam_data.clip_start = 0.01
-    cam = _new(CAMERA, cam_data, coll)
+    cam = new_object(CAMERA, cam_data, coll)
     # over the player's right shoulder, looking down at both hands on the keys
     centre = Vector((-0.10, 0.035, 0.0))
     cam.location = (0.26, -0.52, 0.36)
@@ -194,12 +191,12 @@ def _camera_and_lights(objs, scene):
     sun_data = bpy.data.lights.new(KEY_LIGHT, "SUN")
     sun_data.energy = 2.5
     sun_data.angle = np.radians(8)
-    sun = _new(KEY_LIGHT, sun_data, coll)
+    sun = new_object(KEY_LIGHT, sun_data, coll)
     sun.rotation_euler = (np.radians(40), np.radians(-20), np.radians(-25))
     area_data = bpy.data.lights.new(FILL_LIGHT, "AREA")
     area_data.energy = 60.0
     area_data.size = 1.0
-    fill = _new(FILL_LIGHT, area_data, coll)
+    fill = new_object(FILL_LIGHT, area_data, coll)
     fill.location = (-0.8, -0.9, 0.9)
     fill.rotation_euler = (Vector((0, 0.1, 0)) - fill.location).to_track_quat("-Z", "Y").to_euler()
     objs.lights = [sun, fill]
@@ -209,7 +206,7 @@ def _camera_and_lights(objs, scene):
     floor_me.from_pydata([(-s, -s, 0), (s, -s, 0), (s, s, 0), (-s, s, 0)], [], [(0, 1, 2, 3)])
     floor_me["piano_anim"] = True
     floor_me.materials.append(materials.material("PA Floor"))
-    objs.floor = _new(FLOOR, floor_me, coll)
+    objs.floor = new_object(FLOOR, floor_me, coll)
     objs.floor.location = (0, 0, kb.FLOOR_Z)
 
 
@@ -223,7 +220,7 @@ def _find_layer_collection(layer, name):
     return None
 
 
-def build_scene(hand_size="M", scene=None, rest_pose=True) -> SceneObjects:
+def build_scene(hand_size="M", scene=None) -> SceneObjects:
     """Build (or rebuild, replacing only our objects) the ``Piano Performance``
     collection in the context scene (``scene``, if given, must be it). The user's
     selection, active object and the collection's visibility are restored."""
@@ -251,8 +248,7 @@ def build_scene(hand_size="M", scene=None, rest_pose=True) -> SceneObjects:
         objs.meshes["R"] = hand_mesh.build_hand_mesh(coll, objs.hands["R"])
         objs.meshes["L"] = hand_mesh.build_hand_mesh(coll, objs.hands["L"], objs.meshes["R"])
         _camera_and_lights(objs, scene)
-        if rest_pose:
-            pose_hands_at_rest(objs)
+        pose_hands_at_rest(objs)
     finally:
         layer.exclude, layer.hide_viewport, coll.hide_viewport, coll.hide_select = saved
         for name in selected:

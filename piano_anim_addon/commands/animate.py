@@ -3,7 +3,7 @@
 import os
 import sys
 
-from .midi_options import add_midi_arguments
+from .midi_options import add_hand_size_argument, add_midi_arguments
 
 HELP = "animate a MIDI file (hands, keys, pedals, camera) and save the scene as a .blend, without rendering"
 
@@ -11,7 +11,7 @@ HELP = "animate a MIDI file (hands, keys, pedals, camera) and save the scene as 
 def add_arguments(parser):
     add_midi_arguments(parser)
     parser.add_argument("-o", "--output", required=True, metavar="OUT.blend", help="the .blend file to write")
-    parser.add_argument("--hand-size", default="M", help="S, M, L or the thumb-to-little-finger span in cm (default M)")
+    add_hand_size_argument(parser)
     parser.add_argument("--fps", type=int, default=30, help="frames per second (default 30)")
     parser.add_argument("--tempo-scale", type=float, default=1.0, help="play faster (>1) or slower (<1) than written")
     parser.add_argument("--start-frame", type=int, default=1, help="frame of the file's time 0 (default 1)")

@@ -4,12 +4,11 @@ import json
 import sys
 from pathlib import Path
 
-from ..assets.hand_size import hand_size
 from ..fingering.evaluate import chords_of
 from ..fingering.pig import plan_to_pig, read_pig
 from ..fingering.planner import SOLVERS, plan_fingering
 from ..score import load_performance
-from .midi_options import add_midi_arguments, import_options
+from .midi_options import add_hand_size_argument, add_midi_arguments, import_options
 
 HELP = "Choose a finger for every note (MIDI or PIG in) and write PIG or JSON, optionally a chart"
 
@@ -19,8 +18,7 @@ def add_arguments(parser):
     parser.add_argument("-o", "--output", type=Path, help="where to write (default: standard output)")
     parser.add_argument("--format", choices=("pig", "json"), default="pig",
                         help="pig: one line per note; json: the full plan with idle-finger positions")
-    parser.add_argument("--hand-size", default="M", type=hand_size,
-                        help="S, M, L or the thumb-to-little-finger span in cm (default M)")
+    add_hand_size_argument(parser)
     parser.add_argument("--chart", type=Path, help="also draw a piano roll with fingers to this PNG")
     parser.add_argument("--solver", choices=sorted(SOLVERS), default="dp",
                         help="dp (fast) or dijkstra (networkx, the paper's reference)")

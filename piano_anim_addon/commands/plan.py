@@ -6,14 +6,14 @@ import os
 from ..fingering.planner import plan_performance
 from ..posing.plan import pose_performance
 from ..score import load_performance
-from .midi_options import add_midi_arguments, import_options
+from .midi_options import add_hand_size_argument, add_midi_arguments, import_options
 
 HELP = "key poses and wrist optimisation: motion cost before and after, infeasible chords"
 
 
 def add_arguments(parser):
     add_midi_arguments(parser)
-    parser.add_argument("--hand-size", default="M", metavar="S|M|L|CM", help="hand span preset or span in cm (default M)")
+    add_hand_size_argument(parser)
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
     parser.add_argument("--plot", metavar="OUT.png", help="draw the wrist curves before and after optimisation (paper fig. 15)")
 

@@ -2,15 +2,14 @@
 
 from pathlib import Path
 
-from ..assets.hand_size import hand_size
+from .midi_options import add_hand_size_argument
 
 HELP = "Build the 88-key piano and both rigged hands resting on the keys and save a .blend"
 
 
 def add_arguments(parser):
     parser.add_argument("-o", "--output", type=Path, required=True, help="the .blend file to write")
-    parser.add_argument("--hand-size", default="M", type=hand_size,
-                        help="S, M, L or the thumb-to-little-finger span in cm (default M)")
+    add_hand_size_argument(parser)
     parser.add_argument("--render", type=Path, help="also render a Workbench still to this PNG")
 
 
