@@ -105,6 +105,16 @@ def test_options_hand_span_tempo_and_hands(empty, small):
     normal = json.loads(bpy.data.texts["piano_performance.json"].as_string())
     assert info["duration_s"] == pytest.approx(normal["duration_s"] / 2, rel=1e-6)
     assert {x["hand"] for x in info["notes"] if x["pitch"] >= 60} == {"R"}
+    # The small piece's tracks already put C4 and up in the right hand: a split at E4
+    # shows the option is applied (C4 and D4 go to the left hand, E4 and up to the right).
+    bpy.ops.piano.animate_from_midi(filepath=str(small), hands="split:E4")
+    split = json.loads(bpy.data.texts["piano_performance.json"].as_string())
+    assert split["hand_assignment"] == "override"
+    hand_of = {x["pitch"]: x["hand"] for x in split["notes"]}
+    assert hand_of[60] == hand_of[62] == "L"
+    assert {x["hand"] for x in split["notes"] if x["pitch"] >= 64} == {"R"}
+    assert {x["hand"] for x in split["notes"] if x["pitch"] < 64} == {"L"}
+    assert {x["hand"] for x in normal["notes"] if x["pitch"] in (60, 62)} == {"R"}  # not so without it
     with pytest.raises(RuntimeError, match="bad hand assignment"):
         bpy.ops.piano.animate_from_midi(filepath=str(small), hands="track:x=R")
 

@@ -9,6 +9,7 @@ from piano_anim.cli import main
 
 def test_inspect_every_shared_file(shared_data, capsys):
     files = sorted(shared_data.glob("**/*.mid"))
+    assert len(files) > 100  # the whole shared set (130 files), not a few or none
     for f in files:
         assert main(["inspect", str(f), "--json"]) == 0
         info = json.loads(capsys.readouterr().out)

@@ -136,6 +136,18 @@ def test_waiting_finger_dips_with_its_striking_neighbour_and_comes_back():
     assert dip == pytest.approx(min(dep * (C.APPROACH_LIFT + kb.KEY_DIP), wait_z - C.HOVER_CLEARANCE), abs=1e-4)
     assert at(ring, 1.0 + C.SYMPATHY_RETURN_TIME, 2) == pytest.approx(wait_z, abs=1e-4)
     assert at(ring, 1.0, 0) == pytest.approx(kp.fingertips[3][0], abs=1e-4)  # waits where it was placed
+    # The ring finger's dip is clamped (it would reach the key); the index finger, waiting
+    # over D, is not: its dip is eq. 18-19 itself, Dep(index) x Y_max.
+    assert not kp.instructed[1]
+    index = motion.hands["R"].fingertip_targets[2]
+    wait_z = kp.fingertips[1][2]
+    dep = dependence(np.array([[False, False, True, False, False]]))[0, 1]
+    assert dep == pytest.approx(C.FINGER_SLOPES[1][2]) and dep > 0  # one striker: S[index][middle]
+    expected = dep * (C.APPROACH_LIFT + kb.KEY_DIP)
+    assert 1e-3 < expected < wait_z - C.HOVER_CLEARANCE - 1e-3  # well clear of the clamp
+    assert wait_z - at(index, 1.0, 2) == pytest.approx(expected, abs=1e-4)
+    assert at(index, 1.0 + C.SYMPATHY_RETURN_TIME, 2) == pytest.approx(wait_z, abs=1e-4)
+    assert at(index, 1.0, 0) == pytest.approx(kp.fingertips[1][0], abs=1e-4)
 
 
 def test_minimum_jerk_profile():

@@ -29,9 +29,37 @@ def test_key_down_and_planned_finger_on_its_key_at_every_onset(played):
         assert not onsets_off(motion, plan), name
 
 
+def early_releases(motion, perf, plan, fps=FPS):
+    """Keystrokes (pitch, key index) of fingered notes whose key starts rising before the
+    note's end, leaving out keys struck again so soon after it that the key timing itself
+    must squeeze the hold (release, rest and strike before the next onset)."""
+    starts = {}
+    for n in perf.notes:
+        starts.setdefault(n.pitch, []).append(n.start)
+    squeeze = C.RELEASE_TIME + max(C.MIN_UP_TIME, 1.0 / fps) + C.STRIKE_TIME_SOFT
+    out = set()
+    for side, note, finger in fingered_notes(plan):
+        key = motion.keys[note.pitch]
+        i = int(np.searchsorted(key.times, note.start))
+        if key.times[i + 1] >= note.end - C.MIN_KEY_STEP:
+            continue
+        later = [s for s in starts[note.pitch] if s > note.start + C.SAME_STROKE_INTERVAL]
+        if later and min(later) < note.end + squeeze:
+            continue
+        out.add((note.pitch, i))
+    return out
+
+
 def test_planned_finger_stays_on_the_pressed_key_through_the_hold(played):
+    early = 0
     for name, perf, plan, motion in played:
         assert not holds_off(motion, plan), name
+        # holds_off measures the hold on the key curve under test: a key let go early
+        # is only right where build_motion released it early (and reports it).
+        n = len(early_releases(motion, perf, plan))
+        assert n <= motion.report["notes_released_early"], (name, n, motion.report["notes_released_early"])
+        early += n
+    assert early > 0  # the comparison is exercised (leaps release keys early)
 
 
 def test_no_fingertip_target_ever_below_the_key_surface_under_it(played):
@@ -80,7 +108,16 @@ def test_key_curves_only_go_down_with_a_note_and_come_up_between_strikes(played)
                 assert np.any(curve.values[between] == 0.0), (name, pitch, a, b)
 
 
-def test_pedal_curves_follow_the_pedal_intervals(played):
+@pytest.fixture(scope="module")
+def small_played(small):
+    """The conftest's two-hand piece: a sustain interval 0 - 0.9375 s."""
+    perf = load_performance(small)
+    plan = pose_plan(perf)
+    return [(small.name, perf, plan, build_motion(perf, plan, fps=FPS))]
+
+
+def assert_pedals_follow_their_intervals(played):
+    """Checks every pedal of every piece; returns how many (piece, pedal) were checked."""
     seen = 0
     for name, perf, plan, motion in played:
         names = {p.pedal for p in perf.pedals}
@@ -96,8 +133,22 @@ def test_pedal_curves_follow_the_pedal_intervals(played):
                     assert np.interp(0.5 * (e0 + s1), curve.times, curve.values) == 0.0
             assert np.interp(iv[0][0] - 2 * C.PEDAL_PRESS_TIME, curve.times, curve.values) == 0.0
             seen += 1
-    if not seen:
-        pytest.skip("no pedal in the shared files")
+    return seen
+
+
+def test_pedal_curves_follow_the_pedal_intervals(played, small_played):
+    # The shared files have no pedal: the small piece's sustain keeps this from passing
+    # on nothing.
+    assert assert_pedals_follow_their_intervals(played + small_played) >= 1
+
+
+def test_pedal_curves_follow_the_pedal_intervals_of_the_small_piece(small_played):
+    (name, perf, plan, motion), = small_played
+    assert [(p.pedal, p.start, p.end) for p in perf.pedals] == [("sustain", 0.0, pytest.approx(0.9375))]
+    assert assert_pedals_follow_their_intervals(small_played) == 1
+    sus = motion.pedals["sustain"]
+    assert np.interp(0.9375 + 2 * C.PEDAL_PRESS_TIME, sus.times, sus.values) == 0.0  # up after it
+    assert np.interp(0.9375 + 0.5 * C.PEDAL_PRESS_TIME, sus.times, sus.values) == pytest.approx(0.5)
 
 
 def all_curves(motion):

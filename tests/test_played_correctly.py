@@ -40,7 +40,10 @@ def report(request, ev, shared_data):
 
 
 def test_every_note_is_played_by_its_finger_on_its_key(report):
+    from piano_anim.score import load_performance
+
     assert report.notes > 30
+    assert report.notes == len(load_performance(report.path).notes)  # every imported note is checked
     assert report.correct == report.notes, (report.failures, report.failed_notes)
     assert report.max_offkey_mm <= 2.0 and report.max_height_mm <= 2.0
 
@@ -63,9 +66,9 @@ def test_every_joint_stays_within_its_limits(report):
     assert report.limit_samples == 0, report.limit_worst
 
 
-def test_the_check_sees_a_wrong_finger_and_a_missing_key(ev, shared_data):
-    """Negative control: the same scene checked against a plan with every finger moved
-    one along fails at (nearly) every note; a key pressed by hand without a note is seen."""
+@pytest.fixture
+def animated(shared_data):
+    """(load result, piano_performance.json record) of the first file, in a new scene."""
     import bpy
 
     from piano_anim.blender import performance
@@ -75,7 +78,13 @@ def test_the_check_sees_a_wrong_finger_and_a_missing_key(ev, shared_data):
         pytest.skip(f"{path} not found")
     bpy.ops.wm.read_homefile(use_empty=True)
     result = performance.load(bpy.context, str(path), verbose=False)
-    record = json.loads(bpy.data.texts[performance.TEXT_JSON].as_string())
+    return result, json.loads(bpy.data.texts[performance.TEXT_JSON].as_string())
+
+
+def test_the_check_sees_a_wrong_finger_and_a_missing_key(ev, animated):
+    """Negative control: the same scene checked against a plan with every finger moved
+    one along fails at (nearly) every note; a key pressed by hand without a note is seen."""
+    result, record = animated
     wrong = copy.deepcopy(record)
     for n in wrong["notes"]:
         n["finger"] = n["finger"] % 5 + 1
@@ -85,3 +94,20 @@ def test_the_check_sees_a_wrong_finger_and_a_missing_key(ev, shared_data):
     silent = copy.deepcopy(record)
     silent["notes"] = [n for n in silent["notes"] if n["pitch"] != 60]
     assert ev.evaluate_loaded(result, silent, grid_step=10).keys_without_note > 0
+
+
+def test_the_check_sees_a_fingertip_sink_into_the_keys(ev, animated):
+    """Negative control for the sink check: the right hand lowered by 1 cm (its armature
+    object, IK targets and all) pushes its pads into the keys it plays."""
+    result, record = animated
+    assert ev.evaluate_loaded(result, record, grid_step=10).sink_samples == 0
+    arm = result.objects.hands["R"].armature
+    z = arm.location.z
+    arm.location.z = z - 0.01
+    try:
+        sunk = ev.evaluate_loaded(result, record, grid_step=10)
+    finally:
+        arm.location.z = z
+    assert sunk.sink_samples > 0 and sunk.max_sink_mm > 5.0, (sunk.sink_samples, sunk.max_sink_mm)
+    assert {s[1] for s in sunk.sinks} == {"R"}  # only the lowered hand
+    assert ev.evaluate_loaded(result, record, grid_step=10).sink_samples == 0  # restored

@@ -32,7 +32,16 @@ def test_every_constraint_holds_after_optimisation(shared_data, name):
     perf = load_performance(shared_data / name)
     plan = pose_performance(perf, plan_performance(perf, SIZE), SIZE)
     assert sum(len(p.optimised) for p in plan.hands.values()) == sum(len(c) for c in perf.chords.values())
-    assert unmet_constraints(plan, SIZE)[0] == []
+    bad, checked = unmet_constraints(plan, SIZE)
+    assert bad == []
+    # Every instructed finger of every feasible chord was checked: one per fingered note
+    # (fingers of a chord are distinct) plus the fingers still holding earlier notes.
+    feasible = [pose.source for hp in plan.hands.values() for i, pose in enumerate(hp.optimised)
+                if i not in hp.infeasible]
+    fingered = sum(len(fc.chord.notes) for fc in feasible)
+    held = sum(len({f for _, f in fc.held} - set(fc.fingers)) for fc in feasible)
+    assert all(len(set(fc.fingers)) == len(fc.fingers) for fc in feasible)
+    assert fingered > 0 and checked == fingered + held
     figures = plan.figures()
     assert figures["total_cost_after"] <= figures["total_cost_before"] + 1e-6
     # Infeasible chords are rare, and only ones the fingering could not keep in reach.
