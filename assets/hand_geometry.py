@@ -59,7 +59,6 @@ Sources.
   figures as commonly quoted, not re-derived from the raw data.
 """
 
-import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -339,15 +338,28 @@ def _cross(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
+def euler_matrices(rot) -> np.ndarray:
+    """Rotation matrices (..., 3, 3) of Blender XYZ Euler angles (..., 3) in radians
+    (R = Rz @ Ry @ Rx), for many poses at once."""
+    rot = np.asarray(rot, float)
+    cx, cy, cz = np.cos(rot[..., 0]), np.cos(rot[..., 1]), np.cos(rot[..., 2])
+    sx, sy, sz = np.sin(rot[..., 0]), np.sin(rot[..., 1]), np.sin(rot[..., 2])
+    m = np.empty(rot.shape[:-1] + (3, 3))
+    m[..., 0, 0] = cz * cy
+    m[..., 0, 1] = cz * sy * sx - sz * cx
+    m[..., 0, 2] = cz * sy * cx + sz * sx
+    m[..., 1, 0] = sz * cy
+    m[..., 1, 1] = sz * sy * sx + cz * cx
+    m[..., 1, 2] = sz * sy * cx - cz * sx
+    m[..., 2, 0] = -sy
+    m[..., 2, 1] = cy * sx
+    m[..., 2, 2] = cy * cx
+    return m
+
+
 def euler_matrix(angles: dict) -> np.ndarray:
     """Blender's XYZ Euler (degrees, dict of 'x','y','z') as a 3x3 matrix (Rz @ Ry @ Rx)."""
-    x, y, z = (math.radians(angles.get(a, 0.0)) for a in "xyz")
-    cx, sx, cy, sy, cz, sz = math.cos(x), math.sin(x), math.cos(y), math.sin(y), math.cos(z), math.sin(z)
-    return np.array([
-        [cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx],
-        [sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx],
-        [-sy, cy * sx, cy * cx],
-    ])
+    return euler_matrices(np.radians([angles.get(a, 0.0) for a in "xyz"]))
 
 
 def forward_kinematics(finger: FingerGeometry, angles=None) -> np.ndarray:

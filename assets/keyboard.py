@@ -112,6 +112,15 @@ KEY_NOTCH_CLEARANCE = 0.0008  # gap between a black key and the white keys aroun
 # KEY_DIP; a black key's front, nearer the pivot, goes down by about 7.8 mm.
 KEY_PIVOT_Z = -WHITE_KEY_THICKNESS
 
+
+def key_top_z(pitch, y, angle=0.0):
+    """z of a key's top surface at distance ``y`` along it (vectorised), the key turned
+    by ``angle`` (0 at rest .. KEY_PRESS_ANGLE fully down) about its pivot: white tops
+    are at 0 and black ones BLACK_KEY_HEIGHT higher at rest, and the top plane turns
+    about the pivot line."""
+    h = np.where(is_black(pitch), BLACK_KEY_HEIGHT, 0.0) - KEY_PIVOT_Z
+    return KEY_PIVOT_Z + (np.asarray(y) - KEY_PIVOT_Y) * np.tan(angle) + h / np.cos(angle)
+
 # Case (an upright-style cabinet around the keys; metres, keyboard frame). Typical
 # figures: key tops ~73 cm above the floor, cheek blocks ~5 cm wide, key slip in front
 # of the keys, fallboard and nameboard behind them.

@@ -5,8 +5,11 @@ A finger idle in chord i goes towards the key it plays next, looking at most
 playing finger on each side (step 3). Then the paper's nudge: thumb, ring and little
 finger move half a key to the left, index and middle half a key to the right, or a
 key the other way if another fingertip is already there, so that idle fingers do not
-sit on top of each other (Figure 4). The paper describes the right hand; the left
-hand does the mirror image (in hand units, where it looks like a right hand).
+sit on top of each other (Figure 4). Last, every idle finger keeps its side of its
+neighbours, at least OCCUPIED across from them (``in_finger_order``): the pre-placement
+may leave a thumb beyond the index or a ring finger beyond the middle one. The paper
+describes the right hand; the left hand does the mirror image (in hand units, where it
+looks like a right hand).
 """
 
 import numpy as np
@@ -25,6 +28,20 @@ def _neighbour(playing: np.ndarray, j: int, below: bool) -> np.ndarray:
     for f in side:
         found = np.where((found < 0) & playing[:, f], f, found)
     return found
+
+
+def in_finger_order(u, movable, gap):
+    """Positions (..., n) across the keys that increase from the thumb side to the
+    little-finger side (n neighbouring fingers), with the ``movable`` ones (same shape,
+    bool) moved so that each is at least ``gap`` beyond its thumb-side neighbour and
+    short of its little-finger-side one: a pass from the thumb side, then one back."""
+    u = np.array(u, float)
+    n = u.shape[-1]
+    for f in range(1, n):
+        u[..., f] = np.where(movable[..., f], np.maximum(u[..., f], u[..., f - 1] + gap), u[..., f])
+    for f in range(n - 2, -1, -1):
+        u[..., f] = np.where(movable[..., f], np.minimum(u[..., f], u[..., f + 1] - gap), u[..., f])
+    return u
 
 
 def place_free_fingers(pos: np.ndarray, spans: FingerSpans) -> np.ndarray:
@@ -64,4 +81,4 @@ def place_free_fingers(pos: np.ndarray, spans: FingerSpans) -> np.ndarray:
             nudged = x + NUDGE[j]
             taken = (np.abs(nudged[:, None] - tips) < OCCUPIED).any(axis=1)
         tips[:, j] = np.where(idle, np.where(taken, x - NUDGE[j], nudged), tips[:, j])
-    return tips
+    return in_finger_order(tips, ~playing, OCCUPIED)

@@ -7,7 +7,7 @@ import numpy as np
 from . import constants as C
 from .fingertips import hand_fingertips, legato_limits
 from .keys import key_curves, pedal_curves
-from .model import LINEAR, Curve, HandMotion, PerformanceMotion
+from .model import LINEAR, Curve, HandMotion, PerformanceMotion, interp_rows
 from .posing_input import PoseArrays, hand_poses, stroke_lookup
 from .reaching import minimum_jerk
 from .timing import key_timing, release_by
@@ -65,7 +65,7 @@ def fingertip_spacing(hand: HandMotion):
     sampled at every key of the five curves."""
     curves = [hand.fingertip_targets[f] for f in range(1, 6)]
     t = np.unique(np.concatenate([c.times for c in curves]))
-    p = np.stack([np.column_stack([np.interp(t, c.times, c.values[:, d]) for d in range(3)]) for c in curves])
+    p = np.stack([interp_rows(t, c.times, c.values) for c in curves])
     d3 = np.linalg.norm(p[1:] - p[:-1], axis=2)
     sign = 1.0 if hand.hand == "R" else -1.0
     dx = (sign * (p[2:, :, 0] - p[1:-1, :, 0])).min()

@@ -9,11 +9,13 @@ below the key tops (the finger's workspace, from a low or turned wrist, can lie 
 inside the keys); ``reachable_above_keys`` finds a point that is both.
 """
 
+from functools import lru_cache
+
 import numpy as np
 
 from ..assets import hand_geometry as hg
 from ..assets.hand_size import hand_size
-from ..posing.kinematics import euler_matrices, hand_model, mirror_points, mirror_rotation
+from ..posing.kinematics import hand_model, to_hand, to_world, wrist_frames
 from . import constants as C
 from .keys import hover_floor
 
@@ -23,24 +25,14 @@ from .keys import hover_floor
 _GRID = (7, 9, 5)
 
 
-def _direction(model, i, gamma, phi, d):
-    """Base-relative points (n, 3; finger rest axes) of side-to-side angle gamma, base
-    flexion phi and tip-base distance d (the inverse of ``HandModel.angles``)."""
-    alpha, _ = model._poly(model.alpha_poly, d, np.full(len(d), i))
-    beta = phi + alpha
-    return d[:, None] * np.column_stack([-np.sin(gamma) * np.cos(beta), np.cos(gamma) * np.cos(beta), np.sin(beta)])
-
-
 def into_workspace(model, i, hand_p):
     """Hand-frame pad targets of finger index i (n, 3) moved into the finger's workspace:
     side-to-side and base-flexion angles into their limits, tip-base distance into its
     range with REACH_SLACK from full extension; points already inside stay where they are."""
     fi = np.full(len(hand_p), i)
-    local = model.to_local(hand_p, fi)
-    gamma, phi, _theta, d = model.angles(local, fi)
+    gamma, phi, _theta, d = model.angles(model.to_local(hand_p, fi), fi)
     gl, pl, (dlo, dhi) = model.gamma_lim[i], model.phi_lim[i], model.d_lim[i]
-    dhi = max(dlo, dhi - C.REACH_SLACK)
-    g2, d2 = np.clip(gamma, *gl), np.clip(d, dlo, dhi)
+    g2, d2 = np.clip(gamma, *gl), np.clip(d, dlo, max(dlo, dhi - C.REACH_SLACK))
     # keep the direction from the base where only the distance is clipped (pulled
     # straight towards the base), then the base flexion into its limits
     alpha, _ = model._poly(model.alpha_poly, d, fi)
@@ -49,39 +41,21 @@ def into_workspace(model, i, hand_p):
     moved = (g2 != gamma) | (p2 + alpha2 != phi + alpha) | (d2 != d)
     if not moved.any():
         return hand_p
-    back = model.base[i] + _direction(model, i, g2, p2, d2) @ model.axes[i].T
+    back = model.base[i] + model.local_point(g2, p2, d2, fi) @ model.axes[i].T
     return np.where(moved[:, None], back, hand_p)
 
 
-def _workspace_grid(model, i):
-    """Hand-frame points (m, 3) spread over finger i's workspace (those the model's
-    angles give back: a finger curled past the vertical has its pad behind its base,
-    where ``HandModel.angles`` is not its inverse)."""
+@lru_cache(maxsize=16)
+def workspace_grid(size, i):
+    """Hand-frame points (m, 3) spread over finger index i's workspace for a hand size
+    (those the model's angles give back: a finger curled past the vertical has its pad
+    behind its base, where ``HandModel.angles`` is not its inverse)."""
+    model = hand_model(size)
     (g0, g1), (p0, p1), (d0, d1) = model.gamma_lim[i], model.phi_lim[i], model.d_lim[i]
-    d1 = max(d0, d1 - C.REACH_SLACK)
     g, p, d = np.meshgrid(np.linspace(g0, g1, _GRID[0]), np.linspace(p0, p1, _GRID[1]),
-                          np.linspace(d0, d1, _GRID[2]), indexing="ij")
-    pts = model.base[i] + _direction(model, i, g.ravel(), p.ravel(), d.ravel()) @ model.axes[i].T
+                          np.linspace(d0, max(d0, d1 - C.REACH_SLACK), _GRID[2]), indexing="ij")
+    pts = model.base[i] + model.local_point(g.ravel(), p.ravel(), d.ravel(), np.full(g.size, i)) @ model.axes[i].T
     return pts[np.linalg.norm(into_workspace(model, i, pts) - pts, axis=1) < 1e-6]
-
-
-def _frames(loc, rot, side):
-    """Right-hand frames (location, rotation matrices) of wrist poses; the left hand is
-    handled as the mirror image of a right one."""
-    if side == "L":
-        loc, rot = mirror_points(loc), mirror_rotation(rot)
-    return loc, euler_matrices(rot)
-
-
-def _to_hand(p, loc, r, side):
-    if side == "L":
-        p = mirror_points(p)
-    return np.einsum("nji,nj->ni", r, p - loc)
-
-
-def _to_world(h, loc, r, side):
-    p = np.einsum("nij,nj->ni", r, h) + loc
-    return mirror_points(p) if side == "L" else p
 
 
 def point_floor(p):
@@ -96,19 +70,18 @@ def reachable_above_keys(pos, f, wrist_loc, wrist_rot, side, size):
     pulled into reach, raised onto the key floor if it came out below it; where that is
     out of reach again (the workspace of a low or turned wrist lies partly inside the
     keys), the nearest point of the workspace grid above the floor."""
-    model = hand_model(hand_size(size))
+    size = hand_size(size)
+    model = hand_model(size)
     i = f - 1
-    loc, r = _frames(wrist_loc, wrist_rot, side)
-    out = _to_world(into_workspace(model, i, _to_hand(pos, loc, r, side)), loc, r, side)
+    loc, r = wrist_frames(wrist_loc, wrist_rot, side)
+    out = to_world(into_workspace(model, i, to_hand(pos, loc, r, side)), loc, r, side)
     out[:, 2] = np.maximum(out[:, 2], point_floor(out))
-    h = _to_hand(out, loc, r, side)
+    h = to_hand(out, loc, r, side)
     bad = np.flatnonzero(np.linalg.norm(into_workspace(model, i, h) - h, axis=1) > 1e-4)
     if len(bad):
-        grid = _workspace_grid(model, i)  # (m, 3)
+        grid = workspace_grid(size, i)  # (m, 3)
         for chunk in np.array_split(bad, max(1, len(bad) // 2000)):
-            w = np.einsum("nij,mj->nmi", r[chunk], grid) + loc[chunk, None, :]
-            if side == "L":
-                w = mirror_points(w)
+            w = to_world(grid[None], loc[chunk, None, :], r[chunk, None], side)  # (k, m, 3)
             above = w[..., 2] >= point_floor(w.reshape(-1, 3)).reshape(w.shape[:2])
             dist = np.where(above, np.linalg.norm(w - pos[chunk, None, :], axis=2), np.inf)
             best = np.argmin(dist, axis=1)
@@ -120,27 +93,20 @@ def reachable_above_keys(pos, f, wrist_loc, wrist_rot, side, size):
 def fk_angles(pos, f, wrist_loc, wrist_rot, side, size):
     """Euler angles (radians, the rig's XYZ channels in this hand's convention) of the
     three chain bones of finger f that put its pad on the targets ``pos`` (n, 3) with
-    the wrist at (n, 3) location / rotation, by the coupled model, clamped into the
-    joint limits: bone name (``thumb.01`` ...) -> (n, 3)."""
+    the wrist at (n, 3) location / rotation: ``HandModel.ik``'s coupled chain for many
+    targets, clamped into the joint limits; bone name (``thumb.01`` ...) -> (n, 3)."""
     model = hand_model(hand_size(size))
     i = f - 1
-    loc, r = _frames(wrist_loc, wrist_rot, side)
-    local = model.to_local(_to_hand(pos, loc, r, side), np.full(len(pos), i))
-    gamma, phi, theta, _ = model.angles(local, np.full(len(pos), i))
-    geo = model.geometry.finger(f)
-    zs = np.zeros(len(pos))
-    per_joint = ({"x": phi, "y": zs, "z": gamma}, {"x": theta}, {"x": theta * model.coupling[i]})
-    sign = {"x": 1.0, "y": -1.0, "z": -1.0} if side == "L" else {"x": 1.0, "y": 1.0, "z": 1.0}
+    fi = np.full(len(pos), i)
+    loc, r = wrist_frames(wrist_loc, wrist_rot, side)
+    gamma, phi, theta, _ = model.angles(model.to_local(to_hand(pos, loc, r, side), fi), fi)
+    zero = np.zeros(len(pos))
+    chain = (np.column_stack([phi, zero, gamma]), np.column_stack([theta, zero, zero]),
+             np.column_stack([theta * model.coupling[i], zero, zero]))
+    # the right hand's limits (locked axes 0); the left hand's y and z are mirrored (hg.mirror_angles)
+    mirror = np.array([1.0, -1.0, -1.0]) if side == "L" else np.ones(3)
     out = {}
-    for k, (joint, ang) in enumerate(zip(geo.joints, per_joint), start=1):
-        cols = []
-        for a in "xyz":
-            if a in joint.limits and a in ang:
-                lo, hi = np.radians(joint.limits[a])
-                # limits are the right hand's; the left hand's y/z channels are mirrored
-                v = np.clip(ang[a], lo, hi)
-                cols.append(sign[a] * v)
-            else:
-                cols.append(zs)
-        out[f"{hg.RIG_NAMES[i]}.0{k}"] = np.column_stack(cols)
+    for k, (joint, angles) in enumerate(zip(model.geometry.finger(f).joints, chain), start=1):
+        lim = np.radians([joint.limits.get(a, (0.0, 0.0)) for a in "xyz"])  # (3, 2)
+        out[f"{hg.RIG_NAMES[i]}.0{k}"] = np.clip(angles, lim[:, 0], lim[:, 1]) * mirror
     return out

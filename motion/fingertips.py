@@ -6,24 +6,27 @@ surface), release (up with the key) and lift-off. In between, the fingertip move
 minimum-jerk profile to the places the fingering stage gave it for the chords it does not
 play (KeyPose.fingertips) and waits there, dipping with the strikes of its neighbours
 (finger_dependence). Moving and waiting fingertips keep HOVER_CLEARANCE above every key
-top they pass over; waiting places keep MIN_FINGERTIP_GAP across x from their neighbours
-and a moving fingertip that comes closer to one passes over it. Free fingertips of
+top they pass over; waiting places keep their side of their neighbours (the fingering
+stage, free_fingers.in_finger_order) and a moving fingertip that comes closer than
+MIN_FINGERTIP_GAP to one passes over it. Free fingertips of
 fingers 2-5 then keep MIN_MOVING_GAP across x from their neighbours at every key
 (_spaced_free_moves), and free targets are kept inside the finger's reach from the wrist
-as it is at each moment and above the keys (_within_reach, finger_reach), so IK does not
-stretch a pad into the keys; the FK pose blended in between strokes reaches the same
-targets.
+as it is at each moment and above the keys (_within_reach, finger_reach), so IK seldom
+stretches a pad into the keys (approach and lift-off keys beside a stroke are left as
+they are); the FK pose blended in between strokes reaches the same targets.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..assets import keyboard as kb
+from ..fingering.free_fingers import in_finger_order
 from . import constants as C
 from .finger_dependence import Y_MAX, dependence, sympathy_offsets
 from .finger_reach import fk_angles, reachable_above_keys
-from .keys import hover_floor, pressed_top_z, rest_top_z
-from .model import LINEAR, Curve
+from .keys import hover_floor
+from .model import LINEAR, Curve, interp_rows
 from .posing_input import PoseArrays
 from .reaching import minimum_jerk, window_samples
 from .timing import KeyStrokes
@@ -41,23 +44,6 @@ class FingerPath:
     dropped: int  # strokes this finger could not play (planned while it held another key)
     fk: dict = None  # chain bone -> (k, 3) Euler radians at ``fk_times``: the pose that reaches ``pos``
     fk_times: np.ndarray = None  # (k,) the times where FK is blended in (IK influence < 1)
-
-
-def spaced_waiting_places(tips, instructed, side, crossing):
-    """Move waiting fingertips across x so neighbours keep MIN_FINGERTIP_GAP, away from
-    the playing ones (the thumb is left free while it crosses under or over)."""
-    u = tips[:, :, 0] * (1.0 if side == "R" else -1.0)  # increasing from thumb to little
-    gap = C.MIN_FINGERTIP_GAP
-    free = ~instructed
-    for f in range(1, 5):  # left to right: little-side neighbours of fixed fingers
-        chk = free[:, f] & ~(crossing & (f == 1))
-        u[:, f] = np.where(chk, np.maximum(u[:, f], u[:, f - 1] + gap), u[:, f])
-    for f in range(3, -1, -1):  # right to left: thumb-side neighbours
-        chk = free[:, f] & ~(crossing & (f == 0))
-        u[:, f] = np.where(chk, np.minimum(u[:, f], u[:, f + 1] - gap), u[:, f])
-    out = tips.copy()
-    out[:, :, 0] = u * (1.0 if side == "R" else -1.0)
-    return out
 
 
 def _finger_strokes(poses: PoseArrays, f, strokes: KeyStrokes):
@@ -90,7 +76,7 @@ def legato_limits(poses: PoseArrays, strokes: KeyStrokes):
     return np.concatenate(rows), np.concatenate(latest)
 
 
-def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, places, fps) -> FingerPath:
+def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps) -> FingerPath:
     rows, pitch, xy, dropped = _finger_strokes(poses, f, strokes)
     strike, onset = strokes.strike[rows], strokes.onset[rows]
     hold, up = strokes.hold_end[rows].copy(), strokes.up[rows].copy()
@@ -101,14 +87,14 @@ def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, pla
     hold[:-1] = np.where(late, np.minimum(hold[:-1], onset[:-1] + 0.5 * avail), hold[:-1])
     up[:-1] = np.where(late, np.minimum(up[:-1], onset[:-1] + 0.75 * avail), up[:-1])
 
-    top = rest_top_z(pitch)
-    pressed = pressed_top_z(pitch, xy[:, 1])
+    top = kb.key_top_z(pitch, xy[:, 1])
+    pressed = kb.key_top_z(pitch, xy[:, 1], kb.KEY_PRESS_ANGLE)
     gap = strike[1:] - up[:-1]
     separate = np.append(gap >= C.APPROACH_TIME + C.LIFTOFF_TIME + C.MIN_FREE_TIME, True)
     approach_from = np.insert(separate[:-1], 0, True)
 
     keys = []  # (time, x, y, z, kind, moves_after)
-    waits = _waiting_anchors(poses, f, places, wrist, strike, up, separate)
+    waits = _waiting_anchors(poses, f, wrist, strike, up, separate)
     wi = 0
     for k in range(len(rows)):
         x, y = xy[k]
@@ -141,7 +127,7 @@ def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, pla
             keys += [(up[k] + gap[k] / 3, x, y, h, HOVER, False), (up[k] + 2 * gap[k] / 3, nx, ny, h, HOVER, False)]
     keys += waits[wi:]
     if not keys:
-        keys = [(0.0, *places[0, f - 1], WAIT, False)]
+        keys = [(0.0, *poses.tips[0, f - 1], WAIT, False)]
     a = np.array(keys, dtype=float)
     t, pos, kind, moves = a[:, 0], a[:, 1:4], a[:, 4].astype(int), a[:, 5].astype(bool)
     t, pos, kind, infl = _sample_moves(t, pos, kind, moves, wrist, fps)
@@ -151,16 +137,15 @@ def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, pla
 
 def _wrist_shift(wrist: WristPath, t0, t1):
     """How far (x, y) the wrist moves from t0 to t1."""
-    at = lambda t: np.array([np.interp(t, wrist.times, wrist.location[:, d]) for d in range(2)])  # noqa: E731
-    return at(t1) - at(t0)
+    xy = interp_rows(np.array([t0, t1]), wrist.times, wrist.location[:, :2])
+    return xy[1] - xy[0]
 
 
 def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fps, size="M"):
     """The five fingers' paths, spaced apart, within reach of the wrist and above the
     keys, with the FK pose that reaches them; -> {finger: FingerPath} with final
     (deduplicated) keys."""
-    places = spaced_waiting_places(poses.tips, poses.instructed, poses.side, poses.crossing)
-    paths = {f: finger_path(poses, f, strokes, wrist, places, fps) for f in range(1, 6)}
+    paths = {f: finger_path(poses, f, strokes, wrist, fps) for f in range(1, 6)}
     _keep_apart(paths, poses)
     final = _spaced_free_moves({f: dedupe(p.times, p.pos, p.kind) for f, p in paths.items()}, poses.side)
     out = {}
@@ -210,11 +195,7 @@ def _spaced_free_moves(curves, side):
         lo, hi = np.clip(i - 1, 0, len(t) - 1), np.clip(i, 0, len(t) - 1)
         fixed[f - 1] = (kind[lo] == CONTACT) | (kind[hi] == CONTACT)
     new = u.copy()
-    gap = C.MIN_MOVING_GAP
-    for f in range(2, 5):  # thumb side to little: push free little-side neighbours out
-        new[f] = np.where(fixed[f], new[f], np.maximum(new[f], new[f - 1] + gap))
-    for f in range(3, 0, -1):  # and free thumb-side ones
-        new[f] = np.where(fixed[f], new[f], np.minimum(new[f], new[f + 1] - gap))
+    new[1:] = in_finger_order(u[1:].T, ~fixed[1:].T, C.MIN_MOVING_GAP).T
     out = dict(curves)
     for f in range(2, 6):
         moved = np.abs(new[f - 1] - u[f - 1]) > 1e-6
@@ -222,7 +203,7 @@ def _spaced_free_moves(curves, side):
             continue
         t, pos, kind = curves[f]
         tm = T[moved]
-        at = np.column_stack([np.interp(tm, t, pos[:, d]) for d in range(3)])
+        at = interp_rows(tm, t, pos)
         at[:, 0] = sign * new[f - 1][moved]
         own = np.isin(t, tm)
         pos = pos.copy()
@@ -238,20 +219,20 @@ def _spaced_free_moves(curves, side):
 
 
 def _wrist_at(wrist: WristPath, t):
-    loc = np.column_stack([np.interp(t, wrist.times, wrist.location[:, d]) for d in range(3)])
-    rot = np.column_stack([np.interp(t, wrist.times, wrist.rotation[:, d]) for d in range(3)])
-    return loc, rot
+    return interp_rows(t, wrist.times, wrist.location), interp_rows(t, wrist.times, wrist.rotation)
 
 
 def _within_reach(t, pos, kind, f, wrist: WristPath, side, size):
-    """Free targets (not CONTACT) moved inside the finger's reach from the wrist as it
-    is at that moment (REACH_SLACK inside) and above the keys (finger_reach); keys are
-    added at the wrist's keys inside free spans (a waiting target stays in reach while
-    the hand moves)."""
+    """Free targets (neither CONTACT keys nor the approach and lift-off keys beside a
+    stroke) moved inside the finger's reach from the wrist as it is at that moment
+    (REACH_SLACK inside) and above the keys (finger_reach); keys are added at the
+    wrist's keys inside free spans (a waiting target stays in reach while the hand
+    moves)."""
     wt = wrist.times[(wrist.times > t[0] - 1.0) & (wrist.times < t[-1] + 1.0)]
     t, pos, kind = _insert_free_keys(t, pos, kind, wt, min_step=C.MIN_KEY_STEP)
     # the approach and lift-off keys next to a stroke stay (they lead straight on or off
-    # the key; the hand is at the chord's pose there)
+    # the key; projecting them too was measured worse: 74 pads into other keys instead
+    # of 62 on the pianoplayer and broken-chord files)
     contact = kind == CONTACT
     beside = np.zeros(len(t), bool)
     beside[1:] |= contact[:-1]
@@ -265,8 +246,9 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size):
 
 
 def _keep_apart(paths, poses: PoseArrays):
-    """Fingertips of a hand do not pass through each other. Waiting places are spaced
-    per chord (spaced_waiting_places); but fingers move at different times (a finger
+    """Fingertips of a hand do not pass through each other. Waiting places are in
+    finger order per chord (fingering.free_fingers); but fingers move at different
+    times (a finger
     holds its key while the others go on), so a moving fingertip that comes closer than
     MIN_FINGERTIP_GAP across x to a neighbour, as it is at that moment, passes over it,
     CROSS_CLEARANCE above. The thumb may pass its neighbour while the hand crosses over
@@ -315,7 +297,7 @@ def _gradual(t, r, speed):
     return np.maximum(fwd, bwd)
 
 
-def _waiting_anchors(poses: PoseArrays, f, places, wrist: WristPath, strike, up, separate):
+def _waiting_anchors(poses: PoseArrays, f, wrist: WristPath, strike, up, separate):
     """(arrive, leave) anchor pairs at the waiting places of the chords finger f does not
     play, clipped into the finger's free intervals (between lift-off and approach)."""
     idle = np.flatnonzero(~poses.instructed[:, f - 1])
@@ -339,7 +321,7 @@ def _waiting_anchors(poses: PoseArrays, f, places, wrist: WristPath, strike, up,
     ok = ok_gap & (leave >= arrive)
     out = []  # the finger moves on from its last key at each place
     for i, a_, l_ in zip(idle[ok], arrive[ok], leave[ok]):
-        x, y, z = places[i, f - 1]
+        x, y, z = poses.tips[i, f - 1]
         stays = l_ > a_ + C.MIN_KEY_STEP
         out.append((a_, x, y, z, WAIT, not stays))
         if stays:
@@ -413,7 +395,7 @@ def _insert_free_keys(t, pos, kind, times, min_step=0.0):
     times = times[keep]
     if not len(times):
         return t, pos, kind
-    new = np.column_stack([np.interp(times, t, pos[:, d]) for d in range(3)])
+    new = interp_rows(times, t, pos)
     t = np.concatenate([t, times])
     pos = np.concatenate([pos, new])
     kind = np.concatenate([kind, np.full(len(times), WAIT)])

@@ -1,4 +1,4 @@
-"""Key and pedal curves, and the key surfaces the fingertips touch or hover over.
+"""Key and pedal curves, and the key floor the free fingertips hover over.
 
 A key turns about its balance-rail pivot (``assets.keyboard``: KEY_PIVOT_Y, KEY_PIVOT_Z)
 by 0 .. KEY_PRESS_ANGLE. Pedals are 0 (up) .. 1 (down) with the intervals of the MIDI
@@ -14,18 +14,6 @@ from .timing import KeyStrokes
 
 _BLACK = np.array([p for p in range(kb.LOWEST_PITCH, kb.HIGHEST_PITCH + 1) if kb.is_black(p)])
 _BLACK_X = kb.key_centre_x(_BLACK)  # increasing with pitch
-
-
-def rest_top_z(pitch):
-    """z of a key's top at rest: 0 for white keys, BLACK_KEY_HEIGHT for black ones."""
-    return np.where(kb.is_black(pitch), kb.BLACK_KEY_HEIGHT, 0.0)
-
-
-def pressed_top_z(pitch, y, angle=kb.KEY_PRESS_ANGLE):
-    """z of a key's top surface at distance ``y`` along the key, the key turned by
-    ``angle`` about its pivot (the top plane rotated about the pivot line)."""
-    h = rest_top_z(pitch) - kb.KEY_PIVOT_Z
-    return kb.KEY_PIVOT_Z + (np.asarray(y) - kb.KEY_PIVOT_Y) * np.tan(angle) + h / np.cos(angle)
 
 
 def hover_floor(x0, x1, y0, y1, margin=0.0):

@@ -12,6 +12,11 @@ import numpy as np
 CONSTANT, LINEAR, BEZIER = 0, 1, 2
 
 
+def interp_rows(t, times, values):
+    """Values (n, k) given at ``times`` (n,), linearly interpolated at ``t`` (m,): (m, k)."""
+    return np.column_stack([np.interp(t, times, values[:, d]) for d in range(values.shape[1])])
+
+
 @dataclass(frozen=True)
 class Curve:
     times: np.ndarray  # shape (n,), seconds, strictly increasing

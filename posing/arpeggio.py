@@ -18,7 +18,8 @@ takes the shift that comes closest. Right-hand frame (the caller mirrors left ha
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from .kinematics import HandModel, euler_matrices
+from ..assets.hand_geometry import euler_matrices
+from .kinematics import HandModel
 from .model import ARPEGGIO
 
 _SHIFT = 0.02  # m: the wrist shift either way at most (a third of a hand's width)

@@ -3,7 +3,8 @@
 import numpy as np
 
 from ..assets import hand_geometry as hg
-from .kinematics import euler_matrices, key_pose_angles
+from ..assets.hand_geometry import euler_matrices
+from .kinematics import key_pose_angles
 
 
 def unmet_constraints(plan, size):

@@ -21,9 +21,6 @@ BLACK_CONTACT_Y = keyboard.BLACK_KEY_FRONT_Y + keyboard.BLACK_KEY_FRONT_SLOPE + 
 # A finger that is not on a key waits this far above the key top under it (the paper's
 # non-instructed fingers rest just above their pre-placed keys, section 3.2).
 HOVER_Z = 0.010
-# ... and keeps its side of its neighbours, at least this far across from them (half a
-# white key: fingertip pads are about 15 mm wide and may overlap a little).
-WAITING_GAP = 0.5 * keyboard.WHITE_KEY_WIDTH
 
 # --- finger kinematics (the rig's own joints, ``assets.hand_geometry``) ---------------
 # The IK model couples the last joint to the middle one, as the tendons do: DIP flexion

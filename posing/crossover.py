@@ -17,9 +17,11 @@ Right-hand frame (the caller mirrors left hands).
 
 import numpy as np
 
+from ..assets import keyboard
+from ..assets.hand_geometry import euler_matrices
 from ..fingering import model as fm
 from . import constants as C
-from .kinematics import HandModel, euler_matrices
+from .kinematics import HandModel
 from .model import FINGER_OVER, THUMB_UNDER
 
 _TURNS = np.radians(np.linspace(-30.0, 30.0, 241))
@@ -68,9 +70,10 @@ def anchor_turn(model: HandModel, tip, finger, pos, rot):
     return float(_TURNS[np.argmax(worst)])
 
 
-def apply(model: HandModel, chords, tips, instructed, pos, rot, yaw_offset, technique):
+def apply(model: HandModel, chords, tips, instructed, pitch, pos, rot, yaw_offset, technique):
     """Shift and turn the departure pose of every crossover, and move the crossing
-    finger's waiting place to its next key (arrays changed in place)."""
+    finger's waiting place above its next key (arrays changed in place; ``pitch``
+    (n, 5): the key each finger plays, as ``fingertips.chord_targets`` gives it)."""
     for i, anchor, crossing, j, kind in crossings(chords, tips, instructed):
         x_next = tips[i + 1, crossing - 1, 0]
         pos[i, 0] += C.CROSS_SHIFT[j] * (x_next - tips[i, anchor - 1, 0])
@@ -78,6 +81,7 @@ def apply(model: HandModel, chords, tips, instructed, pos, rot, yaw_offset, tech
         # the anchor finger, so it reaches the key in time; unless it still plays (or
         # holds) a key in this chord, which then stays its target.
         if not instructed[i, crossing - 1]:
-            tips[i, crossing - 1, :2] = tips[i + 1, crossing - 1, :2]
+            x, y, _ = tips[i + 1, crossing - 1]
+            tips[i, crossing - 1] = (x, y, keyboard.key_top_z(pitch[i + 1, crossing - 1], y) + C.HOVER_Z)
         yaw_offset[i] = anchor_turn(model, tips[i, anchor - 1], anchor, pos[i], rot[i])
         technique[i] = technique[i + 1] = kind

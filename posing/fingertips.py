@@ -17,14 +17,6 @@ from .kinematics import HandModel
 _ALL_PITCHES = np.arange(keyboard.LOWEST_PITCH, keyboard.HIGHEST_PITCH + 1)
 
 
-def key_top_z(y, black, pressed):
-    """Height of a key's top at ``y`` (along the key): white tops are at 0, black tops
-    BLACK_KEY_HEIGHT higher; a pressed key has turned about its balance-rail pivot."""
-    y = np.asarray(y, float)
-    drop = keyboard.KEY_DIP * (keyboard.KEY_PIVOT_Y - y) / keyboard.KEY_PIVOT_Y
-    return np.where(black, keyboard.BLACK_KEY_HEIGHT, 0.0) - np.where(pressed, drop, 0.0)
-
-
 def white_contact_y(model: HandModel):
     """Where fingers 1..5 strike a white key along it: the thumb at WHITE_CONTACT_Y and
     the others as far behind as their pads are in the rig's natural curl, so a hand in
@@ -44,7 +36,7 @@ def contact_points(model: HandModel, pitches, fingers, pressed=True):
         near = (gap <= C.NEAR_BLACK_KEYS).any(1)
         y = np.where(near, np.maximum(y, C.WHITE_CONTACT_Y_NEAR_BLACK), y)
     y = np.where(black, C.BLACK_CONTACT_Y, y)
-    return np.column_stack([x, y, key_top_z(y, black, pressed)])
+    return np.column_stack([x, y, keyboard.key_top_z(pitches, y, keyboard.KEY_PRESS_ANGLE if pressed else 0.0)])
 
 
 _CENTRES = keyboard.key_centre_x(_ALL_PITCHES)
@@ -57,22 +49,6 @@ def _key_under(x):
     if on_black.any():
         return int(_ALL_PITCHES[on_black][0])
     return int(_ALL_PITCHES[~_BLACK][np.argmin(np.abs(_CENTRES[~_BLACK] - x))])
-
-
-def _in_finger_order(x, instructed, hand):
-    """Waiting places (5,) moved across so every waiting finger is at least
-    WAITING_GAP beyond its neighbour on the thumb side and short of its neighbour on the
-    little-finger side (thumb lowest for the right hand, highest for the left): a
-    pre-placed finger (section 3.2) stays on its own side of the playing ones."""
-    u = x * (1.0 if hand == "R" else -1.0)
-    free = ~instructed
-    for f in range(1, 5):
-        if free[f]:
-            u[f] = max(u[f], u[f - 1] + C.WAITING_GAP)
-    for f in range(3, -1, -1):
-        if free[f]:
-            u[f] = min(u[f], u[f + 1] - C.WAITING_GAP)
-    return u * (1.0 if hand == "R" else -1.0)
 
 
 def chord_targets(model: HandModel, fc: FingeredChord):
@@ -92,7 +68,7 @@ def chord_targets(model: HandModel, fc: FingeredChord):
             pitch[f - 1] = played[f]
     idle = np.nonzero(~instructed)[0]
     if len(idle):
-        x = _in_finger_order(np.asarray(fc.finger_x, float), instructed, fc.chord.hand)[idle]
+        x = np.asarray(fc.finger_x)[idle]
         tips[idle] = contact_points(model, [_key_under(v) for v in x], idle + 1, pressed=False)
         tips[idle, 0] = x
         tips[idle, 2] += C.HOVER_Z

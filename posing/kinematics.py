@@ -22,29 +22,11 @@ from functools import lru_cache
 import numpy as np
 
 from ..assets import hand_geometry as hg
+from ..assets.hand_geometry import euler_matrices
 from ..assets.hand_size import HandSize, hand_size
 from . import constants as C
 
 _POLY_DEGREE = 8
-
-
-def euler_matrices(rot):
-    """Rotation matrices (..., 3, 3) of XYZ Euler angles (..., 3) in radians: the same
-    matrix as ``assets.hand_geometry.euler_matrix`` (Rz @ Ry @ Rx), for many poses at once."""
-    rot = np.asarray(rot, float)
-    cx, cy, cz = np.cos(rot[..., 0]), np.cos(rot[..., 1]), np.cos(rot[..., 2])
-    sx, sy, sz = np.sin(rot[..., 0]), np.sin(rot[..., 1]), np.sin(rot[..., 2])
-    m = np.empty(rot.shape[:-1] + (3, 3))
-    m[..., 0, 0] = cz * cy
-    m[..., 0, 1] = cz * sy * sx - sz * cx
-    m[..., 0, 2] = cz * sy * cx + sz * sx
-    m[..., 1, 0] = sz * cy
-    m[..., 1, 1] = sz * sy * sx + cz * cx
-    m[..., 1, 2] = sz * sy * cx - cz * sx
-    m[..., 2, 0] = -sy
-    m[..., 2, 1] = cy * sx
-    m[..., 2, 2] = cy * cx
-    return m
 
 
 def mirror_points(p):
@@ -59,6 +41,27 @@ def mirror_rotation(rot):
     r = np.array(rot, float)
     r[..., 1:] *= -1
     return r
+
+
+def wrist_frames(loc, rot, side):
+    """(location, rotation matrices) of wrist poses (..., 3) in the right-hand frame the
+    model works in: a left hand's poses are mirrored."""
+    if side == "L":
+        loc, rot = mirror_points(loc), mirror_rotation(rot)
+    return loc, euler_matrices(rot)
+
+
+def to_hand(p, loc, r, side):
+    """Keyboard-frame points (..., 3) into the hand frame of ``wrist_frames`` (loc, r)."""
+    if side == "L":
+        p = mirror_points(p)
+    return np.einsum("...ji,...j->...i", r, p - loc)
+
+
+def to_world(h, loc, r, side):
+    """Hand-frame points (..., 3) back into the keyboard frame."""
+    p = np.einsum("...ij,...j->...i", r, h) + loc
+    return mirror_points(p) if side == "L" else p
 
 
 def _planar(lengths, k, theta):
@@ -109,6 +112,13 @@ class HandModel:
         alpha, _ = self._poly(self.alpha_poly, d, fingers)
         theta, _ = self._poly(self.theta_poly, d, fingers)
         return np.arctan2(-lx, ly), np.arctan2(lz, u) - alpha, theta, d
+
+    def local_point(self, gamma, phi, d, fingers):
+        """Base-relative pads (n, 3; finger rest axes) of side-to-side angle gamma, base
+        flexion phi and tip-base distance d: the inverse of ``angles``."""
+        alpha, _ = self._poly(self.alpha_poly, d, fingers)
+        beta = phi + alpha
+        return d[:, None] * np.column_stack([-np.sin(gamma) * np.cos(beta), np.cos(gamma) * np.cos(beta), np.sin(beta)])
 
     def margins(self, local, fingers):
         """c1 and c2 as margins that are >= 0 when met: (n, 6) = gamma - lo, hi - gamma,
@@ -196,14 +206,11 @@ def key_pose_angles(pose, size) -> dict:
     three dicts of Euler degrees in that hand's own convention (left hands mirrored, see
     ``assets.hand_geometry``), as ``forward_kinematics`` and the rig take them."""
     model = hand_model(hand_size(size))
-    pos, rot, tips = np.array(pose.wrist.position), np.array(pose.wrist.rotation), np.array(pose.fingertips)
-    left = pose.hand == "L"
-    if left:
-        pos, rot, tips = mirror_points(pos), mirror_rotation(rot), mirror_points(tips)
-    r = euler_matrices(rot)
+    loc, r = wrist_frames(np.array(pose.wrist.position), np.array(pose.wrist.rotation), pose.hand)
+    tips = to_hand(np.array(pose.fingertips), loc, r, pose.hand)
     out = {}
     for f in range(1, 6):
         if pose.instructed[f - 1]:
-            angles = model.ik(f, r.T @ (tips[f - 1] - pos))
-            out[f] = [hg.mirror_angles(a) for a in angles] if left else angles
+            angles = model.ik(f, tips[f - 1])
+            out[f] = [hg.mirror_angles(a) for a in angles] if pose.hand == "L" else angles
     return out

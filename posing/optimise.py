@@ -29,8 +29,9 @@ import numpy as np
 import scipy
 from scipy.optimize import minimize
 
+from ..assets.hand_geometry import euler_matrices
 from . import constants as C
-from .kinematics import HandModel, euler_matrices
+from .kinematics import HandModel
 from .wrist import eq5_yaw
 
 # Margins (radians; 10 x metres) below -FEASIBLE_TOL count as broken. SLSQP meets

@@ -41,13 +41,14 @@ def pose_hand(plan: HandPlan, size="M", optimise_poses=True) -> HandPoses:
     targets = [chord_targets(model, fc) for fc in chords]
     tips = np.array([t for t, _, _ in targets])
     instructed = np.array([i for _, i, _ in targets])
+    pitch = np.array([p for _, _, p in targets])
     left = plan.hand == "L"
     tips_r = mirror_points(tips) if left else tips  # the left hand is the right one mirrored
     pos, rot = initial_pose(model, size, tips_r, instructed)
     yaw_offset = np.zeros(len(chords))
     technique = [""] * len(chords)
     arpeggio.apply(model, chords, tips_r, pos, rot, technique)
-    crossover.apply(model, chords, tips_r, instructed, pos, rot, yaw_offset, technique)
+    crossover.apply(model, chords, tips_r, instructed, pitch, pos, rot, yaw_offset, technique)
     tips = mirror_points(tips_r) if left else tips_r
     problem = Problem(model, tips_r, instructed, rot[:, 0], rot[:, 1], yaw_offset, eq5_weights(size))
     every = np.arange(len(chords))

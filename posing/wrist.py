@@ -33,9 +33,10 @@ from scipy.optimize import least_squares
 from ..assets import hand_geometry as hg
 from ..assets import keyboard
 from ..assets.hand_size import REFERENCE_SPAN_CM, HandSize
+from ..assets.hand_geometry import euler_matrices
 from . import constants as C
 from .fingertips import contact_points
-from .kinematics import HandModel, euler_matrices, hand_model
+from .kinematics import HandModel, hand_model
 
 
 def ray_yaw(tips, pos):
@@ -145,10 +146,6 @@ def _standard(size: HandSize):
 def eq5_weights(size: HandSize) -> np.ndarray:
     """w_1..w_5 of eq. 5 for this hand size (solved once, see the module docstring)."""
     return _standard(size)[0]
-
-
-def eq7_phi(size: HandSize) -> float:
-    return _standard(size)[1]
 
 
 def initial_pose(model: HandModel, size: HandSize, tips, instructed):

@@ -11,7 +11,6 @@ import numpy as np
 
 from piano_anim.assets import keyboard as kb
 from piano_anim.fingering.model import FingeredChord
-from piano_anim.motion.keys import pressed_top_z
 from piano_anim.posing.model import KeyPose, WristPose
 from piano_anim.score.chords import group_chords
 from piano_anim.score.model import Note, Performance
@@ -28,7 +27,7 @@ def white_index(pitch):
 
 def contact(pitch):
     y = BLACK_Y if kb.is_black(pitch) else WHITE_Y
-    return (float(kb.key_centre_x(pitch)), y, float(pressed_top_z(pitch, y)))
+    return (float(kb.key_centre_x(pitch)), y, float(kb.key_top_z(pitch, y, kb.KEY_PRESS_ANGLE)))
 
 
 def _fingers(ws, anchor, side):

@@ -8,9 +8,11 @@ import pytest
 from piano_anim.assets import hand_geometry as hg
 from piano_anim.assets import keyboard as kb
 from piano_anim.assets.hand_size import hand_size
+from piano_anim.motion import constants as C
 from piano_anim.motion import finger_reach as fr
 from piano_anim.motion.keys import hover_floor
-from piano_anim.posing.kinematics import euler_matrices, hand_model, mirror_points, mirror_rotation
+from piano_anim.assets.hand_geometry import euler_matrices
+from piano_anim.posing.kinematics import hand_model, mirror_points, mirror_rotation, to_hand, to_world, wrist_frames
 
 
 def _wrists(n, rng, low=False):
@@ -37,6 +39,23 @@ def _pad_world(f, angles_rad, loc, rot, side):
     return mirror_points(p) if side == "L" else p, deg, geo.finger(f)
 
 
+def _above_floor(p):
+    """Pads HOVER_CLEARANCE above every key top (or the key slip) within PAD_MARGIN."""
+    return p[..., 2] >= hover_floor(p[..., 0], p[..., 0], p[..., 1], p[..., 1], C.PAD_MARGIN) + C.HOVER_CLEARANCE - 1e-12
+
+
+def _room(finger, loc, rot, side):
+    """(n,) bool: the finger's workspace from each wrist has points above the keys."""
+    l, r = wrist_frames(loc, rot, side)
+    w = to_world(fr.workspace_grid(hand_size("M"), finger - 1)[None], l[:, None], r[:, None], side)  # (n, m, 3)
+    return _above_floor(w).any(1)
+
+
+def _in_workspace(out, finger, loc, rot, side):
+    h = to_hand(out, *wrist_frames(loc, rot, side), side)
+    return np.linalg.norm(fr.into_workspace(hand_model(hand_size("M")), finger - 1, h) - h, axis=1) < 1e-4
+
+
 @pytest.mark.parametrize("side", ["R", "L"])
 @pytest.mark.parametrize("finger", [1, 2, 3, 4, 5])
 def test_free_targets_end_up_reachable_and_above_the_keys(side, finger):
@@ -46,39 +65,36 @@ def test_free_targets_end_up_reachable_and_above_the_keys(side, finger):
     # targets scattered around the keys, many out of reach, many inside the keys
     pos = loc + np.column_stack([rng.uniform(-0.12, 0.12, n), rng.uniform(0.0, 0.25, n), rng.uniform(-0.12, 0.02, n)])
     out = fr.reachable_above_keys(pos, finger, loc, rot, side, "M")
-    floor = hover_floor(out[:, 0], out[:, 0], out[:, 1], out[:, 1], 0.0)
-    assert (out[:, 2] >= floor).all()
+    assert _above_floor(out).all()
     fk = fr.fk_angles(out, finger, loc, rot, side, "M")
     misses = []
     for k in range(n):
         pad, deg, fg = _pad_world(finger, {b: v[k] for b, v in fk.items()}, loc[k], rot[k], side)
         assert hg.within_limits(fg, deg, tol_deg=1e-6)
         misses.append(np.linalg.norm(pad - out[k]))
-    # the model reaches what it moved into reach: FK puts the pad on the target
     # FK puts the pad on the target wherever the workspace has room above the keys (a
     # wrist low enough for the whole workspace to be in the keys leaves it short)
-    l, r = fr._frames(loc, rot, side)
-    grid = fr._workspace_grid(hand_model(hand_size("M")), finger - 1)
-    w = fr._to_world(np.tile(grid, (n, 1)), np.repeat(l, len(grid), 0), np.repeat(r, len(grid), 0), side)
-    room = (w[:, 2] >= fr.point_floor(w)).reshape(n, len(grid)).any(1)
+    room = _room(finger, loc, rot, side)
     assert room.mean() > 0.9
     assert (np.array(misses)[room] < 1e-3).all()
+    assert _in_workspace(out, finger, loc, rot, side)[room].all()
 
 
+@pytest.mark.parametrize("side", ["R", "L"])
 @pytest.mark.parametrize("finger", [1, 3, 5])
-def test_reachable_targets_above_the_keys_stay_where_they_are(finger):
+def test_reachable_targets_above_the_keys_stay_where_they_are(side, finger):
     rng = np.random.default_rng(finger)
     n, i = 2000, finger - 1
     loc, rot = _wrists(n, rng)
     model = hand_model(hand_size("M"))
     (g0, g1), (p0, p1), (d0, d1) = model.gamma_lim[i], model.phi_lim[i], model.d_lim[i]
-    local = fr._direction(model, i, rng.uniform(g0, g1, n), rng.uniform(p0, p1, n),
-                          rng.uniform(d0, d1 - 0.005, n))
+    local = model.local_point(rng.uniform(g0, g1, n), rng.uniform(p0, p1, n), rng.uniform(d0, d1 - 0.005, n),
+                              np.full(n, i))
     hand_p = model.base[i] + local @ model.axes[i].T
-    pos = fr._to_world(hand_p, *fr._frames(loc, rot, "R"), "R")
-    ok = (pos[:, 2] >= fr.point_floor(pos)) & (local[:, 1] > 0)  # above the keys, in front of the base
+    pos = to_world(hand_p, *wrist_frames(loc, rot, side), side)
+    ok = _above_floor(pos) & (local[:, 1] > 0)  # above the keys, in front of the base
     assert ok.sum() > 100
-    out = fr.reachable_above_keys(pos[ok], finger, loc[ok], rot[ok], "R", "M")
+    out = fr.reachable_above_keys(pos[ok], finger, loc[ok], rot[ok], side, "M")
     assert np.abs(out - pos[ok]).max() < 1e-9
 
 
@@ -87,9 +103,11 @@ def test_a_low_wrist_lets_the_thumb_hang_in_front_of_the_keys_rather_than_into_t
     loc, rot = _wrists(300, rng, low=True)
     pos = loc + np.array([0.0, 0.12, 0.0])  # on the keys, out of the thumb's reach
     out = fr.reachable_above_keys(pos, 1, loc, rot, "L", "M")
-    floor = hover_floor(out[:, 0], out[:, 0], out[:, 1], out[:, 1], 0.0)
-    assert (out[:, 2] >= floor).all()
-    assert (out[:, 1] < 0).any()  # some in front of the keys, above the key slip
+    assert _above_floor(out).all()
+    room = _room(1, loc, rot, "L")
+    assert room.sum() > 50  # enough wrists whose thumb has room above the keys
+    assert _in_workspace(out, 1, loc, rot, "L")[room].all()  # reachable wherever the workspace allows
+    assert (out[room, 1] < 0).mean() > 0.1  # a good share in front of the keys, above the key slip
 
 
 def test_the_floor_in_front_of_the_keys_is_the_key_slip():

@@ -17,6 +17,7 @@ from piano_anim.fingering.evaluate import (
     repeated_refingered,
     same_finger_in_legato,
 )
+from piano_anim.fingering.free_fingers import OCCUPIED, place_free_fingers
 from piano_anim.fingering.pair_cost import UNPLAYABLE, pair_cost
 from piano_anim.fingering.pig import HEADER, parse_pitch, plan_to_pig, read_pig
 from piano_anim.fingering.planner import plan_fingering
@@ -331,6 +332,19 @@ def test_idle_fingers_wait_near_their_next_key_in_hand_order():
     assert x[0] == pytest.approx(keyboard.key_centre_x(60))
     assert x[4] == pytest.approx(keyboard.key_centre_x(69) - 0.5 * keyboard.WHITE_KEY_WIDTH)
     assert np.all(np.diff(x) > 0)  # fingers 1..5 left to right in the right hand
+
+
+def test_idle_fingers_keep_their_side_of_the_playing_ones():
+    # Index on 10 and little finger on 12 (hand units), then a leap up for the thumb:
+    # step 3 lets the idle thumb go up to a comfortable thumb-under span beyond the
+    # index (towards 20), but while the index plays it waits on its own side of it.
+    nan = np.nan
+    pos = np.array([[nan, 10.0, nan, nan, 12.0], [20.0, nan, nan, nan, nan]])
+    tips = place_free_fingers(pos, finger_spans("M"))
+    first = tips[0]
+    assert first[1] == 10.0 and first[4] == 12.0  # the playing fingers stay
+    assert np.all(np.diff(first) >= OCCUPIED - 1e-12)
+    assert first[0] == pytest.approx(10.0 - OCCUPIED)
 
 
 def test_left_hand_is_mirrored():

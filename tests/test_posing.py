@@ -35,17 +35,33 @@ def fingered(hand, pitches, fingers, t, roll=0, flags=()):
 
 def assert_reachable(poses, skip=()):
     """Every instructed finger reaches its key by the rig's own forward kinematics, with
-    every joint inside the rig's limits."""
+    every joint inside the rig's limits; the instructed fingers are those that play or
+    hold a key of the pose's chord, and their targets are on those keys' centres.
+    Returns the number of fingers checked (never 0)."""
+    checked = 0
+    assert len(poses) > len(set(skip)), "no pose to check"
     for i, pose in enumerate(poses):
         if i in skip:
             continue
         geo = hg.hand_geometry(SIZE, pose.hand)
         r = euler_matrices(np.array(pose.wrist.rotation))
-        for f, angles in key_pose_angles(pose, SIZE).items():
+        # the pitch each finger plays or holds, as the fingering gave it
+        pitch = dict(zip(pose.source.fingers, pose.source.chord.pitches))
+        pitch.update({f: n.pitch for n, f in pose.source.held if f not in pitch})
+        instructed = {f for f in range(1, 6) if pose.instructed[f - 1]}
+        assert instructed == set(pitch) == set(pose.source.instructed), (i, instructed, pitch)
+        angles_of = key_pose_angles(pose, SIZE)
+        assert set(angles_of) == instructed, (i, set(angles_of), instructed)
+        for f, angles in angles_of.items():
+            assert pose.fingertips[f - 1][0] == pytest.approx(float(keyboard.key_centre_x(pitch[f])), abs=1e-9), (
+                i, f, pitch[f])
             finger = geo.finger(f)
             assert hg.within_limits(finger, angles, tol_deg=0.0), (i, f, angles)
             pad = np.array(pose.wrist.position) + r @ hg.forward_kinematics(finger, angles)[-1]
             assert np.linalg.norm(pad - pose.fingertips[f - 1]) < 1e-4, (i, f)
+            checked += 1
+    assert checked > 0
+    return checked
 
 
 def test_coupled_ik_is_exact_for_the_rig_and_mirrors_to_the_left_hand():
@@ -82,7 +98,7 @@ def test_analytic_jacobians_match_finite_differences():
         step = np.zeros_like(pos)
         step[:, k] = h
         numeric = (problem.margins(pos + step, idx, False)[1] - val) / h
-        assert np.allclose(numeric, jac[:, :, k], atol=1e-3 * max(1, np.abs(jac).max()))
+        assert np.allclose(numeric, jac[:, :, k], rtol=1e-3, atol=1e-4), np.abs(numeric - jac[:, :, k]).max()
     f = O._objective(problem, idx, pos, (pos[:1] + 0.01, rot[:1]), 1.0)
     x = np.random.default_rng(1).normal(size=9)
     value, grad = f(x)
@@ -94,7 +110,11 @@ def test_contact_points_follow_the_keys():
     white = contact_points(MODEL, [60, 64, 67], [1, 3, 5])  # C E G: no black key
     assert np.allclose(white[:, 0], keyboard.key_centre_x([60, 64, 67]))
     assert 0.01 < white[0, 1] < white[1, 1] < keyboard.BLACK_KEY_FRONT_Y  # thumb nearest the front
-    assert np.allclose(white[:, 2], -keyboard.KEY_DIP * (keyboard.KEY_PIVOT_Y - white[:, 1]) / keyboard.KEY_PIVOT_Y)
+    # on the pressed key's top: the plane turned about the pivot (the key object's own
+    # motion), which drops KEY_DIP at the front edge linearly to within 0.03 mm
+    assert np.allclose(white[:, 2], keyboard.key_top_z([60, 64, 67], white[:, 1], keyboard.KEY_PRESS_ANGLE), atol=1e-12)
+    assert np.allclose(white[:, 2], -keyboard.KEY_DIP * (keyboard.KEY_PIVOT_Y - white[:, 1]) / keyboard.KEY_PIVOT_Y,
+                       atol=5e-5)
     mixed = contact_points(MODEL, [64, 68, 71], [1, 3, 5])  # E G# B: E and B move in
     assert mixed[0, 1] > white[0, 1] and mixed[2, 1] >= C.WHITE_CONTACT_Y_NEAR_BLACK
     assert keyboard.BLACK_KEY_FRONT_Y < mixed[1, 1] < keyboard.BLACK_KEY_FRONT_Y + keyboard.BLACK_KEY_LENGTH / 2
@@ -157,6 +177,8 @@ def test_thumb_under_moves_and_turns_the_wrist_before_the_crossing():
     assert e.wrist.position[0] > e_plain.wrist.position[0]  # towards F
     # The thumb waits beyond the middle finger, under the hand, for F.
     assert e.fingertips[0][0] > e.fingertips[2][0] - keyboard.WHITE_KEY_WIDTH
+    # ... exactly over F, its next key (crossover.apply), not merely within a white key of it
+    assert not e.instructed[0] and e.fingertips[0][0] == pytest.approx(float(keyboard.key_centre_x(65)), abs=1e-12)
     assert_reachable(crossing.initial)
 
 
@@ -166,6 +188,11 @@ def test_finger_over_the_thumb_keeps_the_thumb_on_its_key():
               for i, (p, f) in enumerate(zip(pitches, fingers))]
     poses = pose_hand(HandPlan("R", tuple(chords)), SIZE)
     assert poses.initial[4].technique == "finger_over"
+    # The crossing finger 3 waits over its next key, B3, while the thumb plays C4.
+    for pose in (poses.initial[4], poses.optimised[4]):
+        assert pose.instructed == (True, False, False, False, False)
+        assert pose.fingertips[2][0] == pytest.approx(float(keyboard.key_centre_x(59)), abs=1e-12)
+        assert pose.fingertips[0][0] == pytest.approx(float(keyboard.key_centre_x(60)), abs=1e-12)
     assert poses.initial[4].wrist.position[0] < pose_hand(
         HandPlan("R", tuple(chords[:5])), SIZE, optimise_poses=False).initial[4].wrist.position[0]
     assert_reachable(poses.optimised)
@@ -185,16 +212,18 @@ def test_a_thumb_under_flag_on_a_jump_moves_no_waiting_finger_across_the_hand():
     assert_reachable(poses.optimised)
 
 
-def test_waiting_fingers_keep_their_side_of_the_playing_ones():
-    # Waiting places from the fingering that put a left thumb left of the index and the
-    # ring finger right of the middle one: posing keeps the hand's finger order.
-    c = fingered("L", [67, 71], [5, 2], 0.0)
-    x = (keyboard.key_centre_x(69), c.finger_x[1], keyboard.key_centre_x(64), keyboard.key_centre_x(72),
-         c.finger_x[4])
-    tips, instructed, _ = chord_targets(MODEL, FingeredChord(c.chord, c.fingers, x, 0.0, frozenset()))
-    u = -tips[:, 0]  # left hand: thumb highest
-    assert (np.diff(u) >= C.WAITING_GAP - 1e-12).all()
-    assert tips[1, 0] == keyboard.key_centre_x(71) and tips[4, 0] == keyboard.key_centre_x(67)
+def test_a_finger_crossing_over_to_a_black_key_waits_above_it():
+    # down: G F E D C, then 3 over the thumb to B-flat: while the thumb plays C4 the
+    # crossing finger waits HOVER_Z above the black key's top, not inside the key
+    pitches, fingers = [67, 65, 64, 62, 60, 58], [5, 4, 3, 2, 1, 3]
+    chords = [fingered("R", [p], [f], 0.25 * i, flags=(fm.FINGER_OVER,) if i == 5 else ())
+              for i, (p, f) in enumerate(zip(pitches, fingers))]
+    pose = pose_hand(HandPlan("R", tuple(chords)), SIZE).initial[4]
+    assert pose.technique == "finger_over"
+    x, y, z = pose.fingertips[2]
+    assert x == pytest.approx(float(keyboard.key_centre_x(58)), abs=1e-12)
+    assert z == pytest.approx(float(keyboard.key_top_z(58, y)) + C.HOVER_Z, abs=1e-12)
+    assert z > keyboard.BLACK_KEY_HEIGHT
 
 
 def test_rolled_chord_shifts_the_wrist_by_eq11():
@@ -208,7 +237,18 @@ def test_rolled_chord_shifts_the_wrist_by_eq11():
     shifted = arpeggio.shift(MODEL, tips, order, pos[0], rot[0])
     assert np.allclose(shifted[1:], pos[0, 1:]) and abs(shifted[0] - pos[0, 0]) <= 0.02 + 1e-9
     before = abs(arpeggio.eq11_residual(MODEL, tips, 5, 1, pos[0], rot[0]))
-    assert abs(arpeggio.eq11_residual(MODEL, tips, 5, 1, shifted, rot[0])) <= before
+    after = abs(arpeggio.eq11_residual(MODEL, tips, 5, 1, shifted, rot[0]))
+    assert after <= before
+    # A real shift: eq. 11 gets strictly closer to holding (an identity shift would not).
+    assert after < before - 1e-3 and abs(shifted[0] - pos[0, 0]) > 1e-3
+    # The posed wrist differs from the same chord struck together (roll 0), in the
+    # direction of the shift (mirrored back into the left hand's keyboard frame).
+    flat = fingered("L", [48, 55, 60, 64], [5, 3, 2, 1], 0.0, roll=0)
+    rolled_x = pose_hand(HandPlan("L", (chord,)), SIZE, optimise_poses=False).initial[0].wrist.position[0]
+    flat_pose = pose_hand(HandPlan("L", (flat,)), SIZE, optimise_poses=False).initial[0]
+    assert flat_pose.technique == ""
+    direction = np.sign(mirror_points(shifted)[0] - mirror_points(pos[0])[0])
+    assert direction != 0 and (rolled_x - flat_pose.wrist.position[0]) * direction > 1e-6
 
 
 def test_an_unreachable_span_is_reported_and_gets_the_closest_pose():
