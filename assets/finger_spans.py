@@ -15,7 +15,7 @@ paper's d(a, b)), and an octave is 12 semitones over 7 white keys, so one semito
 ``finger_spans(size)`` stretches the table for other hands.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -37,6 +37,21 @@ PARNCUTT_1997_SEMITONES = {
     (4, 5): (1, 1, 1, 2, 3, 5),
 }
 
+# Where our rig is narrower than the table: how close (white-key widths between key
+# centres, medium hand) the pads of two fingers held together can come. Parncutt et al.
+# allow 2-4 on a second and 2-5 on a third (MinPrac 1 and 2 semitones); with the rig's
+# MCP adduction limits (``hand_geometry._MCP_DEVIATION``, index +10, little -10 deg)
+# the index and the little or ring finger do not converge that far (a real hand lets the
+# fingers between them ride up and over; ours keeps them side by side). Measured with
+# the posing stage's model of the rig (every two-finger chord of every pair, interval
+# and key colour, ``tests/test_posing.py``): 2-4 fails up to a whole tone of black
+# keys (1.2) and reaches from 1.36; 2-5 fails up to a major third of black keys (2.29)
+# and reaches from 2.36; the thumb and the little finger on a second or a minor third
+# (up to 1.76, D#-F#) are at the edge of the thumb's CMC and the little finger's
+# adduction range, met or not by the solver's luck. Other pairs reach everything the
+# table allows.
+RIG_MIN_SPAN_KEYS = {(1, 5): 1.8, (2, 4): 1.3, (2, 5): 2.33}
+
 
 @dataclass(frozen=True)
 class FingerSpans:
@@ -52,6 +67,8 @@ class FingerSpans:
     max_comf: np.ndarray
     max_prac: np.ndarray
     scale: float
+    # The rig's own minimum (RIG_MIN_SPAN_KEYS) for fingers held together, 0 elsewhere.
+    min_rig: np.ndarray = field(default_factory=lambda: np.zeros((6, 6)))
 
 
 def finger_spans(size: HandSize | str | float = "M") -> FingerSpans:
@@ -59,7 +76,10 @@ def finger_spans(size: HandSize | str | float = "M") -> FingerSpans:
     tables = np.full((6, 6, 6), np.nan)
     for (a, b), limits in PARNCUTT_1997_SEMITONES.items():
         tables[:, a, b] = np.asarray(limits) * WHITE_KEYS_PER_SEMITONE * size.scale
-    return FingerSpans(*tables, scale=size.scale)
+    min_rig = np.zeros((6, 6))
+    for (a, b), keys in RIG_MIN_SPAN_KEYS.items():
+        min_rig[a, b] = keys * size.scale
+    return FingerSpans(*tables, scale=size.scale, min_rig=min_rig)
 
 
 # The relaxed hand lays fingers 1..5 over neighbouring white keys: Zhu et al. 2012,

@@ -27,7 +27,7 @@ from ..assets.finger_spans import (
     FingerSpans,
 )
 from ..score.model import Chord, Note
-from .pair_cost import UNPLAYABLE, pair_cost
+from .pair_cost import UNPLAYABLE, beyond_reach, pair_cost
 
 OCTAVE = 12  # semitones
 MAX_CHOICES = 10  # C(5, 2) = C(5, 3): the widest layer
@@ -147,6 +147,16 @@ def node_costs(u: np.ndarray, black: np.ndarray, spans: FingerSpans) -> np.ndarr
     combos = COMBOS[u.shape[1]]
     gaps = np.diff(u, axis=1)[:, None, :]
     cost = pair_cost(combos[:, :-1], combos[:, 1:], gaps, spans).sum(axis=2)
+    # Eq. 1 sums the cost over neighbouring fingers, but what a hand can hold at all
+    # holds for every two fingers of the chord: the practical maximum (1-5 on a tenth is
+    # out of reach even when 1-2 and 2-5 are not) and the rig's minimum.
+    for i, j in combinations(range(u.shape[1]), 2):
+        a, b = combos[:, i], combos[:, j]
+        d = u[:, None, j] - u[:, None, i]
+        out = d < spans.min_rig[a, b] - 1e-9
+        if j > i + 1:  # neighbours' maximum is in pair_cost already
+            out |= beyond_reach(a, b, d, spans)
+        cost += UNPLAYABLE * out
     cost += THUMB_ON_BLACK * ((combos == 1) & black[:, None, :]).sum(axis=2)
     cost += FIFTH_ON_BLACK * ((combos == 5) & black[:, None, :]).sum(axis=2)
     return cost

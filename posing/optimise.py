@@ -93,7 +93,7 @@ class Problem:
 
     def margins(self, pos, idx, with_jac=True):
         """c1/c2 margins of chords ``idx`` (k,) at ``pos`` (k, 3): (rows (r,) into idx,
-        values (r, 6), jacobian (r, 6, 3) with respect to that chord's position)."""
+        values (r, c), jacobian (r, c, 3) with respect to that chord's position)."""
         if idx[-1] - idx[0] == len(idx) - 1:  # a window: its rows are one slice
             sel = slice(np.searchsorted(self.rows, idx[0]), np.searchsorted(self.rows, idx[-1], "right"))
         else:
@@ -176,7 +176,7 @@ def _constraints(problem: Problem, idx, origin, free, x0=None, bound=None):
         return cache[key]
 
     where, val, grad = margins(np.zeros(k * 3) if x0 is None else np.asarray(x0, float))
-    keep = np.repeat(free[where][:, None], 6, 1)
+    keep = np.repeat(free[where][:, None], val.shape[1], 1)
     if x0 is not None:
         reach = np.einsum("rcj,j->rc", np.abs(grad), 2 * np.asarray(bound)) / 100
         keep &= val - 3 * reach < 0
@@ -188,9 +188,9 @@ def _constraints(problem: Problem, idx, origin, free, x0=None, bound=None):
 
     def jac(x):
         where, _, grad = margins(x)
-        out = np.zeros((len(where), 6, k, 3))
+        out = np.zeros((len(where), grad.shape[1], k, 3))
         out[np.arange(len(where)), :, where, :] = grad / 100
-        return out.reshape(len(where) * 6, k * 3)[keep]
+        return out.reshape(len(where) * grad.shape[1], k * 3)[keep]
 
     return {"type": "ineq", "fun": values, "jac": jac}, int(keep.sum())
 
@@ -242,7 +242,9 @@ def make_feasible(problem: Problem, pos0, iterations=200):
         jtr = np.zeros((len(idx), 3))
         np.add.at(jtj, where, np.einsum("rci,rcj->rij", grad, grad))
         np.add.at(jtr, where, np.einsum("rci,rc->ri", grad, short))
-        trial = pos[idx] - np.linalg.solve(jtj + mu[:, None, None] * np.eye(3), jtr[..., None])[..., 0]
+        # at least a little relative to J^T J, so that it is not lost in rounding
+        damp = mu + 1e-9 * np.trace(jtj, axis1=1, axis2=2)
+        trial = pos[idx] - np.linalg.solve(jtj + damp[:, None, None] * np.eye(3), jtr[..., None])[..., 0]
         c_trial = cost(idx, trial)[3]
         better = c_trial < c
         pos[idx[better]] = trial[better]
@@ -250,11 +252,11 @@ def make_feasible(problem: Problem, pos0, iterations=200):
         # Done: met, or stalled (LM's damping ran away, or less than 0.1% gained).
         left = (c_trial > 0) & (mu < 1e6) & ~(better & (c - c_trial < 1e-3 * c))
         idx, mu = idx[left], mu[left]
-    worst = worst_margin(problem, pos)
-    infeasible = worst < -FEASIBLE_TOL
-    # Left well short, a chord is out of reach (LM has converged on its least shortfall);
-    # just short, LM may only be slow along a constraint edge: SLSQP settles those.
-    for i in np.nonzero(infeasible & (worst > -C.NEAR_FEASIBLE))[0]:
+    infeasible = worst_margin(problem, pos) < -FEASIBLE_TOL
+    # LM on the shortfalls can stall at a kink of the margins (where and whether depends
+    # on rounding: the same chord was met alone and left short in a batch), so every
+    # chord it leaves short gets an exact SLSQP solve from its initial pose.
+    for i in np.nonzero(infeasible)[0]:
         best = _nearest_feasible(problem, i, pos0[i])
         if best is not None:
             pos[i], infeasible[i] = best, False
@@ -364,6 +366,10 @@ def optimise(problem: Problem, pos0, fixed, w=C.ROTATION_WEIGHT, window=C.WINDOW
             bad = (worst_margin(problem, origin + x.reshape(-1, 3) / 100, idx) < -FEASIBLE_TOL) & free
             if not bad.any():
                 break
+            # again from there, with the chords it left out of reach back at their start
+            x = x.reshape(-1, 3)
+            x[bad] = x0.reshape(-1, 3)[bad]
+            x = x.ravel()
         x = x.reshape(-1, 3)
         x[bad] = x0.reshape(-1, 3)[bad]
         if objective(x.ravel())[0] > objective(x0)[0]:  # never worse than the start

@@ -227,13 +227,15 @@ def test_a_finger_crossing_over_to_a_black_key_waits_above_it():
 
 
 def test_rolled_chord_shifts_the_wrist_by_eq11():
-    # The paper's example: C3 G3 C4 E4 with the left hand's 5 3 2 1, rolled upwards.
-    chord = fingered("L", [48, 55, 60, 64], [5, 3, 2, 1], 0.0, roll=1)
+    # The paper's example is C3 G3 C4 E4 with the left hand's 5 3 2 1, rolled upwards: a
+    # tenth, beyond the medium hand's reach (Parncutt's 1-5 maximum is 15 semitones), so
+    # its lower three notes, C3 G3 C4 with 5 2 1, which the hand reaches.
+    chord = fingered("L", [48, 55, 60], [5, 2, 1], 0.0, roll=1)
     assert pose_hand(HandPlan("L", (chord,)), SIZE, optimise_poses=False).initial[0].technique == "arpeggio"
     tips, instructed, _ = chord_targets(MODEL, chord)
     tips = mirror_points(tips)  # posing works in the right hand's frame
     pos, rot = wrist.initial_pose(MODEL, SIZE, tips[None], instructed[None])
-    order = [5, 3, 2, 1]  # roll order: C3 first
+    order = [5, 2, 1]  # roll order: C3 first
     shifted = arpeggio.shift(MODEL, tips, order, pos[0], rot[0])
     assert np.allclose(shifted[1:], pos[0, 1:]) and abs(shifted[0] - pos[0, 0]) <= 0.02 + 1e-9
     before = abs(arpeggio.eq11_residual(MODEL, tips, 5, 1, pos[0], rot[0]))
@@ -243,7 +245,7 @@ def test_rolled_chord_shifts_the_wrist_by_eq11():
     assert after < before - 1e-3 and abs(shifted[0] - pos[0, 0]) > 1e-3
     # The posed wrist differs from the same chord struck together (roll 0), in the
     # direction of the shift (mirrored back into the left hand's keyboard frame).
-    flat = fingered("L", [48, 55, 60, 64], [5, 3, 2, 1], 0.0, roll=0)
+    flat = fingered("L", [48, 55, 60], [5, 2, 1], 0.0, roll=0)
     rolled_x = pose_hand(HandPlan("L", (chord,)), SIZE, optimise_poses=False).initial[0].wrist.position[0]
     flat_pose = pose_hand(HandPlan("L", (flat,)), SIZE, optimise_poses=False).initial[0]
     assert flat_pose.technique == ""
@@ -350,3 +352,42 @@ def test_posing_reaches_every_span_the_fingering_may_emit(size):
             t += 1.0
     poses = pose_hand(HandPlan("R", tuple(chords)), hand_size(size))
     assert poses.infeasible == ()
+
+
+def _close_pairs(spans, rig_minimum=True):
+    """Two-finger chords of every pair on keys 1-4 semitones apart, from each key of an
+    octave, that the fingering may emit (node cost below UNPLAYABLE)."""
+    from dataclasses import replace
+
+    from piano_anim.fingering.pair_cost import UNPLAYABLE
+    from piano_anim.fingering.trellis import COMBOS, hand_units, node_costs
+
+    if not rig_minimum:
+        spans = replace(spans, min_rig=np.zeros((6, 6)))
+    chords, t = [], 0.0
+    for a, b in [tuple(map(int, c)) for c in COMBOS[2]]:
+        combo = next(i for i, c in enumerate(COMBOS[2]) if tuple(c) == (a, b))
+        for k in range(1, 5):
+            for low in range(60, 72):
+                pitches = np.array([low, low + k])
+                cost = node_costs(hand_units(pitches, "R")[None], keyboard.is_black(pitches)[None], spans)
+                if cost[0, combo] < UNPLAYABLE:
+                    chords.append(fingered("R", pitches, [a, b], t))
+                    t += 1.0
+    return chords
+
+
+def test_posing_reaches_every_close_span_the_fingering_may_emit():
+    """The other end of the spans: fingers held close together. Parncutt's table allows
+    2-5 on a third, which the rig cannot converge to; with the rig's minima
+    (assets.finger_spans.RIG_MIN_SPAN_KEYS) every close chord the fingering may emit is
+    reached, and without them some are not."""
+    from piano_anim.assets.finger_spans import finger_spans
+
+    spans = finger_spans(SIZE)
+    chords = _close_pairs(spans)
+    poses = pose_hand(HandPlan("R", tuple(chords)), SIZE, optimise_poses=False)
+    assert len(chords) > 300 and poses.infeasible == ()
+    table_only = _close_pairs(spans, rig_minimum=False)
+    unreached = pose_hand(HandPlan("R", tuple(table_only)), SIZE, optimise_poses=False).infeasible
+    assert {(2, 4), (2, 5)} <= {table_only[i].fingers for i in unreached}
