@@ -252,11 +252,11 @@ def make_feasible(problem: Problem, pos0, iterations=200):
         # Done: met, or stalled (LM's damping ran away, or less than 0.1% gained).
         left = (c_trial > 0) & (mu < 1e6) & ~(better & (c - c_trial < 1e-3 * c))
         idx, mu = idx[left], mu[left]
-    infeasible = worst_margin(problem, pos) < -FEASIBLE_TOL
-    # LM on the shortfalls can stall at a kink of the margins (where and whether depends
-    # on rounding: the same chord was met alone and left short in a batch), so every
-    # chord it leaves short gets an exact SLSQP solve from its initial pose.
-    for i in np.nonzero(infeasible)[0]:
+    worst = worst_margin(problem, pos)
+    infeasible = worst < -FEASIBLE_TOL
+    # Left well short, a chord is out of reach (LM has converged on its least shortfall);
+    # just short, LM may only be slow along a constraint edge: SLSQP settles those.
+    for i in np.nonzero(infeasible & (worst > -C.NEAR_FEASIBLE))[0]:
         best = _nearest_feasible(problem, i, pos0[i])
         if best is not None:
             pos[i], infeasible[i] = best, False
