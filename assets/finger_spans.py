@@ -44,13 +44,13 @@ PARNCUTT_1997_SEMITONES = {
 # the index and the little or ring finger do not converge that far (a real hand lets the
 # fingers between them ride up and over; ours keeps them side by side). Measured with
 # the posing stage's model of the rig (every two-finger chord of every pair, interval
-# and key colour, ``tests/test_posing.py``): 2-4 fails up to a whole tone of black
-# keys (1.2) and reaches from 1.36; 2-5 fails up to a major third of black keys (2.29)
-# and reaches from 2.36; the thumb and the little finger on a second or a minor third
+# and key colour, ``tests/test_posing.py``): 2-4 fails on two white keys side by side
+# (1.0) and reaches from 1.2; 2-5 fails up to a third of white keys (2.0) and reaches
+# from 2.29; the thumb and the little finger on a second or a minor third
 # (up to 1.76, D#-F#) are at the edge of the thumb's CMC and the little finger's
 # adduction range, met or not by the solver's luck. Other pairs reach everything the
 # table allows.
-RIG_MIN_SPAN_KEYS = {(1, 5): 1.8, (2, 4): 1.3, (2, 5): 2.33}
+RIG_MIN_SPAN_KEYS = {(1, 5): 1.8, (2, 4): 1.2, (2, 5): 2.2}
 
 
 @dataclass(frozen=True)

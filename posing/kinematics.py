@@ -64,45 +64,6 @@ def to_world(h, loc, r, side):
     return mirror_points(p) if side == "L" else p
 
 
-# Scale of ``swing_margin`` (1 - rho^2): its gradient near the limit is then at most
-# about half that of the angle margins (radians); at 0.25 or more SLSQP's line search
-# failed on windows where it is active.
-_SWING_SCALE = 0.05
-
-
-def swing_margin(phi, gamma, phi_lim, gamma_lim):
-    """How far a base joint with Euler flexion ``phi`` and side angle ``gamma`` is inside
-    Blender's IK limit, and its derivatives wrt phi and gamma. Blender's IK solver
-    (intern/iksolver, IK_QSwingSegment / IK_QSphericalSegment with EllipseClamp) does not
-    hold a joint limited about X and Z to the rectangle of its Euler limits: it clamps the
-    swing (the rotation taking the bone's axis Y to its direction) to an ellipse per
-    quadrant, in the swing quaternion's X and Z components, with semi-axes sin(limit / 2)
-    of the limits on that side. The corners of the rectangle (an extended finger turned
-    sideways) are outside it: targets there the rig's IK does not reach (measured 3-4 mm
-    short). Margin: _SWING_SCALE * (1 - rho^2), rho the ellipse's normalised radius."""
-    sp, cp, sg, cg = np.sin(phi), np.cos(phi), np.sin(gamma), np.cos(gamma)
-    dx, dy, dz = -sg * cp, cg * cp, sp  # the bone's direction (hand_geometry Euler XYZ)
-    # swing quaternion components: qx^2 = dz^2 / den, qz^2 = dx^2 / den; den -> 0 for a
-    # bone turned right back, far outside any limit (held at 0.5: a turn of ~140 deg)
-    den = np.maximum(2 * (1 + dy), 0.5)
-    # Semi-axes from the limits (already ANGLE_MARGIN inside the rig's) less one margin
-    # more: otherwise the ellipse touches the rectangle of the angle margins where it
-    # crosses the axes, and two tangent active constraints stall SLSQP.
-    m = np.radians(C.ANGLE_MARGIN)
-    ax = np.sin((np.where(phi >= 0, phi_lim[:, 1], -phi_lim[:, 0]) - m) / 2) ** 2
-    az = np.sin((np.where(gamma >= 0, gamma_lim[:, 1], -gamma_lim[:, 0]) - m) / 2) ** 2
-    rho2 = (dz * dz / ax + dx * dx / az) / den
-    # derivatives of dx, dy, dz wrt phi and gamma
-    dxp, dyp, dzp = sg * sp, -cg * sp, cp
-    dxg, dyg = -cg * cp, -sg * cp
-    held = 2 * (1 + dy) < 0.5
-    dyp, dyg = np.where(held, 0.0, dyp), np.where(held, 0.0, dyg)
-    drho_p = (2 * (dz * dzp / ax + dx * dxp / az) - rho2 * 2 * dyp) / den
-    drho_g = (2 * (dx * dxg / az) - rho2 * 2 * dyg) / den
-    rho = np.sqrt(np.maximum(rho2, 1e-12))
-    return _SWING_SCALE * (1 - rho), -_SWING_SCALE * drho_p / (2 * rho), -_SWING_SCALE * drho_g / (2 * rho)
-
-
 def _planar(lengths, k, theta):
     """Pad relative to the base in the finger's (Y, Z) plane, base flexion 0."""
     l1, l2, l3 = lengths
@@ -160,10 +121,9 @@ class HandModel:
         return d[:, None] * np.column_stack([-np.sin(gamma) * np.cos(beta), np.cos(gamma) * np.cos(beta), np.sin(beta)])
 
     def margins(self, local, fingers):
-        """c1 and c2 as margins that are >= 0 when met: (n, 7) = gamma - lo, hi - gamma,
+        """c1 and c2 as margins that are >= 0 when met: (n, 6) = gamma - lo, hi - gamma,
         phi - lo, hi - phi, d - d_min, d_max - d (radians, and metres x 10 so one mm
-        weighs like a few tenths of a degree), the base joint's swing inside the rig's IK
-        limit (``swing_margin``), and their gradients (n, 7, 3) wrt local."""
+        weighs like a few tenths of a degree), and their gradients (n, 6, 3) wrt local."""
         lx, ly, lz = local[:, 0], local[:, 1], local[:, 2]
         u2 = lx * lx + ly * ly
         u = np.sqrt(u2)
@@ -179,18 +139,11 @@ class HandModel:
         g_beta = (u[:, None] * np.array([0.0, 0.0, 1.0]) - lz[:, None] * du) / (d * d)[:, None]
         g_phi = g_beta - dalpha[:, None] * g_d
         gl, pl, dl = self.gamma_lim[fingers], self.phi_lim[fingers], self.d_lim[fingers]
-        swing, d_swing_phi, d_swing_gamma = swing_margin(phi, gamma, pl, gl)
-        # The thumb's CMC also turns about its own axis in the rig's IK (the model keeps
-        # that at 0), which changes its swing; its limits stay the Euler rectangle.
-        thumb = fingers == 0
-        swing = np.where(thumb, _SWING_SCALE, swing)
-        d_swing_phi, d_swing_gamma = np.where(thumb, 0.0, d_swing_phi), np.where(thumb, 0.0, d_swing_gamma)
         val = np.stack(
             [gamma - gl[:, 0], gl[:, 1] - gamma, phi - pl[:, 0], pl[:, 1] - phi,
-             10 * (d - dl[:, 0]), 10 * (dl[:, 1] - d), swing], 1
+             10 * (d - dl[:, 0]), 10 * (dl[:, 1] - d)], 1
         )
-        g_swing = d_swing_phi[:, None] * g_phi + d_swing_gamma[:, None] * g_gamma
-        grad = np.stack([g_gamma, -g_gamma, g_phi, -g_phi, 10 * g_d, -10 * g_d, g_swing], 1)
+        grad = np.stack([g_gamma, -g_gamma, g_phi, -g_phi, 10 * g_d, -10 * g_d], 1)
         return val, grad
 
     def to_local(self, pads_hand, fingers):

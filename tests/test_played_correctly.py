@@ -58,10 +58,8 @@ def test_no_fingertip_sinks_into_a_key(report):
 
 def test_fingertip_pads_of_a_hand_keep_apart(report):
     # free fingertips keep motion.constants.MIN_MOVING_GAP across x from their
-    # neighbours (fingertips._spaced_free_moves); before, pads came within 6 mm here.
-    # The closest is the thumb passing under the index (R 1-2 at 9.2 s): 10.3 mm, 9.2 mm
-    # since the base joints' IK swing limit (posing.kinematics.swing_margin) moved the wrist
-    assert report.min_tip_distance_mm >= 9.0, report.min_tip_pair
+    # neighbours (fingertips._spaced_free_moves); before, pads came within 6 mm here
+    assert report.min_tip_distance_mm >= 10.0, report.min_tip_pair
 
 
 def test_every_joint_stays_within_its_limits(report):
