@@ -15,7 +15,7 @@ paper's d(a, b)), and an octave is 12 semitones over 7 white keys, so one semito
 ``finger_spans(size)`` stretches the table for other hands.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -44,13 +44,15 @@ PARNCUTT_1997_SEMITONES = {
 # the index and the little or ring finger do not converge that far (a real hand lets the
 # fingers between them ride up and over; ours keeps them side by side). Measured with
 # the posing stage's model of the rig (every two-finger chord of every pair, interval
-# and key colour, ``tests/test_posing.py``): 2-4 fails on two white keys side by side
-# (1.0) and reaches from 1.2; 2-5 fails up to a third of white keys (2.0) and reaches
-# from 2.29; the thumb and the little finger on a second or a minor third
-# (up to 1.76, D#-F#) are at the edge of the thumb's CMC and the little finger's
-# adduction range, met or not by the solver's luck. Other pairs reach everything the
-# table allows.
-RIG_MIN_SPAN_KEYS = {(1, 5): 1.8, (2, 4): 1.2, (2, 5): 2.2}
+# and key colour, ``tests/test_posing.py``), which keeps ANGLE_MARGIN (1 deg) inside
+# every limit: 2-4 fails on two white keys side by side (1.0; within that margin of
+# the rig's limits) and reaches from 1.2; 2-5 fails up to a third of white keys (2.0,
+# also without the margin) and reaches from 2.29; the thumb and the little finger on a
+# second or a minor third (up to 1.76, D#-F#) are at the edge of the thumb's CMC and the
+# little finger's adduction range, met or not by the solver's luck (for the small hand
+# too, whose scaled minimum must stay above 1.76: hence 2.0). Other pairs reach
+# everything the table allows.
+RIG_MIN_SPAN_KEYS = {(1, 5): 2.0, (2, 4): 1.2, (2, 5): 2.2}
 
 
 @dataclass(frozen=True)
@@ -67,8 +69,7 @@ class FingerSpans:
     max_comf: np.ndarray
     max_prac: np.ndarray
     scale: float
-    # The rig's own minimum (RIG_MIN_SPAN_KEYS) for fingers held together, 0 elsewhere.
-    min_rig: np.ndarray = field(default_factory=lambda: np.zeros((6, 6)))
+    min_rig: np.ndarray  # the rig's own minimum (RIG_MIN_SPAN_KEYS) for fingers held together, 0 elsewhere
 
 
 def finger_spans(size: HandSize | str | float = "M") -> FingerSpans:

@@ -42,7 +42,7 @@ class Playability:
     unfingered: int = 0  # notes of the input neither fingered nor reported as left out
     left_out: int = 0  # notes reported as left out
     moved: int = 0  # notes reported as moved to the other hand
-    beyond_reach: int = 0  # neighbouring fingers of a chord further apart than the hand
+    beyond_reach: int = 0  # two fingers of a chord further apart than the hand
     no_time_to_move: int = 0  # a finger on two different keys in a row without time
     # The same chord (two notes or more) or single note struck again right after with
     # other fingers (see repeated_refingered). Not a problem of playability: the
@@ -101,10 +101,10 @@ class SameFinger:
         return self.after.start - self.before.start
 
 
-def same_finger_in_legato(plan: FingeringPlan, within=LIFT_AND_MOVE_S) -> list[SameFinger]:
+def same_finger_in_legato(plan: FingeringPlan) -> list[SameFinger]:
     """Notes played by the finger that played a different key in the chord event just
-    before, less than ``within`` seconds earlier (between the onsets: no time to lift the
-    finger and move it, trellis.LIFT_AND_MOVE_S), where no rule allows it (see
+    before, less than trellis.LIFT_AND_MOVE_S earlier (between the onsets: no time to
+    lift the finger and move it), where no rule allows it (see
     trellis.reuse_exempt_pitches): not a slide off a black key to the white key beside
     it, not a leap of an octave or more or wider than the relaxed hand. Onsets further
     apart (a rest, a long note) leave the hand time. What a teacher marks as a fault in
@@ -114,7 +114,7 @@ def same_finger_in_legato(plan: FingeringPlan, within=LIFT_AND_MOVE_S) -> list[S
     for hand, hand_plan in plan.hands.items():
         chords = hand_plan.chords
         for a, b in zip(chords, chords[1:]):
-            if b.chord.start - a.chord.start >= within - GAP_TOLERANCE_S:
+            if b.chord.start - a.chord.start >= LIFT_AND_MOVE_S - GAP_TOLERANCE_S:
                 continue
             old = dict(zip(a.fingers, a.chord.notes))
             for note, f in zip(b.chord.notes, b.fingers):
@@ -137,7 +137,8 @@ def playability(plan: FingeringPlan, notes) -> Playability:
             if np.any(np.diff(fingers) <= 0):
                 out_of_order += 1
             elif len(pairs) > 1:
-                beyond += int(beyond_reach(fingers[:-1], fingers[1:], np.diff(u), spans).sum())
+                i, j = np.triu_indices(len(pairs), 1)  # every two fingers, as the trellis holds them
+                beyond += int(beyond_reach(fingers[i], fingers[j], u[j] - u[i], spans).sum())
             if previous is not None:
                 before = {f: n for n, f in previous}
                 onset = fc.chord.start

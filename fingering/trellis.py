@@ -244,8 +244,9 @@ def _thumb_black_by_white_step(thumb_black, thumb_pitch, other_pitch, other_blac
     return (thumb_black & (white & step).any(axis=3)).astype(float)
 
 
-def _crossing_cost(prev, nxt, a, b):
-    """C_c of finger a (prev) and finger b (next), one of them the thumb, passing."""
+def _crossing_cost(prev, nxt, a, b, interval):
+    """C_c of finger a (prev) and finger b (next), one of them the thumb, passing;
+    ``interval``: semitones between their keys."""
     finger = a if b == 0 else b  # 0-based: 1 index, 2 middle, 3 ring
     p_black, n_black = prev["black"][:, :, None, a], nxt["black"][:, None, :, b]
     # The thumb passes most easily from or to a long finger on a black key, which
@@ -256,30 +257,35 @@ def _crossing_cost(prev, nxt, a, b):
     level = np.where(finger_on_black & ~thumb_on_black, 0.0, CROSS_SAME_LEVEL)
     # It also passes most easily across a semitone (E-F, B-C), which key centres, a
     # white key apart either way, do not show.
-    interval = np.abs(nxt["pitch"][:, None, :, b] - prev["pitch"][:, :, None, a])
     base = CROSS_COST + CROSS_PER_FINGER * (finger - 1)
     return np.minimum(base + level + CROSS_WIDER * (interval > 1), JUMP_COST)
 
 
-def reuse_exempt(prev: dict, nxt: dict, spans: FingerSpans) -> np.ndarray:
-    """Per finger (T, m, k, 5): a finger going from its key in ``prev`` to its key in
-    ``nxt`` may do so in a hurry (see LIFT_AND_MOVE_S): it slides off a black key to the
-    white key a semitone away, or it leaps an octave or more, or further than the
+def _hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans: FingerSpans):
+    """A finger going from key ``p_pitch`` (black ``p_black``, hand units ``p_pos``) to
+    ``n_pitch`` may do so in a hurry (see LIFT_AND_MOVE_S): it slides off a black key to
+    the white key a semitone away, or it leaps an octave or more, or further than the
     relaxed hand spans from thumb to little finger: the hand moves anyway (octave leaps
-    5-5 or 1-1 in the bass, and for any hand size)."""
-    p_pitch, n_pitch = prev["pitch"][:, :, None, :], nxt["pitch"][:, None, :, :]
-    slide = prev["black"][:, :, None, :] & ~nxt["black"][:, None, :, :] & (np.abs(n_pitch - p_pitch) == 1)
+    5-5 or 1-1 in the bass, and for any hand size). Broadcasting arrays; pitch -1 (and
+    position NaN) where a finger does not play."""
+    interval = np.abs(n_pitch - p_pitch)
+    slide = p_black & ~n_black & (interval == 1)
     with np.errstate(invalid="ignore"):  # NaN where a finger does not play
-        leap = np.abs(nxt["pos"][:, None, :, :] - prev["pos"][:, :, None, :]) > spans.max_rel[1, 5]
-    octave = (p_pitch >= 0) & (n_pitch >= 0) & (np.abs(n_pitch - p_pitch) >= OCTAVE)
+        leap = np.abs(n_pos - p_pos) > spans.max_rel[1, 5]
+    octave = (p_pitch >= 0) & (n_pitch >= 0) & (interval >= OCTAVE)
     return slide | leap | octave
 
 
+def reuse_exempt(prev: dict, nxt: dict, spans: FingerSpans) -> np.ndarray:
+    """_hurry_exempt per finger (T, m, k, 5), from its key in ``prev`` to its key in ``nxt``."""
+    return _hurry_exempt(prev["pitch"][:, :, None, :], nxt["pitch"][:, None, :, :], prev["black"][:, :, None, :],
+                         nxt["black"][:, None, :, :], prev["pos"][:, :, None, :], nxt["pos"][:, None, :, :], spans)
+
+
 def reuse_exempt_pitches(before: int, after: int, hand: str, spans: FingerSpans) -> bool:
-    """reuse_exempt for one finger going from key ``before`` to key ``after``."""
-    slide = bool(_BLACK[before]) and not _BLACK[after] and abs(after - before) == 1
-    leap = abs(float(hand_units(after, hand) - hand_units(before, hand))) > spans.max_rel[1, 5]
-    return slide or leap or abs(after - before) >= OCTAVE
+    """_hurry_exempt for one finger going from key ``before`` to key ``after``."""
+    return bool(_hurry_exempt(np.int64(before), np.int64(after), _BLACK[before], _BLACK[after],
+                              hand_units(before, hand), hand_units(after, hand), spans))
 
 
 def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans) -> dict:
@@ -341,11 +347,10 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
             stretch += np.where(inverted, 0, span)
             if (lo, hi) in ((3, 5), (4, 5)):
                 # Ring finger for a third next to the little finger (RING_BY_LITTLE).
-                interval = np.abs(nxt["pitch"][:, None, :, b] - prev["pitch"][:, :, None, a])
                 wrong = (interval <= 4) if lo == 3 else (interval >= 5)
                 stretch += np.where(inverted | np.isnan(step), 0, RING_BY_LITTLE * wrong)
             if lo == 1 and hi < 5:
-                cross += np.where(inverted, _crossing_cost(prev, nxt, a, b), 0)
+                cross += np.where(inverted, _crossing_cost(prev, nxt, a, b, interval), 0)
                 (thumb_under if b == 0 else finger_over)[...] |= inverted
             else:
                 cross += np.where(inverted, JUMP_COST, 0)

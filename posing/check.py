@@ -3,8 +3,23 @@
 import numpy as np
 
 from ..assets import hand_geometry as hg
-from ..assets.hand_geometry import euler_matrices
 from .kinematics import key_pose_angles
+
+
+def unmet_fingers(pose, size):
+    """(instructed fingers of a ``posing.model.KeyPose`` that the rig's forward
+    kinematics does not put on its target within its joint limits, the joint angles of
+    every instructed finger as ``key_pose_angles`` gives them)."""
+    geo = hg.hand_geometry(size, pose.hand)
+    r = hg.euler_matrices(np.array(pose.wrist.rotation))
+    angles_of = key_pose_angles(pose, size)
+    bad = []
+    for f, angles in angles_of.items():
+        finger = geo.finger(f)
+        pad = np.array(pose.wrist.position) + r @ hg.forward_kinematics(finger, angles)[-1]
+        if not hg.within_limits(finger, angles, tol_deg=0.0) or np.linalg.norm(pad - pose.fingertips[f - 1]) > 1e-4:
+            bad.append(f)
+    return bad, angles_of
 
 
 def unmet_constraints(plan, size):
@@ -13,15 +28,10 @@ def unmet_constraints(plan, size):
     infeasible, and the number of fingers checked."""
     bad, checked = [], 0
     for hand, poses in plan.hands.items():
-        geo = hg.hand_geometry(size, hand)
         for i, pose in enumerate(poses.optimised):
             if i in poses.infeasible:
                 continue
-            r = euler_matrices(np.array(pose.wrist.rotation))
-            for f, angles in key_pose_angles(pose, size).items():
-                finger = geo.finger(f)
-                pad = np.array(pose.wrist.position) + r @ hg.forward_kinematics(finger, angles)[-1]
-                checked += 1
-                if not hg.within_limits(finger, angles, tol_deg=0.0) or np.linalg.norm(pad - pose.fingertips[f - 1]) > 1e-4:
-                    bad.append((hand, i, f))
+            unmet, angles_of = unmet_fingers(pose, size)
+            bad += [(hand, i, f) for f in unmet]
+            checked += len(angles_of)
     return bad, checked

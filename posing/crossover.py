@@ -21,7 +21,7 @@ from ..assets import keyboard
 from ..assets.hand_geometry import euler_matrices
 from ..fingering import model as fm
 from . import constants as C
-from .kinematics import HandModel
+from .kinematics import HandModel, to_hand
 from .model import FINGER_OVER, THUMB_UNDER
 
 _TURNS = np.radians(np.linspace(-30.0, 30.0, 241))
@@ -60,7 +60,7 @@ def anchor_turn(model: HandModel, tip, finger, pos, rot):
     rots = np.repeat(rot[None], len(_TURNS), 0)
     rots[:, 2] += _TURNS
     r = euler_matrices(rots)
-    q = np.einsum("kji,j->ki", r, tip - pos)
+    q = to_hand(tip, pos, r, "R")  # the right hand's frame: posing works in it
     fingers = np.full(len(_TURNS), finger - 1)
     val, _ = model.margins(model.to_local(q, fingers), fingers)
     worst = val.min(1)

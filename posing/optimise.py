@@ -93,7 +93,7 @@ class Problem:
 
     def margins(self, pos, idx, with_jac=True):
         """c1/c2 margins of chords ``idx`` (k,) at ``pos`` (k, 3): (rows (r,) into idx,
-        values (r, c), jacobian (r, c, 3) with respect to that chord's position)."""
+        values (r, 6), jacobian (r, 6, 3) with respect to that chord's position)."""
         if idx[-1] - idx[0] == len(idx) - 1:  # a window: its rows are one slice
             sel = slice(np.searchsorted(self.rows, idx[0]), np.searchsorted(self.rows, idx[-1], "right"))
         else:
@@ -176,7 +176,7 @@ def _constraints(problem: Problem, idx, origin, free, x0=None, bound=None):
         return cache[key]
 
     where, val, grad = margins(np.zeros(k * 3) if x0 is None else np.asarray(x0, float))
-    keep = np.repeat(free[where][:, None], val.shape[1], 1)
+    keep = np.repeat(free[where][:, None], 6, 1)
     if x0 is not None:
         reach = np.einsum("rcj,j->rc", np.abs(grad), 2 * np.asarray(bound)) / 100
         keep &= val - 3 * reach < 0
@@ -188,9 +188,9 @@ def _constraints(problem: Problem, idx, origin, free, x0=None, bound=None):
 
     def jac(x):
         where, _, grad = margins(x)
-        out = np.zeros((len(where), grad.shape[1], k, 3))
+        out = np.zeros((len(where), 6, k, 3))
         out[np.arange(len(where)), :, where, :] = grad / 100
-        return out.reshape(len(where) * grad.shape[1], k * 3)[keep]
+        return out.reshape(len(where) * 6, k * 3)[keep]
 
     return {"type": "ineq", "fun": values, "jac": jac}, int(keep.sum())
 
@@ -270,7 +270,7 @@ def make_feasible(problem: Problem, pos0, iterations=200):
     return pos, infeasible
 
 
-def _stretch_turn(problem: Problem, i, pos_i, turns=None):
+def _stretch_turn(problem: Problem, i, pos_i, turns):
     """The smallest extra turn (yaw, up to STRETCH_YAW) and tilt (roll, up to
     STRETCH_ROLL) with a wrist position near ``pos_i`` at which chord ``i`` is within
     reach. Eq. 5-7 give the orientation of the hand's usual poses; for a wide stretch
@@ -284,16 +284,17 @@ def _stretch_turn(problem: Problem, i, pos_i, turns=None):
     white/black pattern) chord reuses the answer instead of solving again."""
     idx = np.array([i])
     yaw0, roll0 = float(problem.yaw_offset[i]), float(problem.roll[i])
-    key = None
-    if turns is not None:
-        shape = np.round((problem.tips[i] - pos_i) * 1e5).astype(np.int64)  # 0.01 mm
-        key = (shape.tobytes(), problem.instructed[i].tobytes(), round(yaw0, 6), round(roll0, 6),
-               round(float(problem.pitch[i]), 6))
-        if key in turns:
-            return None if turns[key] is None else _apply_turn(problem, i, pos_i, yaw0, roll0, turns[key])
 
     def turn(v):  # v: wrist offset (cm, 3), extra yaw and roll (degrees)
-        return _apply_turn(problem, i, pos_i, yaw0, roll0, v)
+        problem.yaw_offset[i] = yaw0 + np.radians(v[3])
+        problem.roll[i] = roll0 + np.radians(v[4])
+        return pos_i + v[:3] / 100
+
+    shape = np.round((problem.tips[i] - pos_i) * 1e5).astype(np.int64)  # 0.01 mm
+    key = (shape.tobytes(), problem.instructed[i].tobytes(), round(yaw0, 6), round(roll0, 6),
+           round(float(problem.pitch[i]), 6))
+    if key in turns:
+        return None if turns[key] is None else turn(turns[key])
 
     def margins(v):
         pos = turn(v)
@@ -314,18 +315,11 @@ def _stretch_turn(problem: Problem, i, pos_i, turns=None):
             best = v
         if best is not None and not any(start):
             break  # the plain start found one: the nearest turn
-    if key is not None:
-        turns[key] = best
+    turns[key] = best
     if best is None:
         problem.yaw_offset[i], problem.roll[i] = yaw0, roll0
         return None
     return turn(best)
-
-
-def _apply_turn(problem: Problem, i, pos_i, yaw0, roll0, v):
-    problem.yaw_offset[i] = yaw0 + np.radians(v[3])
-    problem.roll[i] = roll0 + np.radians(v[4])
-    return pos_i + v[:3] / 100
 
 
 @single_threaded_blas()
@@ -357,21 +351,19 @@ def optimise(problem: Problem, pos0, fixed, w=C.ROTATION_WEIGHT, window=C.WINDOW
         objective = _objective(problem, idx, origin, start, w)
         x = x0
         # First with the margins that could become active; if the solution breaks one
-        # that was left out, once more with all of them, from there.
+        # that was left out, once more with all of them, from there. Chords a pass leaves
+        # out of reach go back to their start.
         for screen in (x0, None):
             cons, m = _constraints(problem, idx, origin, free, screen, bound)
             res = minimize(objective, x, jac=True, method="SLSQP", bounds=list(zip(-box, box)),
                            constraints=[cons] if m else [], options={"maxiter": 100, "ftol": 1e-2})
-            x = np.clip(res.x, -box, box)
-            bad = (worst_margin(problem, origin + x.reshape(-1, 3) / 100, idx) < -FEASIBLE_TOL) & free
-            if not bad.any():
-                break
-            # again from there, with the chords it left out of reach back at their start
-            x = x.reshape(-1, 3)
+            x = np.clip(res.x, -box, box).reshape(-1, 3)
+            bad = (worst_margin(problem, origin + x / 100, idx) < -FEASIBLE_TOL) & free
             x[bad] = x0.reshape(-1, 3)[bad]
             x = x.ravel()
+            if not bad.any():
+                break
         x = x.reshape(-1, 3)
-        x[bad] = x0.reshape(-1, 3)[bad]
         if objective(x.ravel())[0] > objective(x0)[0]:  # never worse than the start
             x = x0.reshape(-1, 3)
         pos[s:e] = origin + x / 100

@@ -33,7 +33,6 @@ from scipy.optimize import least_squares
 from ..assets import hand_geometry as hg
 from ..assets import keyboard
 from ..assets.hand_size import REFERENCE_SPAN_CM, HandSize
-from ..assets.hand_geometry import euler_matrices
 from . import constants as C
 from .fingertips import contact_points
 from .kinematics import HandModel, hand_model
@@ -85,7 +84,7 @@ def wrist_position(model: HandModel, tips, instructed, rotation):
     """Paper 4.1.2: each pad, with the hand in its standard curl, says where the wrist
     should be; the wrist is their weighted mean, per axis (thumb and little finger rule
     across the keys, fingers 1, 5, 2, 4, 3 in that order along the keys and up)."""
-    r = euler_matrices(rotation)
+    r = hg.euler_matrices(rotation)
     offsets = tips - np.einsum("...ij,fj->...fi", r, model.rest_pads)
     scale = np.where(instructed, 1.0, C.NON_INSTRUCTED_WEIGHT)
     w = scale[..., None] * np.array([C.WRIST_WEIGHTS_ACROSS, C.WRIST_WEIGHTS_ALONG, C.WRIST_WEIGHTS_ALONG]).T
@@ -108,13 +107,13 @@ def _least_effort_pose(model: HandModel, tips, pitch, roll):
     fingers = np.arange(5)
 
     def residuals(v):
-        r = euler_matrices(np.array([pitch, roll, v[3]]))
+        r = hg.euler_matrices(np.array([pitch, roll, v[3]]))
         local = model.to_local((tips - v[:3]) @ r, fingers)
         gamma, phi, theta, _ = model.angles(local, fingers)
         joints = ((np.stack([gamma, phi, theta], 1) - natural) * w).ravel()
         return np.append(joints, np.sqrt(C.EFFORT_WRIST_YAW) * v[3])
 
-    r0 = euler_matrices(np.array([pitch, roll, 0.0]))
+    r0 = hg.euler_matrices(np.array([pitch, roll, 0.0]))
     start = np.append((tips - model.rest_pads @ r0.T).mean(0), 0.0)
     return least_squares(residuals, start).x
 
