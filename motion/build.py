@@ -28,8 +28,8 @@ def _wrist(hp: PoseArrays, fps):
 
 
 def _leap_releases(hp: PoseArrays, wrist, strokes):
-    """(rows, latest hold end): a note still down as its hand moves on is back up (its
-    finger off the key) once the wrist is HOLD_REACH (as far as a held finger can
+    """(rows, latest key-up time): a note still down as its hand moves on is back up
+    (its finger off the key) once the wrist is HOLD_REACH (as far as a held finger can
     follow) along its way to the next chord."""
     rows = hp.note_stroke
     chord = np.maximum(np.searchsorted(hp.onset, strokes.hold_end[rows], side="left") - 1, hp.note_chord)
@@ -40,12 +40,11 @@ def _leap_releases(hp: PoseArrays, wrist, strokes):
     tau = np.linspace(0.0, 1.0, 201)
     at = np.interp(C.HOLD_REACH / step[chord], minimum_jerk(tau), tau)
     leave = wrist.leave[chord]
-    # the key is back up (the finger off it) by then: it starts rising RELEASE_TIME sooner
-    rise = strokes.up[rows] - strokes.hold_end[rows]
-    return rows, leave + at * (hp.onset[chord + 1] - leave) - rise
+    # the key is back up (the finger off it) by then (release_by starts it rising sooner)
+    return rows, leave + at * (hp.onset[chord + 1] - leave)
 
 
-def _hand_motion(hp: PoseArrays, strokes, wrist, fps, hand_size="M"):
+def _hand_motion(hp: PoseArrays, strokes, wrist, fps, hand_size):
     paths = hand_fingertips(hp, strokes, wrist, fps, hand_size)
     motion = HandMotion(
         hand=hp.side,

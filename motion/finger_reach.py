@@ -15,9 +15,9 @@ import numpy as np
 
 from ..assets import hand_geometry as hg
 from ..assets.hand_size import hand_size
-from ..posing.kinematics import hand_model, to_hand, to_world, wrist_frames
+from ..posing.kinematics import hand_model, mirror_rotation, to_hand, to_world, wrist_frames
 from . import constants as C
-from .keys import hover_floor
+from .keys import pad_floor
 
 # Where a target pulled into reach is below the key floor, the nearest point of a grid
 # over the finger's workspace (side-to-side x base flexion x tip-base distance) that is
@@ -30,19 +30,24 @@ def into_workspace(model, i, hand_p):
     side-to-side and base-flexion angles into their limits, tip-base distance into its
     range with REACH_SLACK from full extension; points already inside stay where they are."""
     fi = np.full(len(hand_p), i)
-    gamma, phi, _theta, d = model.angles(model.to_local(hand_p, fi), fi)
+    gamma, phi, d, alpha = model.base_angles(model.to_local(hand_p, fi), fi)
     gl, pl, (dlo, dhi) = model.gamma_lim[i], model.phi_lim[i], model.d_lim[i]
     g2, d2 = np.clip(gamma, *gl), np.clip(d, dlo, max(dlo, dhi - C.REACH_SLACK))
     # keep the direction from the base where only the distance is clipped (pulled
     # straight towards the base), then the base flexion into its limits
-    alpha, _ = model._poly(model.alpha_poly, d, fi)
-    alpha2, _ = model._poly(model.alpha_poly, d2, fi)
+    alpha2 = model.alpha(d2, fi)
     p2 = np.clip(phi + alpha - alpha2, *pl)
     moved = (g2 != gamma) | (p2 + alpha2 != phi + alpha) | (d2 != d)
     if not moved.any():
         return hand_p
-    back = model.base[i] + model.local_point(g2, p2, d2, fi) @ model.axes[i].T
+    back = model.from_local(model.local_point(g2, p2, d2, fi, alpha2), i)
     return np.where(moved[:, None], back, hand_p)
+
+
+def in_workspace(model, i, hand_p, tol):
+    """(n,) bool: hand-frame pad targets of finger index i (n, 3) that ``into_workspace``
+    moves by less than ``tol`` (metres)."""
+    return np.linalg.norm(into_workspace(model, i, hand_p) - hand_p, axis=1) < tol
 
 
 @lru_cache(maxsize=16)
@@ -54,14 +59,8 @@ def workspace_grid(size, i):
     (g0, g1), (p0, p1), (d0, d1) = model.gamma_lim[i], model.phi_lim[i], model.d_lim[i]
     g, p, d = np.meshgrid(np.linspace(g0, g1, _GRID[0]), np.linspace(p0, p1, _GRID[1]),
                           np.linspace(d0, max(d0, d1 - C.REACH_SLACK), _GRID[2]), indexing="ij")
-    pts = model.base[i] + model.local_point(g.ravel(), p.ravel(), d.ravel(), np.full(g.size, i)) @ model.axes[i].T
-    return pts[np.linalg.norm(into_workspace(model, i, pts) - pts, axis=1) < 1e-6]
-
-
-def point_floor(p):
-    """Lowest height a free pad at p (n, 3) may have: HOVER_CLEARANCE above every key top
-    (or the key slip in front of the keys) within PAD_MARGIN."""
-    return hover_floor(p[:, 0], p[:, 0], p[:, 1], p[:, 1], C.PAD_MARGIN) + C.HOVER_CLEARANCE
+    pts = model.from_local(model.local_point(g.ravel(), p.ravel(), d.ravel(), np.full(g.size, i)), i)
+    return pts[in_workspace(model, i, pts, 1e-6)]
 
 
 def reachable_above_keys(pos, f, wrist_loc, wrist_rot, side, size):
@@ -75,14 +74,14 @@ def reachable_above_keys(pos, f, wrist_loc, wrist_rot, side, size):
     i = f - 1
     loc, r = wrist_frames(wrist_loc, wrist_rot, side)
     out = to_world(into_workspace(model, i, to_hand(pos, loc, r, side)), loc, r, side)
-    out[:, 2] = np.maximum(out[:, 2], point_floor(out))
+    out[:, 2] = np.maximum(out[:, 2], pad_floor(out[:, 0], out[:, 0], out[:, 1], out[:, 1]))
     h = to_hand(out, loc, r, side)
-    bad = np.flatnonzero(np.linalg.norm(into_workspace(model, i, h) - h, axis=1) > 1e-4)
+    bad = np.flatnonzero(~in_workspace(model, i, h, 1e-4))
     if len(bad):
         grid = workspace_grid(size, i)  # (m, 3)
         for chunk in np.array_split(bad, max(1, len(bad) // 2000)):
             w = to_world(grid[None], loc[chunk, None, :], r[chunk, None], side)  # (k, m, 3)
-            above = w[..., 2] >= point_floor(w.reshape(-1, 3)).reshape(w.shape[:2])
+            above = w[..., 2] >= pad_floor(w[..., 0], w[..., 0], w[..., 1], w[..., 1])
             dist = np.where(above, np.linalg.norm(w - pos[chunk, None, :], axis=2), np.inf)
             best = np.argmin(dist, axis=1)
             found = np.isfinite(dist[np.arange(len(chunk)), best])
@@ -104,9 +103,9 @@ def fk_angles(pos, f, wrist_loc, wrist_rot, side, size):
     chain = (np.column_stack([phi, zero, gamma]), np.column_stack([theta, zero, zero]),
              np.column_stack([theta * model.coupling[i], zero, zero]))
     # the right hand's limits (locked axes 0); the left hand's y and z are mirrored (hg.mirror_angles)
-    mirror = np.array([1.0, -1.0, -1.0]) if side == "L" else np.ones(3)
     out = {}
     for k, (joint, angles) in enumerate(zip(model.geometry.finger(f).joints, chain), start=1):
         lim = np.radians([joint.limits.get(a, (0.0, 0.0)) for a in "xyz"])  # (3, 2)
-        out[f"{hg.RIG_NAMES[i]}.0{k}"] = np.clip(angles, lim[:, 0], lim[:, 1]) * mirror
+        a = np.clip(angles, lim[:, 0], lim[:, 1])
+        out[f"{hg.RIG_NAMES[i]}.0{k}"] = mirror_rotation(a) if side == "L" else a
     return out

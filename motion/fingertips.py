@@ -25,7 +25,7 @@ from ..fingering.free_fingers import in_finger_order
 from . import constants as C
 from .finger_dependence import Y_MAX, dependence, sympathy_offsets
 from .finger_reach import fk_angles, reachable_above_keys
-from .keys import hover_floor
+from .keys import pad_floor
 from .model import LINEAR, Curve, interp_rows
 from .posing_input import PoseArrays
 from .reaching import minimum_jerk, window_samples
@@ -65,14 +65,13 @@ def _finger_strokes(poses: PoseArrays, f, strokes: KeyStrokes):
 
 
 def legato_limits(poses: PoseArrays, strokes: KeyStrokes):
-    """(rows, latest hold end): a finger must be off its key MIN_FREE_TIME before it
+    """(rows, latest key-up time): a finger must be off its key MIN_FREE_TIME before it
     starts its next stroke, so a key it would still hold rises early, with the finger."""
     rows, latest = [], []
     for f in range(1, 6):
         r = _finger_strokes(poses, f, strokes)[0]
-        rise = strokes.up[r[:-1]] - strokes.hold_end[r[:-1]]
         rows.append(r[:-1])
-        latest.append(strokes.strike[r[1:]] - C.MIN_FREE_TIME - rise)
+        latest.append(strokes.strike[r[1:]] - C.MIN_FREE_TIME)
     return np.concatenate(rows), np.concatenate(latest)
 
 
@@ -95,6 +94,10 @@ def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps
 
     keys = []  # (time, x, y, z, kind, moves_after)
     waits = _waiting_anchors(poses, f, wrist, strike, up, separate)
+    # how far (x, y) the wrist moves from each hold end to the key's up and to the lift-off
+    w_hold, w_up, w_lift = (interp_rows(tt, wrist.times, wrist.location[:, :2])
+                            for tt in (hold, up, up + C.LIFTOFF_TIME))
+    sh_up, sh_lift = w_up - w_hold, w_lift - w_hold
     wi = 0
     for k in range(len(rows)):
         x, y = xy[k]
@@ -109,7 +112,7 @@ def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps
         # and lift-off (a shift of position in a run, a leap), the fingertip moves with
         # it, off the rising key (a fingertip left on its key would be dragged by IK
         # across its neighbours and into the other fingers).
-        ux, uy = (x, y) + _wrist_shift(wrist, hold[k], up[k])
+        ux, uy = (x, y) + sh_up[k]
         if np.hypot(ux - x, uy - y) > C.RELEASE_FOLLOW:
             # first up off the key (faster than the key rises), then with the hand
             s_, h_ = C.RELEASE_LIFT_SHARE, top[k] + C.HOVER_CLEARANCE
@@ -118,7 +121,7 @@ def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps
         else:
             keys.append((up[k], x, y, top[k], CONTACT, False))
         if separate[k]:
-            lx, ly = (x, y) + _wrist_shift(wrist, hold[k], up[k] + C.LIFTOFF_TIME)
+            lx, ly = (x, y) + sh_lift[k]
             keys.append((up[k] + C.LIFTOFF_TIME, lx, ly, top[k] + C.APPROACH_LIFT, HOVER, True))
         else:  # quick re-strike with this finger: up, across and down, lower
             full = C.APPROACH_TIME + C.LIFTOFF_TIME + C.MIN_FREE_TIME
@@ -135,13 +138,7 @@ def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps
     return FingerPath(t, pos, kind, infl, dropped)
 
 
-def _wrist_shift(wrist: WristPath, t0, t1):
-    """How far (x, y) the wrist moves from t0 to t1."""
-    xy = interp_rows(np.array([t0, t1]), wrist.times, wrist.location[:, :2])
-    return xy[1] - xy[0]
-
-
-def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fps, size="M"):
+def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fps, size):
     """The five fingers' paths, spaced apart, within reach of the wrist and above the
     keys, with the FK pose that reaches them; -> {finger: FingerPath} with final
     (deduplicated) keys."""
@@ -168,12 +165,17 @@ def _while_blended(t, influence):
     lo, hi = it[np.maximum(dips - 1, 0)], it[np.minimum(dips + 1, len(it) - 1)]
     j = np.searchsorted(lo, t, side="right") - 1
     inside = (j >= 0) & (t <= hi[np.maximum(j, 0)])
-    near = np.zeros(len(t), bool)
-    near[:-1] |= inside[1:]
-    near[1:] |= inside[:-1]
-    keep = inside | near
+    keep = _with_neighbours(inside)
     keep[0] |= not keep.any()
     return keep
+
+
+def _with_neighbours(mask):
+    """A bool mask over keys widened by one key on each side."""
+    out = mask.copy()
+    out[1:] |= mask[:-1]
+    out[:-1] |= mask[1:]
+    return out
 
 
 def _spaced_free_moves(curves, side):
@@ -186,35 +188,28 @@ def _spaced_free_moves(curves, side):
     target was moved."""
     sign = 1.0 if side == "R" else -1.0
     T = np.unique(np.concatenate([curves[f][0] for f in range(1, 6)]))
-    u = np.zeros((5, len(T)))
-    fixed = np.zeros((5, len(T)), bool)
-    for f in range(1, 6):
+    u = np.zeros((4, len(T)))  # fingers 2-5
+    fixed = np.zeros((4, len(T)), bool)
+    for f in range(2, 6):
         t, pos, kind = curves[f]
-        u[f - 1] = sign * np.interp(T, t, pos[:, 0])
+        u[f - 2] = sign * np.interp(T, t, pos[:, 0])
         i = np.searchsorted(t, T)
         lo, hi = np.clip(i - 1, 0, len(t) - 1), np.clip(i, 0, len(t) - 1)
-        fixed[f - 1] = (kind[lo] == CONTACT) | (kind[hi] == CONTACT)
-    new = u.copy()
-    new[1:] = in_finger_order(u[1:].T, ~fixed[1:].T, C.MIN_MOVING_GAP).T
+        fixed[f - 2] = (kind[lo] == CONTACT) | (kind[hi] == CONTACT)
+    new = in_finger_order(u.T, ~fixed.T, C.MIN_MOVING_GAP).T
     out = dict(curves)
     for f in range(2, 6):
-        moved = np.abs(new[f - 1] - u[f - 1]) > 1e-6
+        moved = np.abs(new[f - 2] - u[f - 2]) > 1e-6
         if not moved.any():
             continue
-        t, pos, kind = curves[f]
-        tm = T[moved]
-        at = interp_rows(tm, t, pos)
-        at[:, 0] = sign * new[f - 1][moved]
+        tm, xm = T[moved], sign * new[f - 2][moved]
+        # keys at the moved times (a key within MIN_KEY_STEP of one of its own is that
+        # key; moved times are never inside a stroke), then x moved there and at its own keys
+        t, pos, kind = _insert_free_keys(*curves[f], tm, min_step=C.MIN_KEY_STEP)
         own = np.isin(t, tm)
         pos = pos.copy()
-        pos[own, 0] = np.interp(t[own], tm, at[:, 0])  # (at its own keys: the same times)
-        j = np.searchsorted(t, tm)
-        near = np.minimum(np.abs(t[np.clip(j - 1, 0, len(t) - 1)] - tm), np.abs(t[np.clip(j, 0, len(t) - 1)] - tm))
-        add = near >= C.MIN_KEY_STEP  # (a key within MIN_KEY_STEP of one of its own is that key)
-        t2 = np.concatenate([t, tm[add]])
-        p2 = np.concatenate([pos, at[add]])
-        k2 = np.concatenate([kind, np.full(add.sum(), WAIT)])
-        out[f] = dedupe(t2, p2, k2)
+        pos[own, 0] = np.interp(t[own], tm, xm)
+        out[f] = dedupe(t, pos, kind)
     return out
 
 
@@ -233,11 +228,7 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size):
     # the approach and lift-off keys next to a stroke stay (they lead straight on or off
     # the key; projecting them too was measured worse: 74 pads into other keys instead
     # of 62 on the pianoplayer and broken-chord files)
-    contact = kind == CONTACT
-    beside = np.zeros(len(t), bool)
-    beside[1:] |= contact[:-1]
-    beside[:-1] |= contact[1:]
-    free = np.flatnonzero(~contact & ~beside)
+    free = np.flatnonzero(~_with_neighbours(kind == CONTACT))
     if not len(free):
         return t, pos, kind
     pos = pos.copy()
@@ -375,7 +366,7 @@ def _above_keys(pos, kind):
     """Raise free keys so the straight pieces on both sides clear every key top."""
     if len(pos) < 2:
         return pos
-    seg_floor = hover_floor(pos[:-1, 0], pos[1:, 0], pos[:-1, 1], pos[1:, 1], C.PAD_MARGIN) + C.HOVER_CLEARANCE
+    seg_floor = pad_floor(pos[:-1, 0], pos[1:, 0], pos[:-1, 1], pos[1:, 1])
     need = np.maximum(np.append(seg_floor, -np.inf), np.insert(seg_floor, 0, -np.inf))
     free = kind != CONTACT
     pos = pos.copy()

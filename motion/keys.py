@@ -24,12 +24,20 @@ def hover_floor(x0, x1, y0, y1, margin=0.0):
     moving in a straight line inside the box above this (plus a clearance) touches no
     key."""
     lo, hi = np.minimum(x0, x1) - margin, np.maximum(x0, x1) + margin
+    back = np.maximum(y0, y1) + margin
     half = kb.BLACK_KEY_WIDTH / 2
     i = np.searchsorted(_BLACK_X + half, lo)
     hits = (i < len(_BLACK_X)) & (_BLACK_X[np.minimum(i, len(_BLACK_X) - 1)] - half <= hi)
-    over_black = hits & (np.maximum(y0, y1) + margin >= kb.BLACK_KEY_FRONT_Y)
-    in_front = np.maximum(y0, y1) + margin < 0.0
+    over_black = hits & (back >= kb.BLACK_KEY_FRONT_Y)
+    in_front = back < 0.0
     return np.where(over_black, kb.BLACK_KEY_HEIGHT, np.where(in_front, kb.KEY_SLIP_TOP_Z, 0.0))
+
+
+def pad_floor(x0, x1, y0, y1):
+    """Lowest height of a free fingertip pad moving in a straight line inside the box
+    [x0, x1] x [y0, y1] (arrays; x0 = x1, y0 = y1 for a point): HOVER_CLEARANCE above
+    every key top (or the key slip in front of the keys) within PAD_MARGIN of it."""
+    return hover_floor(x0, x1, y0, y1, C.PAD_MARGIN) + C.HOVER_CLEARANCE
 
 
 def key_curves(strokes: KeyStrokes) -> dict[int, Curve]:

@@ -75,10 +75,11 @@ def key_timing(notes, fps=30.0) -> KeyStrokes:
     return KeyStrokes(p, v, s - strike, s, hold_end, hold_end + release, stroke_of)
 
 
-def release_by(strokes: KeyStrokes, rows, latest) -> KeyStrokes:
-    """The strokes with rows ``rows`` released by ``latest`` at the latest (the hand must
-    leave for its next chord; the key rises with the finger), never before a short hold."""
+def release_by(strokes: KeyStrokes, rows, latest_up) -> KeyStrokes:
+    """The strokes with rows ``rows`` back up by ``latest_up`` at the latest (the hand must
+    leave for its next chord; the key rises with the finger): each starts rising its own
+    release time sooner, never before a short hold."""
     hold = strokes.hold_end.copy()
     rise = strokes.up - strokes.hold_end
-    hold[rows] = np.minimum(hold[rows], np.maximum(latest, strokes.onset[rows] + C.MIN_HOLD_TIME))
+    hold[rows] = np.minimum(hold[rows], np.maximum(latest_up - rise[rows], strokes.onset[rows] + C.MIN_HOLD_TIME))
     return replace(strokes, hold_end=hold, up=hold + rise)

@@ -103,20 +103,34 @@ class HandModel:
             val = val * x + c[:, j]
         return val, np.where(inside, -der / (2 * s * half), 0.0)
 
-    def angles(self, local, fingers):
-        """(gamma, phi, theta, d) of pads at ``local`` (n, 3; base-relative, finger rest
-        axes) for finger indices ``fingers`` (n,; 0 = thumb), radians and metres."""
+    def alpha(self, d, fingers):
+        """alpha(d): the angle of the pad below the proximal bone (radians) for the middle
+        flexion that gives tip-base distance d (n,), for finger indices ``fingers`` (n,)."""
+        return self._poly(self.alpha_poly, d, fingers)[0]
+
+    def base_angles(self, local, fingers):
+        """(gamma, phi, d, alpha) of pads at ``local`` (n, 3; base-relative, finger rest
+        axes) for finger indices ``fingers`` (n,; 0 = thumb): ``angles`` without the
+        middle flexion, and alpha(d) (phi + alpha is the pad's elevation from the base)."""
         lx, ly, lz = local[:, 0], local[:, 1], local[:, 2]
         u = np.hypot(lx, ly)
         d = np.sqrt(u * u + lz * lz)
-        alpha, _ = self._poly(self.alpha_poly, d, fingers)
-        theta, _ = self._poly(self.theta_poly, d, fingers)
-        return np.arctan2(-lx, ly), np.arctan2(lz, u) - alpha, theta, d
+        alpha = self.alpha(d, fingers)
+        return np.arctan2(-lx, ly), np.arctan2(lz, u) - alpha, d, alpha
 
-    def local_point(self, gamma, phi, d, fingers):
+    def angles(self, local, fingers):
+        """(gamma, phi, theta, d) of pads at ``local`` (n, 3; base-relative, finger rest
+        axes) for finger indices ``fingers`` (n,; 0 = thumb), radians and metres."""
+        gamma, phi, d, _ = self.base_angles(local, fingers)
+        theta, _ = self._poly(self.theta_poly, d, fingers)
+        return gamma, phi, theta, d
+
+    def local_point(self, gamma, phi, d, fingers, alpha=None):
         """Base-relative pads (n, 3; finger rest axes) of side-to-side angle gamma, base
-        flexion phi and tip-base distance d: the inverse of ``angles``."""
-        alpha, _ = self._poly(self.alpha_poly, d, fingers)
+        flexion phi and tip-base distance d: the inverse of ``angles``. ``alpha``:
+        alpha(d) where the caller has it already."""
+        if alpha is None:
+            alpha = self.alpha(d, fingers)
         beta = phi + alpha
         return d[:, None] * np.column_stack([-np.sin(gamma) * np.cos(beta), np.cos(gamma) * np.cos(beta), np.sin(beta)])
 
@@ -150,6 +164,11 @@ class HandModel:
         """Hand-frame pad positions (n, 3) -> base-relative, in each finger's rest axes."""
         r = pads_hand - self.base[fingers]
         return np.einsum("nij,ni->nj", self.axes[fingers], r)
+
+    def from_local(self, local, i):
+        """Base-relative pads (n, 3) of finger index i, in its rest axes -> hand frame:
+        the inverse of ``to_local`` for one finger."""
+        return self.base[i] + local @ self.axes[i].T
 
     def ik(self, finger, pad_hand):
         """Joint angles (three dicts of Euler degrees, right-hand convention, as

@@ -8,9 +8,8 @@ import pytest
 from piano_anim.assets import hand_geometry as hg
 from piano_anim.assets import keyboard as kb
 from piano_anim.assets.hand_size import hand_size
-from piano_anim.motion import constants as C
 from piano_anim.motion import finger_reach as fr
-from piano_anim.motion.keys import hover_floor
+from piano_anim.motion.keys import hover_floor, pad_floor
 from piano_anim.assets.hand_geometry import euler_matrices
 from piano_anim.posing.kinematics import hand_model, mirror_points, mirror_rotation, to_hand, to_world, wrist_frames
 
@@ -41,7 +40,7 @@ def _pad_world(f, angles_rad, loc, rot, side):
 
 def _above_floor(p):
     """Pads HOVER_CLEARANCE above every key top (or the key slip) within PAD_MARGIN."""
-    return p[..., 2] >= hover_floor(p[..., 0], p[..., 0], p[..., 1], p[..., 1], C.PAD_MARGIN) + C.HOVER_CLEARANCE - 1e-12
+    return p[..., 2] >= pad_floor(p[..., 0], p[..., 0], p[..., 1], p[..., 1]) - 1e-12
 
 
 def _room(finger, loc, rot, side):
@@ -53,7 +52,7 @@ def _room(finger, loc, rot, side):
 
 def _in_workspace(out, finger, loc, rot, side):
     h = to_hand(out, *wrist_frames(loc, rot, side), side)
-    return np.linalg.norm(fr.into_workspace(hand_model(hand_size("M")), finger - 1, h) - h, axis=1) < 1e-4
+    return fr.in_workspace(hand_model(hand_size("M")), finger - 1, h, 1e-4)
 
 
 @pytest.mark.parametrize("side", ["R", "L"])
@@ -90,7 +89,7 @@ def test_reachable_targets_above_the_keys_stay_where_they_are(side, finger):
     (g0, g1), (p0, p1), (d0, d1) = model.gamma_lim[i], model.phi_lim[i], model.d_lim[i]
     local = model.local_point(rng.uniform(g0, g1, n), rng.uniform(p0, p1, n), rng.uniform(d0, d1 - 0.005, n),
                               np.full(n, i))
-    hand_p = model.base[i] + local @ model.axes[i].T
+    hand_p = model.from_local(local, i)
     pos = to_world(hand_p, *wrist_frames(loc, rot, side), side)
     ok = _above_floor(pos) & (local[:, 1] > 0)  # above the keys, in front of the base
     assert ok.sum() > 100
