@@ -148,10 +148,16 @@ PEDAL_TRAVEL = 0.012  # toe travel when fully down
 PEDAL_PRESS_ANGLE = float(np.arcsin(PEDAL_TRAVEL / PEDAL_LENGTH))  # +x rotation
 
 
+# Where the key tops begin along y: a white key's back part (narrowed by the notches
+# around the black keys) from the notch line, a black key's top face from its sloped front.
+WHITE_KEY_NOTCH_Y = BLACK_KEY_FRONT_Y - KEY_NOTCH_CLEARANCE
+BLACK_KEY_TOP_FRONT_Y = BLACK_KEY_FRONT_Y + BLACK_KEY_FRONT_SLOPE
+
+
 def white_key_outline(pitch):
     """Top outline of a key as (x_min, x_max) over its front part and (x_min, x_max)
-    over its back part (y from BLACK_KEY_FRONT_Y - KEY_NOTCH_CLEARANCE to the back), in
-    the keyboard frame. For a black key both are the top face's span."""
+    over its back part (y from WHITE_KEY_NOTCH_Y to the back), in the keyboard frame.
+    For a black key both are the top face's span."""
     c = float(key_centre_x(pitch))
     if is_black(pitch):
         half = BLACK_KEY_WIDTH / 2
@@ -163,3 +169,15 @@ def white_key_outline(pitch):
     if pitch + 1 <= HIGHEST_PITCH and is_black(pitch + 1):
         hi = min(hi, float(key_centre_x(pitch + 1)) - BLACK_KEY_BASE_WIDTH / 2 - KEY_NOTCH_CLEARANCE)
     return front, (lo, hi)
+
+
+def key_top_rects(pitch):
+    """Top face of a key at rest as two rectangles (x_min, x_max, y_min, y_max), front
+    part and back part, in the keyboard frame: a white key's front part from its front
+    edge to WHITE_KEY_NOTCH_Y and its back part (white_key_outline) from there to the
+    back; a black key's top face, from BLACK_KEY_TOP_FRONT_Y to the back, twice."""
+    front, back = white_key_outline(pitch)
+    if is_black(pitch):
+        rect = (*front, BLACK_KEY_TOP_FRONT_Y, WHITE_KEY_LENGTH)
+        return rect, rect
+    return (*front, 0.0, WHITE_KEY_NOTCH_Y), (*back, WHITE_KEY_NOTCH_Y, WHITE_KEY_LENGTH)

@@ -19,10 +19,9 @@ from pathlib import Path
 import bpy
 
 from piano_anim.blender import performance
-from synthetic import two_hand_piece
+from synthetic import SHARED_DATA, two_hand_piece
 
-SHARED = Path(__file__).resolve().parent.parent.parent / "shared" / "data"
-PACHELBEL = SHARED / "midi" / "pianoplayer" / "pachelbel_canon.mid"
+PACHELBEL = SHARED_DATA / "midi" / "pianoplayer" / "pachelbel_canon.mid"
 
 
 def animate_and_save(midi, blend):

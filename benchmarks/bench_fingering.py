@@ -7,7 +7,6 @@ Dunhill fingerings, and playability counters over every MIDI file of the shared 
 import argparse
 import time
 from dataclasses import replace
-from pathlib import Path
 
 from piano_anim.assets import keyboard
 from piano_anim.fingering.evaluate import (
@@ -23,9 +22,9 @@ from piano_anim.fingering.solver import solve_dijkstra, solve_dp
 from piano_anim.fingering.trellis import LIFT_AND_MOVE_S, build_trellis
 from piano_anim.assets.finger_spans import finger_spans
 from piano_anim.score import ImportOptions, load_performance
+from synthetic import SHARED_DATA
 
-DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data"
-PIECE = DATA / "midi" / "pianoplayer" / "mozart_sonfacile.mid"  # two hands, 1288 notes
+PIECE = SHARED_DATA / "midi" / "pianoplayer" / "mozart_sonfacile.mid"  # two hands, 1288 notes
 
 
 def long_piece(n_notes):
@@ -77,7 +76,7 @@ REACHED = {
 
 
 def match_rates():
-    rates = corpus_match_rates(DATA / "beringer" / "fingering")
+    rates = corpus_match_rates(SHARED_DATA / "beringer" / "fingering")
     print("\nBeringer & Dunhill: notes with the published finger (best of the alternatives)")
     print("  category       hand  match            rate   (reached, target)")
     for (category, hand), (hits, total) in sorted(rates.items()):
@@ -88,7 +87,7 @@ def match_rates():
 
 
 def counters():
-    files = sorted(DATA.glob("**/*.mid"))
+    files = sorted(SHARED_DATA.glob("**/*.mid"))
     performances = [load_performance(path, ImportOptions()) for path in files]
     print(f"\nPlayability over {len(files)} MIDI files ({sum(len(p.notes) for p in performances)} notes)")
     print(f"  {'hand size':27s}" + "".join(f"{size:>6s}" for size in ("S", "M", "L")))

@@ -17,10 +17,9 @@ from piano_anim.fingering.planner import plan_performance
 from piano_anim.posing.check import unmet_constraints
 from piano_anim.posing.plan import pose_hand, pose_performance
 from piano_anim.score import load_performance
-from synthetic import two_hand_piece
+from synthetic import SHARED_DATA, two_hand_piece
 
 SIZE = hand_size("M")
-SHARED = Path(__file__).resolve().parent.parent.parent / "shared" / "data"
 CHORD_PIECES = ("midi/pianoplayer/test_chords.mid", "midi/pianobooster/BeginnerCourse__02-ChordOfCMajor.mid",
                 "midi/pianobooster/BeginnerCourse__05-ChordOfFMajor.mid")
 
@@ -55,14 +54,14 @@ def figures():
     print(f"{'piece (hand)':<46}{'cm':>8}{'cm':>8}{'-%':>7}{'deg':>8}{'deg':>8}{'-%':>7}{'total':>8}{'total':>8}{'-%':>7}")
     print(f"{'':<46}{'before':>8}{'after':>8}{'':>7}{'before':>8}{'after':>8}{'':>7}{'before':>8}{'after':>8}")
     for name in CHORD_PIECES:
-        perf = load_performance(SHARED / name)
+        perf = load_performance(SHARED_DATA / name)
         fingering = plan_performance(perf, SIZE)
         for hand, hp in fingering.hands.items():
             if hp.chords:
                 poses = pose_hand(hp, SIZE)
                 _row(f"{Path(name).stem} ({hand}, {len(hp.chords)} chords)", poses.cost_before, poses.cost_after)
     # A 28-chord excerpt, as in the paper's report: the first 28 chords of the right hand.
-    perf = load_performance(SHARED / CHORD_PIECES[0])
+    perf = load_performance(SHARED_DATA / CHORD_PIECES[0])
     hp = plan_performance(perf, SIZE).hands["R"]
     poses = pose_hand(HandPlan("R", hp.chords[:28]), SIZE)
     _row("test_chords first 28 chords (R)", poses.cost_before, poses.cost_after)
@@ -70,7 +69,7 @@ def figures():
 
 
 def check_all():
-    files = sorted(SHARED.glob("**/*.mid"))
+    files = sorted(SHARED_DATA.glob("**/*.mid"))
     checked = unmet = chords = infeasible = 0
     t0 = time.perf_counter()
     for path in files:

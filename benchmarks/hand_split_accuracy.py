@@ -11,8 +11,9 @@ from pathlib import Path
 
 from piano_anim.score import load_performance
 from piano_anim.score.hand_split import split_agreement
+from synthetic import SHARED_DATA
 
-DATA = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parents[2] / "shared" / "data"
+DATA = Path(sys.argv[1]) if len(sys.argv) > 1 else SHARED_DATA
 
 
 def collection(path: Path) -> str:

@@ -1,10 +1,13 @@
 """Shared by the benchmarks: long synthetic two-hand pieces (scales, arpeggios and chords
-in turn) and the best-of-n timer."""
+in turn), the best-of-n timer and where the shared data (MIDI files, fingerings) is."""
 
 import time
+from pathlib import Path
 
 import mido
 import numpy as np
+
+SHARED_DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data"
 
 
 def best_of(fn, repeat=3):

@@ -44,7 +44,7 @@ def _on_key(pitch, x, y):
     black = kb.is_black(pitch)
     half = np.where(black, kb.BLACK_KEY_WIDTH, kb.WHITE_KEY_WIDTH - kb.WHITE_KEY_GAP) / 2 - _EDGE
     y_lo = np.where(black, kb.BLACK_KEY_FRONT_Y + _EDGE, _EDGE)
-    y_hi = np.where(black, kb.WHITE_KEY_LENGTH - _EDGE, kb.BLACK_KEY_FRONT_Y - kb.KEY_NOTCH_CLEARANCE - _EDGE)
+    y_hi = np.where(black, kb.WHITE_KEY_LENGTH - _EDGE, kb.WHITE_KEY_NOTCH_Y - _EDGE)
     return np.column_stack([np.clip(x, c - half, c + half), np.clip(y, y_lo, y_hi)])
 
 

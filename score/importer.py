@@ -47,6 +47,22 @@ def parse_hands(spec: str) -> dict:
     return {"hands": tuple(items)}
 
 
+def parse_import_options(hands="", tracks="", chord_tolerance=0.030) -> ImportOptions:
+    """ImportOptions from the text of the options: ``hands`` (see parse_hands),
+    ``tracks`` ('1,2'; spaces allowed) and ``chord_tolerance`` (s). Empty text: not given."""
+    fields = parse_hands(hands) if hands and hands.strip() else {}
+    if tracks and tracks.strip():
+        try:
+            fields["tracks"] = tuple(int(t) for t in tracks.split(",") if t.strip())
+        except ValueError:
+            fields["tracks"] = ()
+        if not fields["tracks"]:
+            raise ValueError(f"tracks must be track numbers separated by commas, not {tracks!r}")
+    if not 0 <= chord_tolerance <= 0.5:
+        raise ValueError("the chord tolerance must be between 0 and 0.5 s")
+    return ImportOptions(chord_tolerance=chord_tolerance, **fields)
+
+
 _NAME_TO_PC = {"C": 0, "D": 2, "E": 4, "F": 5, "G": 7, "A": 9, "B": 11}
 
 

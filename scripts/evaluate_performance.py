@@ -97,18 +97,8 @@ def _key_tables():
 
     pitches = np.arange(kb.LOWEST_PITCH, kb.HIGHEST_PITCH + 1)
     # rectangles of the top face: (x0, x1, y0, y1) front and back part
-    rects = np.zeros((len(pitches), 2, 4))
-    top = np.zeros(len(pitches))
-    yn = kb.BLACK_KEY_FRONT_Y - kb.KEY_NOTCH_CLEARANCE
-    for i, p in enumerate(pitches):
-        front, back = kb.white_key_outline(int(p))
-        if kb.is_black(int(p)):
-            y0 = kb.BLACK_KEY_FRONT_Y + kb.BLACK_KEY_FRONT_SLOPE
-            rects[i, 0] = rects[i, 1] = (*front, y0, kb.WHITE_KEY_LENGTH)
-            top[i] = kb.BLACK_KEY_HEIGHT
-        else:
-            rects[i, 0] = (*front, 0.0, yn)
-            rects[i, 1] = (*back, yn, kb.WHITE_KEY_LENGTH)
+    rects = np.array([kb.key_top_rects(int(p)) for p in pitches], float)
+    top = np.where(kb.is_black(pitches), kb.BLACK_KEY_HEIGHT, 0.0)
     return pitches, rects, top
 
 
@@ -128,6 +118,15 @@ def _to_key_rest(p, angle, hinge):
     v = p - hinge
     c, s = np.cos(angle), np.sin(angle)
     return np.stack([v[..., 0], c * v[..., 1] + s * v[..., 2], -s * v[..., 1] + c * v[..., 2]], -1) + hinge
+
+
+def _against_top(p, angle, hinge, rects, top):
+    """Points p (..., 3) against the top face of keys turned by ``angle`` (...) about
+    ``hinge`` (..., 3), the face at rest given by ``rects`` (..., 2, 4) and ``top`` (...)
+    (of _key_tables): the points in the keys' rest frame, their distance outside the top
+    face's outline and their height above it (negative below)."""
+    q = _to_key_rest(p, angle, hinge)
+    return q, _outside(q, rects), q[..., 2] - top
 
 
 # --- rotations ---------------------------------------------------------------------------
@@ -176,16 +175,25 @@ def swing_twist_deg(r):
 
 # --- sampling the evaluated scene -----------------------------------------------------
 class _Sampler:
-    """Reads pads, chain-bone matrices and key angles from the evaluated depsgraph (the
-    keys' hinges once: a key turns about its origin, which does not move)."""
+    """Reads pads, chain-bone matrices and key angles of ``samples`` evaluated scenes (the
+    keys' hinges once: a key turns about its origin, which does not move). ``read`` stores
+    one sample's raw arrays; ``hand`` turns them into world points and joint rotations."""
 
-    def __init__(self, objs, dg, pitches):
+    def __init__(self, objs, dg, pitches, samples):
         self.sides = [s for s in ("R", "L") if s in objs.hands]
         self.rigs = {s: objs.hands[s] for s in self.sides}
         self.keys = [objs.piano.keys[int(p)] for p in pitches]
         self.hinges = np.array([k.evaluated_get(dg).matrix_world.translation for k in self.keys])
+        # the keys' world matrices come from one foreach_get over the collection (after
+        # frame_set the objects hold the evaluated transforms): their rows in it
+        self.objects = objs.collection.objects
+        names = [o.name for o in self.objects]
+        self.key_rows = np.array([names.index(k.name) for k in self.keys])
+        self._key_buf = np.empty(len(names) * 16, np.float32)
+        self.angles = np.zeros((samples, len(self.keys)))
         # bone indices: tips (fingers 1-5), IK targets and chain bones with their parents
         self.tip_idx, self.target_idx, self.chain = {}, {}, {}
+        self.world, self.mats, self.tails = {}, {}, {}
         for s, rig in self.rigs.items():
             names = [b.name for b in rig.armature.pose.bones]
             self.tip_idx[s] = [names.index(rig.tip_bone(f)) for f in range(1, 6)]
@@ -200,25 +208,40 @@ class _Sampler:
                     chain.append((f, joint, bone, names.index(bone), names.index(pb.parent.name),
                                   prest.T @ rest))
             self.chain[s] = chain
+            n = len(names)
+            self.world[s] = np.zeros((samples, 4, 4))  # the armature's matrix_world
+            self.mats[s] = np.zeros((samples, n * 16), np.float32)  # pose matrices, column-major
+            self.tails[s] = np.zeros((samples, n * 3), np.float32)
 
-    def read(self, dg):
-        out = {}
+    def read(self, dg, k):
+        """Sample ``k`` from the evaluated depsgraph ``dg``."""
         for s, rig in self.rigs.items():
             ev = rig.armature.evaluated_get(dg)
-            n = len(ev.pose.bones)
-            m = np.empty(n * 16, np.float32)
-            ev.pose.bones.foreach_get("matrix", m)
-            tails = np.empty(n * 3, np.float32)
-            ev.pose.bones.foreach_get("tail", tails)
-            heads = np.empty(n * 3, np.float32)
-            ev.pose.bones.foreach_get("head", heads)
-            out[s] = (np.array(ev.matrix_world), m.reshape(n, 4, 4).transpose(0, 2, 1), tails.reshape(n, 3),
-                      heads.reshape(n, 3))
-        angles = np.empty(len(self.keys))
-        for i, k in enumerate(self.keys):
-            mw = k.evaluated_get(dg).matrix_world
-            angles[i] = np.arctan2(mw[2][1], mw[1][1])
-        return out, angles
+            self.world[s][k] = np.array(ev.matrix_world)
+            ev.pose.bones.foreach_get("matrix", self.mats[s][k])
+            ev.pose.bones.foreach_get("tail", self.tails[s][k])
+        self.objects.foreach_get("matrix_world", self._key_buf)
+        m = self._key_buf.reshape(-1, 4, 4)[self.key_rows].astype(float)  # column-major: m[i, col, row]
+        self.angles[k] = np.arctan2(m[:, 1, 2], m[:, 1, 1])
+
+    def hand(self, s):
+        """Of every sample, hand ``s``: pads (S, 5, 3) and IK targets (S, 5, 3) in the world
+        (tails of the tip bones, heads = pose-matrix translations of the targets) and the
+        chain joints' local rotations relative to rest (S, J, 3, 3)."""
+        w = self.world[s]
+        samples = len(w)
+        mats = self.mats[s].reshape(samples, -1, 4, 4).transpose(0, 1, 3, 2)
+        tails = self.tails[s].reshape(samples, -1, 3)
+        wr, wt = w[:, :3, :3].transpose(0, 2, 1), w[:, None, :3, 3]
+        tips = tails[:, self.tip_idx[s]].astype(float) @ wr + wt
+        targets = mats[:, self.target_idx[s]][..., :3, 3].astype(float) @ wr + wt
+        r = mats[:, :, :3, :3].astype(float)
+        chain = self.chain[s]
+        bi = [c[3] for c in chain]
+        pi = [c[4] for c in chain]
+        rel_t = np.array([c[5] for c in chain]).transpose(0, 2, 1)
+        rots = rel_t @ r[:, pi].transpose(0, 1, 3, 2) @ r[:, bi]
+        return tips, targets, rots
 
 
 def _hide_meshes(objs, hide):
@@ -247,31 +270,24 @@ def evaluate_loaded(result, record, grid_step=1, keep_notes=20) -> FileReport:
     onset_frames = np.array([n["start_frame"] for n in notes], float)
     grid = np.arange(record["frame_start"], record["frame_end"] + 1, grid_step, dtype=float)
     frames = np.unique(np.concatenate([onset_frames, grid]))
-    sampler = _Sampler(objs, bpy.context.evaluated_depsgraph_get(), pitches)
-    S, sides = len(frames), sampler.sides
-    tips = np.zeros((len(sides), S, 5, 3))
-    targets = np.zeros((len(sides), S, 5, 3))  # IK targets (where motion put the pads)
-    angles = np.zeros((S, len(pitches)))
-    rots = {s: np.zeros((S, len(sampler.chain[s]), 3, 3)) for s in sides}
+    S = len(frames)
+    sampler = _Sampler(objs, bpy.context.evaluated_depsgraph_get(), pitches, S)
+    sides = sampler.sides
     hinges = sampler.hinges
     _hide_meshes(objs, True)
     try:
         for k, f in enumerate(frames):
             fi = int(np.floor(f))
             scene.frame_set(fi, subframe=float(f - fi))
-            dg = bpy.context.evaluated_depsgraph_get()
-            read, angles[k] = sampler.read(dg)
-            for si, s in enumerate(sides):
-                mw, mats, tails, heads = read[s]
-                t = tails[sampler.tip_idx[s]].astype(float)
-                tips[si, k] = t @ mw[:3, :3].T + mw[:3, 3]
-                t = heads[sampler.target_idx[s]].astype(float)
-                targets[si, k] = t @ mw[:3, :3].T + mw[:3, 3]
-                r = mats[:, :3, :3].astype(float)
-                for j, (_f, _joint, _b, bi, pi, rel) in enumerate(sampler.chain[s]):
-                    rots[s][k, j] = rel.T @ r[pi].T @ r[bi]
+            sampler.read(bpy.context.evaluated_depsgraph_get(), k)
     finally:
         _hide_meshes(objs, False)
+    angles = sampler.angles
+    tips = np.zeros((len(sides), S, 5, 3))
+    targets = np.zeros((len(sides), S, 5, 3))  # IK targets (where motion put the pads)
+    rots = {}
+    for si, s in enumerate(sides):
+        tips[si], targets[si], rots[s] = sampler.hand(s)
     rep.samples = S
     t1 = time.perf_counter()
     rep.seconds["sampling"] = t1 - t0
@@ -287,13 +303,13 @@ def evaluate_loaded(result, record, grid_step=1, keep_notes=20) -> FileReport:
             kind = "no finger"
         else:
             a = angles[r, ki]
-            pad = tips[sides.index(hand), r, finger - 1]
-            q = _to_key_rest(pad, a, hinges[ki])
-            tq = _to_key_rest(targets[sides.index(hand), r, finger - 1], a, hinges[ki])
-            target_ok = _outside(tq, rects[ki]) <= TOL_XY and abs(tq[2] - top[ki]) <= TOL_Z
-            miss = float(np.linalg.norm(pad - targets[sides.index(hand), r, finger - 1])) * 1e3
-            off = float(_outside(q, rects[ki]))
-            dz = float(q[2] - top[ki])
+            si = sides.index(hand)
+            pad, target = tips[si, r, finger - 1], targets[si, r, finger - 1]
+            q, off, dz = _against_top(pad, a, hinges[ki], rects[ki], top[ki])
+            _, t_off, t_dz = _against_top(target, a, hinges[ki], rects[ki], top[ki])
+            target_ok = t_off <= TOL_XY and abs(t_dz) <= TOL_Z
+            miss = float(np.linalg.norm(pad - target)) * 1e3
+            off, dz = float(off), float(dz)
             rep.max_offkey_mm = max(rep.max_offkey_mm, off * 1e3)
             rep.max_height_mm = max(rep.max_height_mm, abs(dz) * 1e3)
             if a < DOWN_SHARE * press:
@@ -316,21 +332,22 @@ def evaluate_loaded(result, record, grid_step=1, keep_notes=20) -> FileReport:
 
     # --- keys down without a note
     t_s = (frames - start_frame) / fps
+    # each note's window: samples a..b (rows of t_s) from STRIKE_LEAD before its onset to
+    # RELEASE_LAG after its end
+    windows = np.searchsorted(t_s, np.reshape(
+        [(n["start_s"] - STRIKE_LEAD, max(n["end_s"], n["start_s"] + MIN_NOTE) + RELEASE_LAG) for n in notes],
+        (-1, 2)))
     allowed = np.zeros((S, len(pitches)), bool)
-    for n in notes:
-        lo = n["start_s"] - STRIKE_LEAD
-        hi = max(n["end_s"], n["start_s"] + MIN_NOTE) + RELEASE_LAG
-        a, b = np.searchsorted(t_s, [lo, hi])
+    for n, (a, b) in zip(notes, windows):
         allowed[a:b + 1, pidx[int(n["pitch"])]] = True
     bad = (angles > KEY_DOWN_SHARE * press) & ~allowed
     rep.keys_without_note = int(bad.sum())
     rep.keys_without_note_pitches = sorted({kb.pitch_name(int(pitches[j])) for j in np.flatnonzero(bad.any(0))})
 
     # --- sinking: each pad against the keys around it
-    play = {}  # (hand, finger) -> list of (lo, hi, key index): the key it plays, with margins
-    for n in notes:
-        play.setdefault((n["hand"], int(n["finger"])), []).append(
-            (n["start_s"] - STRIKE_LEAD, max(n["end_s"], n["start_s"] + MIN_NOTE) + RELEASE_LAG, pidx[int(n["pitch"])]))
+    play = {}  # (hand, finger) -> list of (a, b, key index): the key it plays, in its note's window
+    for n, (a, b) in zip(notes, windows):
+        play.setdefault((n["hand"], int(n["finger"])), []).append((a, b, pidx[int(n["pitch"])]))
     centres = kb.key_centre_x(pitches)
     order = np.argsort(centres)
     for si, s in enumerate(sides):
@@ -338,21 +355,20 @@ def evaluate_loaded(result, record, grid_step=1, keep_notes=20) -> FileReport:
             pad = tips[si, :, f]  # (S, 3)
             j = np.searchsorted(centres[order], pad[:, 0])
             cand = np.stack([order[np.clip(j + d, 0, len(order) - 1)] for d in (-2, -1, 0, 1)], 1)  # (S, 4)
-            q = _to_key_rest(pad[:, None, :], angles[np.arange(S)[:, None], cand], hinges[cand])
-            inside = _outside(q, rects[cand]) <= 0.0
-            depth = top[cand] - q[..., 2]
-            sink = inside & (depth > TOL_SINK)
+            key = (angles[np.arange(S)[:, None], cand], hinges[cand], rects[cand], top[cand])
+            _, out, height = _against_top(pad[:, None, :], *key)
+            depth = -height
+            sink = (out <= 0.0) & (depth > TOL_SINK)
             if not sink.any():
                 continue
             own = np.zeros_like(sink)
-            for lo, hi, ki in play.get((s, f + 1), ()):
-                a, b = np.searchsorted(t_s, [lo, hi])
+            for a, b, ki in play.get((s, f + 1), ()):
                 own[a:b + 1] |= cand[a:b + 1] == ki
             rows = np.flatnonzero(sink.any(1))
             rep.sink_samples += len(rows)
             # the IK target there too (motion put it into the key) or only the pad (IK short)
-            tq = _to_key_rest(targets[si, :, f][:, None, :], angles[np.arange(S)[:, None], cand], hinges[cand])
-            t_sink = sink & (_outside(tq, rects[cand]) <= 0.0) & (top[cand] - tq[..., 2] > TOL_SINK)
+            _, t_out, t_height = _against_top(targets[si, :, f][:, None, :], *key)
+            t_sink = sink & (t_out <= 0.0) & (-t_height > TOL_SINK)
             rep.sink_target_too += int(t_sink.any(1).sum())
             rep.sink_other_key += int((sink & ~own).any(1).sum())
             d = np.where(sink, depth, 0).max(1)
@@ -397,14 +413,13 @@ def evaluate_loaded(result, record, grid_step=1, keep_notes=20) -> FileReport:
     return rep
 
 
-def evaluate_file(path, hand_size="M", fps=30, grid_step=1, optimise_poses=True, fresh=True) -> FileReport:
-    """Animate ``path`` (in an empty scene if ``fresh``) and check it."""
+def evaluate_file(path, hand_size="M", fps=30, grid_step=1, optimise_poses=True) -> FileReport:
+    """Animate ``path`` in an empty scene and check it."""
     import bpy
 
     from piano_anim.blender import performance
 
-    if fresh:
-        bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.wm.read_homefile(use_empty=True)
     t0 = time.perf_counter()
     result = performance.load(bpy.context, path, hand_size=hand_size, frame_rate=fps,
                               optimise_poses=optimise_poses, verbose=False)

@@ -33,8 +33,8 @@ import bpy
 
 from ..assets import keyboard as kb
 from ..assets.hand_size import hand_size as _hand_size
-from ..commands.midi_options import parse_import_options
 from ..score import MidiImportError, load_performance
+from ..score.importer import parse_import_options
 from . import keyframes
 from . import scene as scene_mod
 

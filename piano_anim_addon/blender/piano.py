@@ -65,7 +65,7 @@ def white_key_geometry(pitch):
     c = float(kb.key_centre_x(pitch))
     (fl, fr), (bl, br) = kb.white_key_outline(pitch)
     fl, fr, bl, br = fl - c, fr - c, bl - c, br - c
-    y0, yn, y1 = -kb.KEY_PIVOT_Y, kb.BLACK_KEY_FRONT_Y - kb.KEY_NOTCH_CLEARANCE - kb.KEY_PIVOT_Y, kb.WHITE_KEY_LENGTH - kb.KEY_PIVOT_Y
+    y0, yn, y1 = -kb.KEY_PIVOT_Y, kb.WHITE_KEY_NOTCH_Y - kb.KEY_PIVOT_Y, kb.WHITE_KEY_LENGTH - kb.KEY_PIVOT_Y
     outline = _dedupe([(fl, y0), (fr, y0), (fr, yn), (br, yn), (br, y1), (bl, y1), (bl, yn), (fl, yn)])
     top = -kb.KEY_PIVOT_Z
     return _prism(outline, top, top - kb.WHITE_KEY_THICKNESS)
@@ -75,12 +75,12 @@ def black_key_geometry():
     """Key-local vertices and faces of a black key (tapered, sloped front)."""
     zb = -kb.BLACK_KEY_DEPTH - kb.KEY_PIVOT_Z
     zt = kb.BLACK_KEY_HEIGHT - kb.KEY_PIVOT_Z
-    yf = kb.BLACK_KEY_FRONT_Y - kb.KEY_PIVOT_Y
+    yf = kb.BLACK_KEY_FRONT_Y - kb.KEY_PIVOT_Y  # base front
+    yt = kb.BLACK_KEY_TOP_FRONT_Y - kb.KEY_PIVOT_Y  # top front, set back by the slope
     yb = kb.WHITE_KEY_LENGTH - kb.KEY_PIVOT_Y
     b, t = kb.BLACK_KEY_BASE_WIDTH / 2, kb.BLACK_KEY_WIDTH / 2
-    s = kb.BLACK_KEY_FRONT_SLOPE
     verts = [(-b, yf, zb), (b, yf, zb), (b, yb, zb), (-b, yb, zb),
-             (-t, yf + s, zt), (t, yf + s, zt), (t, yb, zt), (-t, yb, zt)]
+             (-t, yt, zt), (t, yt, zt), (t, yb, zt), (-t, yb, zt)]
     faces = [(0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7)]
     return verts, faces
 

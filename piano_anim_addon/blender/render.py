@@ -3,7 +3,9 @@
 import bpy
 
 
-def setup_workbench(scene=None):
+def setup_workbench(scene=None, aa="8"):
+    """Workbench with the studio-lit material shading of the stills and ``aa``
+    anti-aliasing samples (Blender's render_aa: "OFF", "FXAA", "5", "8", "11", "16", "32")."""
     scene = scene or bpy.context.scene
     scene.render.engine = "BLENDER_WORKBENCH"
     sh = scene.display.shading
@@ -17,7 +19,7 @@ def setup_workbench(scene=None):
     sh.show_specular_highlight = True
     scene.display.shadow_focus = 0.2
     scene.display.light_direction = (0.35, -0.45, 0.82)
-    scene.display.render_aa = "8"
+    scene.display.render_aa = aa
     scene.view_settings.view_transform = "Standard"
     scene.view_settings.exposure = 0.3
     if scene.world is None:
@@ -34,8 +36,7 @@ def setup_engine(scene, engine="BLENDER_WORKBENCH", samples=32, aa="8", denoise=
     ``samples`` per pixel and, unless ``denoise`` is None, denoising on or off."""
     engine = ENGINES.get(engine, engine)
     if engine == "BLENDER_WORKBENCH":
-        setup_workbench(scene)
-        scene.display.render_aa = aa
+        setup_workbench(scene, aa)
         return
     scene.render.engine = engine
     if engine == "CYCLES":
