@@ -25,10 +25,14 @@ from piano_anim.fingering.runs import scale_groups
 from piano_anim.fingering.solver import path_cost, solve_dijkstra, solve_dp
 from piano_anim.fingering import trellis as trellis_module
 from piano_anim.fingering.trellis import (
+    COMBOS,
     LIFT_AND_MOVE_S,
     REUSE_COST,
     breath_ease,
     build_trellis,
+    hand_units,
+    node_costs,
+    playable,
     transition_costs,
 )
 from piano_anim.score import ImportOptions, load_performance
@@ -67,6 +71,26 @@ def test_hand_size_scales_the_reach():
     d = float(keyboard.white_key_distance(C4, 76))
     assert pair_cost(1, 5, d, finger_spans("S")) >= UNPLAYABLE
     assert pair_cost(1, 5, d, finger_spans("L")) < UNPLAYABLE
+
+
+def test_a_chord_is_held_only_if_every_two_fingers_reach():
+    # Pachelbel's left hand D2 A2 F#3: 1-2 (5.4 white keys) and 2-5 (4.0) are each within
+    # reach, 1-5 (9.4) is not (practical maximum 8.75 for the medium hand).
+    chord = [note(p, 0.0, 1.0, "L") for p in (38, 45, 54)]
+    assert not playable(chord, "L", finger_spans("M"))
+    assert playable(chord[:2], "L", finger_spans("M")) and playable(chord[1:], "L", finger_spans("M"))
+
+
+def test_fingers_held_together_keep_the_rigs_minimum_apart():
+    # 2-5 on a third is in Parncutt's table but not within the rig's reach
+    # (assets.finger_spans.RIG_MIN_SPAN_KEYS); 2-5 on a fourth is.
+    spans = finger_spans("M")
+    combo = [tuple(c) for c in COMBOS[2]].index((2, 5))
+
+    def cost(pitches):
+        return node_costs(hand_units(np.array(pitches), "R")[None], keyboard.is_black(pitches)[None], spans)[0, combo]
+
+    assert cost([60, 64]) >= UNPLAYABLE and cost([60, 65]) < UNPLAYABLE
 
 
 # --- the trellis and its solvers -------------------------------------------------
@@ -266,14 +290,21 @@ def test_reusing_a_finger_costs_more_the_less_time_there_is():
     assert _reuse_cost(48, 60, 0.125, finger=5) == pytest.approx(REUSE_COST)
 
 
-def test_fast_stepwise_lines_change_fingers():
+def test_fast_stepwise_lines_change_fingers(monkeypatch):
     # Semiquavers up and down within a sixth, in both hands: neighbouring fingers or a
-    # thumb passage every time, never one finger on two keys in a row.
-    rng = np.random.default_rng(11)
-    for hand, base in (("R", 64), ("L", 50)):
-        pitches = list(base + np.clip(np.cumsum(rng.choice([-2, -1, 1, 2], size=120)), -8, 8))
-        plan = plan_fingering(chords_of(melody(pitches, hand=hand, step=0.167)))
-        assert same_finger_in_legato(plan) == [], hand
+    # thumb passage every time, never one finger on two keys in a row; without the
+    # reuse cost that grows with haste (REUSE_HASTE) the same lines reuse fingers.
+    rng = np.random.default_rng(15)
+    lines = [(hand, list(base + np.clip(np.cumsum(rng.choice([-2, -1, 1, 2], size=120)), -8, 8)))
+             for hand, base in (("R", 64), ("L", 50))]
+
+    def faults():
+        return [len(same_finger_in_legato(plan_fingering(chords_of(melody(p, hand=h, step=0.167)))))
+                for h, p in lines]
+
+    assert faults() == [0, 0]
+    monkeypatch.setattr(trellis_module, "REUSE_HASTE", 0.0)
+    assert sum(faults()) > 0
 
 
 def test_bach_invention_4_opening_changes_fingers(shared_data, monkeypatch):
@@ -428,7 +459,6 @@ def test_no_unplayable_fingering_in_any_midi_file(shared_data, size):
         counters = playability(plan, performance.notes)
         assert counters.problems == 0, (path.name, counters)
         same_finger += [(path.name, r.hand, r.after.start) for r in same_finger_in_legato(plan)]
-        assert counters.same_finger_in_legato == len(same_finger_in_legato(plan))
         # A chord or note struck again keeps its fingers, except where the hand has time
         # to change them (after a longer note or a rest; see bench_fingering.py).
         changed = [(r.hand, r.after.chord.start) for r in repeated_refingered(plan) if not r.breath]

@@ -9,8 +9,9 @@ from piano_anim.assets.hand_size import hand_size
 from piano_anim.fingering import model as fm
 from piano_anim.fingering.model import FingeredChord, HandPlan
 from piano_anim.posing import arpeggio, constants as C, optimise as O, wrist
+from piano_anim.posing.check import unmet_fingers
 from piano_anim.posing.fingertips import chord_targets, contact_points
-from piano_anim.posing.kinematics import (euler_matrices, hand_model, key_pose_angles, mirror_points,
+from piano_anim.posing.kinematics import (euler_matrices, hand_model, mirror_points,
                                           mirror_rotation)
 from piano_anim.posing.plan import pose_hand
 from piano_anim.score.model import Chord, Note
@@ -33,33 +34,28 @@ def fingered(hand, pitches, fingers, t, roll=0, flags=()):
     return FingeredChord(Chord(hand, notes, roll), fingers, tuple(x), 0.0, frozenset(flags))
 
 
-def assert_reachable(poses, skip=()):
+def assert_reachable(poses, skip=(), size=SIZE):
     """Every instructed finger reaches its key by the rig's own forward kinematics, with
-    every joint inside the rig's limits; the instructed fingers are those that play or
-    hold a key of the pose's chord, and their targets are on those keys' centres.
-    Returns the number of fingers checked (never 0)."""
+    every joint inside the rig's limits (``posing.check.unmet_fingers``); the instructed
+    fingers are those that play or hold a key of the pose's chord, and their targets are
+    on those keys' centres. Returns the number of fingers checked (never 0)."""
     checked = 0
     assert len(poses) > len(set(skip)), "no pose to check"
     for i, pose in enumerate(poses):
         if i in skip:
             continue
-        geo = hg.hand_geometry(SIZE, pose.hand)
-        r = euler_matrices(np.array(pose.wrist.rotation))
         # the pitch each finger plays or holds, as the fingering gave it
         pitch = dict(zip(pose.source.fingers, pose.source.chord.pitches))
         pitch.update({f: n.pitch for n, f in pose.source.held if f not in pitch})
         instructed = {f for f in range(1, 6) if pose.instructed[f - 1]}
         assert instructed == set(pitch) == set(pose.source.instructed), (i, instructed, pitch)
-        angles_of = key_pose_angles(pose, SIZE)
+        unmet, angles_of = unmet_fingers(pose, size)
         assert set(angles_of) == instructed, (i, set(angles_of), instructed)
-        for f, angles in angles_of.items():
+        assert unmet == [], (i, unmet, angles_of)
+        for f in angles_of:
             assert pose.fingertips[f - 1][0] == pytest.approx(float(keyboard.key_centre_x(pitch[f])), abs=1e-9), (
                 i, f, pitch[f])
-            finger = geo.finger(f)
-            assert hg.within_limits(finger, angles, tol_deg=0.0), (i, f, angles)
-            pad = np.array(pose.wrist.position) + r @ hg.forward_kinematics(finger, angles)[-1]
-            assert np.linalg.norm(pad - pose.fingertips[f - 1]) < 1e-4, (i, f)
-            checked += 1
+        checked += len(angles_of)
     assert checked > 0
     return checked
 
@@ -253,6 +249,18 @@ def test_rolled_chord_shifts_the_wrist_by_eq11():
     assert direction != 0 and (rolled_x - flat_pose.wrist.position[0]) * direction > 1e-6
 
 
+def test_a_rolled_chord_with_a_balanced_shift_meets_eq11_exactly():
+    # Right hand C4 G4 with 2 and 5: eq. 11 has a root inside the shift's range, and the
+    # shift is that root (a fixed shift, or the clamp, would leave a residual).
+    chord = fingered("R", [60, 67], [2, 5], 0.0, roll=1)
+    tips, instructed, _ = chord_targets(MODEL, chord)
+    pos, rot = wrist.initial_pose(MODEL, SIZE, tips[None], instructed[None])
+    shifted = arpeggio.shift(MODEL, tips, [2, 5], pos[0], rot[0])
+    assert np.array_equal(shifted[1:], pos[0, 1:])
+    assert 1e-4 < abs(shifted[0] - pos[0, 0]) < arpeggio._SHIFT - 1e-4
+    assert abs(arpeggio.eq11_residual(MODEL, tips, 2, 5, shifted, rot[0])) < 1e-5
+
+
 def test_an_unreachable_span_is_reported_and_gets_the_closest_pose():
     chords = [fingered("R", [60, 64, 67], [1, 3, 5], 0.0), fingered("R", [60, 88], [1, 5], 0.5),
               fingered("R", [62, 65, 69], [1, 2, 4], 1.0)]
@@ -288,9 +296,11 @@ def test_optimisation_cuts_the_motion_and_keeps_every_constraint():
 
 @pytest.fixture(scope="module")
 def dyads():
-    """20 dyads and their cost when optimised as one window."""
+    """20 dyads (fifths, thumb and little finger) and their cost when optimised as one
+    window. (Thirds with 1-3 here made SLSQP end in local optima up to 12% apart, with
+    the rounding of the run: a flaky test.)"""
     rng = np.random.default_rng(5)
-    chords = [fingered("R", [p, p + 4], [1, 3], 0.3 * i) for i, p in enumerate(rng.integers(58, 70, 20))]
+    chords = [fingered("R", [p, p + 7], [1, 5], 0.3 * i) for i, p in enumerate(rng.integers(58, 70, 20))]
     targets = [chord_targets(MODEL, c) for c in chords]
     tips = np.array([t for t, _, _ in targets])
     instructed = np.array([i for _, i, _ in targets])
@@ -308,7 +318,8 @@ def dyads():
 def test_windows_give_nearly_the_cost_of_one_window(dyads, window):
     problem, pos0, fixed, cost, whole = dyads
     windowed = cost(O.optimise(problem, pos0, fixed, window=window, overlap=window // 3))
-    assert windowed < 1.1 * whole < cost(pos0)
+    # within 2%: windows that ignore the pose before them cost ~5% more at window 6
+    assert windowed < 1.02 * whole < cost(pos0)
 
 
 def test_the_natural_curl_has_one_source():
@@ -352,6 +363,7 @@ def test_posing_reaches_every_span_the_fingering_may_emit(size):
             t += 1.0
     poses = pose_hand(HandPlan("R", tuple(chords)), hand_size(size))
     assert poses.infeasible == ()
+    assert_reachable(poses.optimised, size=hand_size(size))
 
 
 def _close_pairs(spans, rig_minimum=True):
@@ -365,8 +377,7 @@ def _close_pairs(spans, rig_minimum=True):
     if not rig_minimum:
         spans = replace(spans, min_rig=np.zeros((6, 6)))
     chords, t = [], 0.0
-    for a, b in [tuple(map(int, c)) for c in COMBOS[2]]:
-        combo = next(i for i, c in enumerate(COMBOS[2]) if tuple(c) == (a, b))
+    for combo, (a, b) in enumerate(COMBOS[2].tolist()):
         for k in range(1, 5):
             for low in range(60, 72):
                 pitches = np.array([low, low + k])
@@ -377,17 +388,22 @@ def _close_pairs(spans, rig_minimum=True):
     return chords
 
 
-def test_posing_reaches_every_close_span_the_fingering_may_emit():
+@pytest.mark.parametrize("size", ["S", "M", "L"])
+def test_posing_reaches_every_close_span_the_fingering_may_emit(size):
     """The other end of the spans: fingers held close together. Parncutt's table allows
     2-5 on a third, which the rig cannot converge to; with the rig's minima
-    (assets.finger_spans.RIG_MIN_SPAN_KEYS) every close chord the fingering may emit is
-    reached, and without them some are not."""
+    (assets.finger_spans.RIG_MIN_SPAN_KEYS, scaled with the hand) every close chord the
+    fingering may emit is reached, by the rig's own kinematics too, and without them
+    (medium hand) some are not."""
     from piano_anim.assets.finger_spans import finger_spans
 
-    spans = finger_spans(SIZE)
+    spans = finger_spans(size)
     chords = _close_pairs(spans)
-    poses = pose_hand(HandPlan("R", tuple(chords)), SIZE, optimise_poses=False)
+    poses = pose_hand(HandPlan("R", tuple(chords)), hand_size(size), optimise_poses=False)
     assert len(chords) > 300 and poses.infeasible == ()
+    assert assert_reachable(poses.initial, size=hand_size(size)) >= 2 * len(chords)
+    if size != "M":
+        return
     table_only = _close_pairs(spans, rig_minimum=False)
     unreached = pose_hand(HandPlan("R", tuple(table_only)), SIZE, optimise_poses=False).infeasible
     assert {(2, 4), (2, 5)} <= {table_only[i].fingers for i in unreached}
