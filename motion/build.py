@@ -4,7 +4,11 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from ..assets import keyboard as kb
+from ..assets.hand_size import hand_size as _hand_size
+from ..posing.kinematics import hand_model, to_hand, wrist_frames
 from . import constants as C
+from .finger_reach import in_workspace
 from .fingertips import hand_fingertips, legato_limits
 from .keys import key_curves, pedal_curves
 from .model import LINEAR, Curve, HandMotion, PerformanceMotion, interp_rows
@@ -44,8 +48,49 @@ def _leap_releases(hp: PoseArrays, wrist, strokes):
     return rows, leave + at * (hp.onset[chord + 1] - leave)
 
 
-def _hand_motion(hp: PoseArrays, strokes, wrist, fps, hand_size):
-    paths = hand_fingertips(hp, strokes, wrist, fps, hand_size)
+def _reach_releases(hp: PoseArrays, wrist, strokes, size):
+    """(rows, latest key-up time): a key still held as its hand sets off for a chord it
+    is not part of is back up by the last moment the wrist, on its way, leaves it in
+    reach of its finger (the finger's workspace by posing's model, which key poses meet,
+    with no REACH_SLACK; HELD_REACH_TOL): IK would otherwise drag the pad off its place,
+    across the key and into its neighbours, or up off it. A key out of reach already at
+    its onset (a chord posing could not meet) is left as it is."""
+    model = hand_model(_hand_size(size))
+    rows, onset, hold = hp.note_stroke, strokes.onset[hp.note_stroke], strokes.hold_end[hp.note_stroke]
+    # the wrist leaves the last chord the key sounds in (it is instructed in that pose)
+    chord = np.maximum(np.searchsorted(hp.onset, hold, side="left") - 1, hp.note_chord)
+    start = np.maximum(onset, wrist.leave[chord])
+    moving = np.flatnonzero(start < hold)
+    rows, onset, hold, start = rows[moving], onset[moving], hold[moving], start[moving]
+    # samples per key: its onset (is it in reach at all), when the wrist sets off, the
+    # wrist's keys on the way (the path is linear between them) and the hold's end
+    lo = np.searchsorted(wrist.times, start, side="right")
+    hi = np.maximum(np.searchsorted(wrist.times, hold, side="left"), lo)
+    count = hi - lo + 3
+    first = np.cumsum(count) - count
+    note = np.repeat(np.arange(len(rows)), count)
+    k = np.arange(note.size) - first[note]
+    t = wrist.times[np.clip(lo[note] + k - 2, 0, len(wrist.times) - 1)]
+    t = np.select([k == 0, k == 1, k == count[note] - 1], [onset[note], start[note], hold[note]], t)
+    loc, r = wrist_frames(interp_rows(t, wrist.times, wrist.location),
+                          interp_rows(t, wrist.times, wrist.rotation), hp.side)
+    pitch, xy = hp.note_pitch[moving][note], hp.note_xy[moving][note]
+    target = np.column_stack([xy, kb.key_top_z(pitch, xy[:, 1], kb.KEY_PRESS_ANGLE)])
+    finger = hp.note_finger[moving][note]
+    out = np.zeros(note.size, bool)
+    for f in range(1, 6):
+        sel = finger == f
+        out[sel] = ~in_workspace(model, f - 1, to_hand(target[sel], loc[sel], r[sel], hp.side),
+                                 C.HELD_REACH_TOL, slack=0.0)
+    never = np.iinfo(np.int64).max
+    first_out = np.minimum.reduceat(np.where(out & (k > 0), k, never), first) if len(first) else first
+    i = np.flatnonzero(~out[first] & (first_out != never))
+    # by the sample before (the setting off itself if the key is out of reach from there)
+    return rows[i], t[first[i] + np.maximum(first_out[i] - 1, 1)]
+
+
+def _hand_motion(hp: PoseArrays, strokes, wrist, fps, size):
+    paths = hand_fingertips(hp, strokes, wrist, fps, size)
     motion = HandMotion(
         hand=hp.side,
         wrist_location=Curve(wrist.times, wrist.location, LINEAR),
@@ -95,10 +140,10 @@ def build_motion(performance, pose_plan, fps: float = 30.0, hand_size="M") -> Pe
     # both hands play (the same note in both parts) stays down for the later one.
     latest = np.full(len(strokes), -np.inf)
     for side, hp in plans.items():
-        rows, by = _leap_releases(hp, wrists[side], strokes)
-        legato_rows, legato_by = legato_limits(hp, strokes)
+        limits = (_leap_releases(hp, wrists[side], strokes), legato_limits(hp, strokes),
+                  _reach_releases(hp, wrists[side], strokes, hand_size))
         hand_latest = np.full(len(strokes), np.inf)
-        np.minimum.at(hand_latest, np.concatenate([rows, legato_rows]), np.concatenate([by, legato_by]))
+        np.minimum.at(hand_latest, np.concatenate([r for r, _ in limits]), np.concatenate([b for _, b in limits]))
         np.maximum.at(latest, hp.note_stroke, hand_latest[hp.note_stroke])
     cut = np.flatnonzero(np.isfinite(latest))
     before = strokes.hold_end.copy()

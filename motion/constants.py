@@ -58,6 +58,14 @@ LEAP_SPEED = 1.0
 # move it lets go (and the key rises) once the wrist is this far on its way (estimate:
 # about two white keys).
 HOLD_REACH = 0.05
+# ... and wherever the wrist, on its way, takes a held fingertip's place on its key more
+# than this out of the finger's workspace (posing's model, which keeps ANGLE_MARGIN
+# inside the rig's limits), the key is up before (build._reach_releases): IK would drag
+# the pad along the key, across it into a neighbour or up off it, whichever way the
+# joint limits let the chain go. Measured over the 130 shared files (evaluate_performance
+# --all): 2 mm left 4 pad samples in a key and let 11,970 of 20,541 keys up early, 8 mm
+# 19 samples and 8,780 keys.
+HELD_REACH_TOL = 0.008
 MIN_TRANSITION_TIME = 0.10
 TRANSITION_FRAMES_PER_KEY = 1.0  # one transition sample per frame (reaching profile)
 TRANSITION_KEYS = (2, 16)  # at least / at most this many segments per transition

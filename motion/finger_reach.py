@@ -25,14 +25,14 @@ from .keys import pad_floor
 _GRID = (7, 9, 5)
 
 
-def into_workspace(model, i, hand_p):
+def into_workspace(model, i, hand_p, slack=C.REACH_SLACK):
     """Hand-frame pad targets of finger index i (n, 3) moved into the finger's workspace:
     side-to-side and base-flexion angles into their limits, tip-base distance into its
-    range with REACH_SLACK from full extension; points already inside stay where they are."""
+    range with ``slack`` from full extension; points already inside stay where they are."""
     fi = np.full(len(hand_p), i)
     gamma, phi, d, alpha = model.base_angles(model.to_local(hand_p, fi), fi)
     gl, pl, (dlo, dhi) = model.gamma_lim[i], model.phi_lim[i], model.d_lim[i]
-    g2, d2 = np.clip(gamma, *gl), np.clip(d, dlo, max(dlo, dhi - C.REACH_SLACK))
+    g2, d2 = np.clip(gamma, *gl), np.clip(d, dlo, max(dlo, dhi - slack))
     # keep the direction from the base where only the distance is clipped (pulled
     # straight towards the base), then the base flexion into its limits
     alpha2 = model.alpha(d2, fi)
@@ -44,10 +44,10 @@ def into_workspace(model, i, hand_p):
     return np.where(moved[:, None], back, hand_p)
 
 
-def in_workspace(model, i, hand_p, tol):
+def in_workspace(model, i, hand_p, tol, slack=C.REACH_SLACK):
     """(n,) bool: hand-frame pad targets of finger index i (n, 3) that ``into_workspace``
     moves by less than ``tol`` (metres)."""
-    return np.linalg.norm(into_workspace(model, i, hand_p) - hand_p, axis=1) < tol
+    return np.linalg.norm(into_workspace(model, i, hand_p, slack) - hand_p, axis=1) < tol
 
 
 @lru_cache(maxsize=16)

@@ -180,6 +180,8 @@ class _Sampler:
     one sample's raw arrays; ``hand`` turns them into world points and joint rotations."""
 
     def __init__(self, objs, dg, pitches, samples):
+        from piano_anim.blender.hand_rig import joint_parent
+
         self.sides = [s for s in ("R", "L") if s in objs.hands]
         self.rigs = {s: objs.hands[s] for s in self.sides}
         self.keys = [objs.piano.keys[int(p)] for p in pitches]
@@ -203,9 +205,10 @@ class _Sampler:
                 spec = rig.geometry.finger(f)
                 for joint, bone in zip(spec.joints, rig.chain(f)):
                     pb = rig.armature.pose.bones[bone]
+                    above = joint_parent(pb)
                     rest = np.array(pb.bone.matrix_local)[:3, :3]
-                    prest = np.array(pb.parent.bone.matrix_local)[:3, :3]
-                    chain.append((f, joint, bone, names.index(bone), names.index(pb.parent.name),
+                    prest = np.array(above.bone.matrix_local)[:3, :3]
+                    chain.append((f, joint, bone, names.index(bone), names.index(above.name),
                                   prest.T @ rest))
             self.chain[s] = chain
             n = len(names)

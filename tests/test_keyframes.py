@@ -75,8 +75,9 @@ def test_keys_land_on_exact_subframes(built, fps):
     assert objs.piano.keys[61].animation_data is None or objs.piano.keys[61].animation_data.action is None
     assert stats.first_frame == pytest.approx(start)
     assert stats.last_frame == pytest.approx(start + 1.0 * fps, abs=1e-4)
-    # every channel counted: per hand 3+3 wrist, 5*3 targets, 5 influences, 3 FK; keys; pedal
-    per_hand = (6 + 15) * 4 + 5 * 4 + 3 * 2
+    # every channel counted: per hand 3+3 wrist, 5*3 targets, 5 influences, 2 FK (an MCP:
+    # its x, and its z on the spread bone); keys; pedal
+    per_hand = (6 + 15) * 4 + 5 * 4 + 2 * 2
     assert stats.keys == 2 * per_hand + 4 + 2 + 3 + 3
     # evaluated between keys: linear 60 half way down at t = 0.115, constant 64 still up
     _at(bpy, start + 0.115 * fps)
@@ -110,8 +111,9 @@ def test_hand_channels_evaluate_to_the_motion(built):
                 assert rig.ik_constraint(f).influence == pytest.approx(hand.ik_influence[f].values[t_index + 1], abs=1e-6)
     # FK angles on the suffixed bone
     _at(bpy, start + 0.25 * fps)
-    pb = objs.hands["R"].armature.pose.bones["f_index.01.R"]
-    np.testing.assert_allclose(np.array(pb.rotation_euler), np.radians([40, 0, 5]), atol=1e-6)
+    pbs = objs.hands["R"].armature.pose.bones
+    np.testing.assert_allclose(np.array(pbs["f_index.01.R"].rotation_euler), np.radians([40, 0, 0]), atol=1e-6)
+    np.testing.assert_allclose(np.array(pbs["f_index.spread.R"].rotation_euler), np.radians([0, 0, 5]), atol=1e-6)
     # sustain pedal fully down at 0.5 s, scaled by its press angle
     _at(bpy, start + 0.5 * fps)
     sus = objs.piano.pedals["sustain"]

@@ -190,3 +190,46 @@ def test_legato_keys_are_held_to_their_end_unless_the_hand_must_leap():
     assert reach == pytest.approx(C.HOLD_REACH, abs=0.005)
     assert far.report["notes_released_early"] == 1
     assert not holds_off(far, plan)
+
+
+def test_a_held_key_is_let_go_before_the_moving_wrist_takes_its_finger_out_of_reach():
+    """C4 + F4 (fingers 1 and 4) held to 0.5 s, D4 (finger 2) from 0.5 s. With the wrist
+    of D4 shifted towards the thumb by less than HOLD_REACH but far enough that the ring
+    finger cannot stay on F4 on the way there, F4 rises before the wrist would drag its
+    fingertip off; C4, in reach all along, and F4 without the shift are held to their end."""
+    from dataclasses import replace
+
+    from piano_anim.assets.hand_size import hand_size
+    from piano_anim.fingering.planner import plan_performance
+    from piano_anim.motion.finger_reach import in_workspace
+    from piano_anim.posing.kinematics import hand_model, to_hand, wrist_frames
+    from piano_anim.posing.model import WristPose
+    from piano_anim.posing.plan import pose_performance
+
+    notes = [(60, 0.0, 0.5, 80, "R"), (65, 0.0, 0.5, 80, "R"), (62, 0.5, 1.0, 80, "R")]
+    perf = performance_from(notes)
+    plan = {"R": list(pose_performance(perf, plan_performance(perf)).hands["R"].optimised)}
+    assert [kp.source.fingers for kp in plan["R"]] == [(1, 4), (2,)]
+    motion = build_motion(perf, plan, fps=30.0)
+    assert motion.keys[65].times[2] == 0.5 and motion.report["notes_released_early"] == 0
+    second = plan["R"][1]
+    (x, y, z), rot = second.wrist.position, second.wrist.rotation
+    plan["R"][1] = replace(second, wrist=WristPose((x - 0.8 * C.HOLD_REACH, y, z), rot))
+    moved = build_motion(perf, plan, fps=30.0)
+    assert moved.report["notes_released_early"] == 1
+    assert moved.keys[60].times[2] == 0.5  # the thumb's key, in reach, is held
+    assert moved.keys[65].times[3] < 0.5
+
+    def in_reach(motion, t):
+        """Is F4's contact point (nearly) inside the ring finger's workspace at times t?"""
+        hand, model = motion.hands["R"], hand_model(hand_size("M"))
+        loc = np.column_stack([at(hand.wrist_location, t, d) for d in range(3)])
+        rot = np.column_stack([at(hand.wrist_rotation, t, d) for d in range(3)])
+        f4 = np.tile(plan["R"][0].fingertips[3], (len(t), 1))
+        wl, r = wrist_frames(loc, rot, "R")
+        return in_workspace(model, 3, to_hand(f4, wl, r, "R"), 1.5 * C.HELD_REACH_TOL, slack=0.0)
+
+    # while F4 is down its contact point is in reach; until 0.5 s it would not be
+    t = np.linspace(0.0, 0.5, 101)
+    down = np.array([at(moved.keys[65], tt) for tt in t]) > 0.0
+    assert in_reach(moved, t)[down].all() and not in_reach(moved, t).all()

@@ -46,14 +46,26 @@ def _limit_violation(rig, finger):
     f = rig.geometry.finger(finger)
     worst = 0.0
     for joint, bone in zip(f.joints, rig.chain(finger)):
-        sx, sz, tw = _swing_twist_deg(rig, bone)
-        for a, v in (("x", sx), ("z", sz), ("y", tw)):
+        for a, v in _ik_angles(rig, joint, bone).items():
             lo, hi = joint.limits.get(a, (0.0, 0.0))
             worst = max(worst, lo - v, v - hi)
     return worst
 
 
+def _ik_angles(rig, joint, bone):
+    """A joint's angles in the parametrisation its IK limits apply to: swing + twist for
+    the thumb's 3-DOF CMC (one bone), XYZ Euler for the rest (one-axis bones: a split MCP
+    is Rz @ Rx, see hand_rig)."""
+    from piano_anim.blender import hand_rig as hr
+
+    if "y" in joint.limits:
+        return dict(zip("xzy", _swing_twist_deg(rig, bone)))
+    return hr.local_euler_deg(rig.armature, bone)
+
+
 def test_dof_count_is_27_and_16_joints(rigs):
+    from piano_anim.blender import hand_rig as hr
+
     _, r = rigs
     for side, rig in r.items():
         dof, joints = 0, 0
@@ -62,7 +74,7 @@ def test_dof_count_is_27_and_16_joints(rigs):
                 continue  # controls, not joints
             n = sum(not l for l in pb.lock_rotation) + sum(not l for l in pb.lock_location)
             dof += n
-            joints += n > 0
+            joints += n > 0 and f".{hr.SPREAD}." not in pb.name  # a spread bone is half its MCP
         assert dof == 27 and joints == 16, side
         assert rig.geometry.dof == 27
         wrist = rig.armature.pose.bones[f"hand.{side}"]
@@ -74,7 +86,7 @@ def test_rigify_bone_names(rigs):
     names = set(r["R"].armature.data.bones.keys())
     for n in ("hand.R", "palm.01.R", "palm.04.R", "thumb.01.R", "thumb.03.R", "f_index.01.R",
               "f_middle.02.R", "f_ring.03.R", "f_pinky.03.R", "ik.f_index.R", "pole.f_index.R",
-              "ik.thumb.R", "pole.f_pinky.R", "forearm.R"):
+              "ik.thumb.R", "pole.f_pinky.R", "forearm.R", "f_index.spread.R", "f_pinky.spread.R"):
         assert n in names
     assert {n.replace(".R", ".L") for n in names} == set(r["L"].armature.data.bones.keys())
 
@@ -106,6 +118,10 @@ def test_fk_matches_hand_geometry_on_both_hands(rigs):
             local = hg.forward_kinematics(rig.geometry.finger(i), angles[i])[-1]
             expect = wrist[:3, :3] @ local + wrist[:3, 3]
             assert np.linalg.norm(rig.fingertip_world(i) - expect) < 1e-5, (side, i)
+            # each joint reads back as its angles (a split MCP as one joint, Rz @ Rx)
+            for bone, want in zip(rig.chain(i), hg.clamp_angles(rig.geometry.finger(i), angles[i])):
+                got = hr.local_euler_deg(rig.armature, bone)
+                assert max(abs(got[a] - want.get(a, 0.0)) for a in "xyz") < 1e-3, (side, bone)
 
 
 def test_locked_axes_have_no_effect(rigs):
@@ -119,6 +135,8 @@ def test_locked_axes_have_no_effect(rigs):
     for i in range(2, 6):
         b1, b2, b3 = rig.chain(i)
         pbs[b1].rotation_euler.y = np.radians(35)  # MCP: no axial rotation
+        pbs[b1].rotation_euler.z = np.radians(20)  # ... and its side turn is on the spread bone
+        pbs[rig.spread_bone(i)].rotation_euler[:2] = np.radians([30, 25])
         pbs[b2].rotation_euler.y = np.radians(30)  # PIP: hinge only
         pbs[b2].rotation_euler.z = np.radians(30)
         pbs[b3].rotation_euler.z = np.radians(-25)  # DIP: hinge only
@@ -256,8 +274,7 @@ def test_out_of_reach_targets_leave_joints_at_their_limits(rigs):
             assert _limit_violation(rig, i) < 0.5
             at_limit = 0
             for joint, bone in zip(f.joints, rig.chain(i)):
-                sx, sz, tw = _swing_twist_deg(rig, bone)
-                for a, v in (("x", sx), ("z", sz), ("y", tw)):
+                for a, v in _ik_angles(rig, joint, bone).items():
                     if a in joint.limits and min(abs(v - joint.limits[a][0]), abs(v - joint.limits[a][1])) < 1.0:
                         at_limit += 1
             # either some joint sits at a limit, or the chain is straight and points at

@@ -14,6 +14,11 @@ Bones (Rigify / human meta-rig names; ``s`` is ``R`` or ``L``):
                                     proximal (MCP, 2 DOF: x flexion, z deviation), middle
                                     (PIP, x), distal (DIP, x) phalanges. The tail of each
                                     ``.03`` bone is the finger's pad (key contact point).
+    ``f_index.spread.s`` ..         the MCP's z (side-to-side) turn, a bone of its own:
+                                    parent of ``.01`` (not connected, same head, same
+                                    axes), child of the metacarpal, not deforming. The
+                                    MCP's rotation is this bone's z then ``.01``'s x,
+                                    Rz @ Rx, exactly the XYZ Euler (x, 0, z) of the joint.
     ``ik.<finger>.s``               IK target (e.g. ``ik.f_index.R``), no parent: its head
                                     is where the pad goes; pose ``location`` is an offset
                                     from its rest position in armature axes.
@@ -26,7 +31,7 @@ side-to-side (right hand: +z towards the little finger; left hand mirrored), y a
 Locked axes are locked three ways: ``lock_rotation``, ``lock_ik_*`` and a Limit Rotation
 constraint (``"Limits"``, local space, also holding the free axes' limits); the free axes
 have IK limits (``use_ik_limit_*``, ``ik_min_*``/``ik_max_*``). The ``.03`` bone carries the
-IK constraint ``"IK"`` (chain_count 3, target ``ik.*``, no stretch); blend IK with FK
+IK constraint ``"IK"`` (chain_count 3, or 4 with a spread bone; target ``ik.*``, no stretch); blend IK with FK
 through its ``influence`` (strike/hold/release = 1, in between = 0).
 
 Poles: every finger has a ``pole.*`` bone and its IK constraint has ``pole_subtarget``
@@ -36,11 +41,14 @@ twist of the chain root that ignores ``lock_ik_y``; the MCP then turned up to 70
 about its locked axis and pads missed reachable targets by 2-3 cm. Without it the
 locked hinges already fix the finger's bending plane, and IK reaches within 0.001 mm.
 
-Blender's IK treats a 2-DOF joint (MCP) as a swing (rotation about an axis in the
-bone's X-Z plane, no twist) and applies ``ik_min/max_x/z`` to the swing components;
-read back as XYZ Euler such a swing shows a small Y (a few degrees) although the twist
-is exactly zero. FK (IK influence 0) uses the Euler channels, clamped by the
-``Limits`` constraint.
+Why the spread bone: Blender's (legacy) IK treats a bone free about X and Z as a swing
+(intern/iksolver IK_QSwingSegment) and clamps it to an ellipse per quadrant in the swing
+quaternion's x and z (semi-axes sin(limit / 2)), not to the rectangle of the Euler
+limits: an extended finger turned sideways (MCP near both limits, which posing allows)
+was measured 3 mm short of its target. Two one-axis bones are two revolute IK segments,
+each clamped to its own range, so the rig's IK holds the same rectangle as posing and
+the ``Limits`` constraints. The thumb's CMC (3 DOF) stays one bone.
+FK (IK influence 0) uses the Euler channels, clamped by the ``Limits`` constraint.
 
 Generation is staged as in Rigify (bones by name; one edit-mode session per armature):
 ``_generate_bones`` (edit mode) -> ``_configure_bones`` (pose: modes, locks, IK limits)
@@ -64,6 +72,7 @@ ELBOW = "elbow"  # target bone the forearm points at (Damped Track)
 FOREARM_LENGTH = 0.26  # m at the reference size, wrist to elbow
 ELBOW_REST = (0.10, -0.24, -0.03)  # right hand, relative to the wrist at rest
 LIMITS_NAME = "Limits"
+SPREAD = "spread"  # name part of the MCP's side-to-side bone (see the module docstring)
 POLE_DISTANCE = 0.06  # m at the reference size, above the middle of the finger
 
 
@@ -73,6 +82,25 @@ def ik_bone(rig_name, side):
 
 def pole_bone(rig_name, side):
     return f"pole.{rig_name}.{side}"
+
+
+def spread_bone(finger, side):
+    """Name of the spread bone of a ``hand_geometry.FingerGeometry`` (None: the thumb)."""
+    return None if _split_axis(finger.joints[0]) is None else f"{finger.rig_name}.{SPREAD}.{side}"
+
+
+def _split_axis(joint):
+    """``"z"`` for a joint free about x and z only (its z goes on a spread bone), else None."""
+    return "z" if set(joint.limits) == {"x", "z"} else None
+
+
+def joint_parent(pb):
+    """The pose bone a chain joint turns relative to: the parent, or for a ``.01`` bone
+    under a spread bone, the spread bone's parent (the two bones make one joint)."""
+    parent = pb.parent
+    if parent is not None and parent.name.split(".")[-2:-1] == [SPREAD]:
+        return parent.parent
+    return parent
 
 
 @dataclass
@@ -86,8 +114,13 @@ class HandRig:
         return f"{hg.WRIST_BONE}.{self.side}"
 
     def chain(self, finger: int) -> tuple:
-        """Names of the three chain bones of finger 1..5, base to tip."""
+        """Names of the three chain bones of finger 1..5, base to tip (one per joint;
+        the MCP's spread bone is ``spread_bone``)."""
         return tuple(f"{b}.{self.side}" for b in self.geometry.finger(finger).bones)
+
+    def spread_bone(self, finger: int):
+        """The bone holding the MCP's side-to-side turn of finger 2..5 (None for 1)."""
+        return spread_bone(self.geometry.finger(finger), self.side)
 
     def tip_bone(self, finger: int) -> str:
         return self.chain(finger)[-1]
@@ -125,14 +158,16 @@ def fingertip_world(arm_obj, bone_name, depsgraph=None) -> np.ndarray:
 
 
 def local_euler_deg(arm_obj, bone_name, depsgraph=None) -> dict:
-    """A pose bone's evaluated rotation relative to its rest pose in its parent, as
-    Blender XYZ Euler angles in degrees (what ``rotation_euler`` would hold in FK)."""
+    """A pose bone's evaluated rotation relative to its rest pose in its parent (for a
+    ``.01`` bone: its joint's, see ``joint_parent``), as Blender XYZ Euler angles in
+    degrees (what ``rotation_euler`` would hold in FK)."""
     ev = _evaluated(arm_obj, depsgraph)
     pb = ev.pose.bones[bone_name]
     rest = pb.bone.matrix_local
-    if pb.parent is not None:
-        rest = pb.parent.bone.matrix_local.inverted() @ rest
-        parent = pb.parent.matrix
+    above = joint_parent(pb)
+    if above is not None:
+        rest = above.bone.matrix_local.inverted() @ rest
+        parent = above.matrix
     else:
         parent = Matrix.Identity(4)
     local = (parent @ rest).inverted() @ pb.matrix
@@ -184,9 +219,13 @@ def _generate_bones(arm_obj, geo):
         if f.metacarpal_bone:
             parent = new(f.metacarpal_bone, f.metacarpal_start, f.base, (0, 0, -1), hand)
         joints = np.asarray(f.base) + np.outer(np.r_[0, np.cumsum(f.chain_lengths)], d)
+        spread = spread_bone(f, s)
+        if spread:  # half the proximal's length, only to be seen and picked
+            parent = new(spread, joints[0], (joints[0] + joints[1]) / 2, palmar, parent,
+                         connect=True, deform=False)
         for i, bone in enumerate(f.bones):
             parent = new(bone, joints[i], joints[i + 1], palmar, parent,
-                         connect=bool(i > 0 or f.metacarpal_bone))
+                         connect=bool(i > 0 or (f.metacarpal_bone and not spread)))
         tip = joints[-1]
         new(ik_bone(f.rig_name, s), tip, tip + 0.012 * k * d, palmar, deform=False)
         mid = joints[1]
@@ -195,6 +234,21 @@ def _generate_bones(arm_obj, geo):
 
 
 # --- stage 2: pose bone settings ---------------------------------------------------------
+def _joint_bones(f, side):
+    """(bone name, its free axes' limits) of every moving bone of a finger's chain, base
+    to tip: a split MCP gives its spread bone z and its ``.01`` bone x."""
+    out = []
+    for i, joint in enumerate(f.joints):
+        name = f"{joint.bone}.{side}"
+        axis = _split_axis(joint) if i == 0 else None
+        if axis:
+            out.append((spread_bone(f, side), {axis: joint.limits[axis]}))
+            out.append((name, {a: v for a, v in joint.limits.items() if a != axis}))
+        else:
+            out.append((name, joint.limits))
+    return out
+
+
 def _configure_bones(arm_obj, geo):
     pbs = arm_obj.pose.bones
     for pb in pbs:
@@ -210,17 +264,17 @@ def _configure_bones(arm_obj, geo):
         if f.metacarpal_bone:
             pb = pbs[geo.bone(f.metacarpal_bone)]
             pb.lock_location = pb.lock_rotation = (True, True, True)
-        for joint in f.joints:
-            pb = pbs[geo.bone(joint.bone)]
+        for name, limits in _joint_bones(f, geo.side):
+            pb = pbs[name]
             pb.lock_location = (True, True, True)
-            pb.lock_rotation = tuple(a not in joint.limits for a in "xyz")
+            pb.lock_rotation = tuple(a not in limits for a in "xyz")
             pb.ik_stretch = 0.0
             for a in "xyz":
-                locked = a not in joint.limits
+                locked = a not in limits
                 setattr(pb, f"lock_ik_{a}", locked)
                 setattr(pb, f"use_ik_limit_{a}", not locked)
                 if not locked:
-                    lo, hi = joint.limits[a]
+                    lo, hi = limits[a]
                     setattr(pb, f"ik_min_{a}", np.radians(lo))
                     setattr(pb, f"ik_max_{a}", np.radians(hi))
         for name in (ik_bone(f.rig_name, geo.side), pole_bone(f.rig_name, geo.side)):
@@ -262,8 +316,8 @@ def _rig_bones(arm_obj, geo, pole_angle):
     c.target, c.subtarget = arm_obj, f"{ELBOW}.{geo.side}"
     c.track_axis = "TRACK_Y"
     for f in geo.fingers:
-        for joint in f.joints:
-            _lock_constraints(pbs[geo.bone(joint.bone)], joint.limits)
+        for name, limits in _joint_bones(f, geo.side):
+            _lock_constraints(pbs[name], limits)
         # the IK constraint comes after the tip's Limit Rotation, so the IK result wins over
         # the FK limits (the IK limits hold it)
         tip = pbs[geo.bone(f.joints[-1].bone)]
@@ -275,7 +329,7 @@ def _rig_bones(arm_obj, geo, pole_angle):
         # module docstring. Set ik.pole_target = arm_obj to try it.
         ik.pole_subtarget = pole_bone(f.rig_name, geo.side)
         ik.pole_angle = pole_angle
-        ik.chain_count = 3
+        ik.chain_count = len(_joint_bones(f, geo.side))
         ik.use_tail = True
         ik.use_stretch = False
         ik.iterations = 500
@@ -327,8 +381,13 @@ def set_fk(rig: HandRig, finger: int, angles):
     """FK rotations of one finger chain (list of three dicts of Euler degrees, in this
     hand's own convention), clamped to the joint limits."""
     f = rig.geometry.finger(finger)
+    pbs = rig.armature.pose.bones
     for bone, ang in zip(rig.chain(finger), hg.clamp_angles(f, angles)):
-        rig.armature.pose.bones[bone].rotation_euler = [np.radians(ang.get(a, 0.0)) for a in "xyz"]
+        pbs[bone].rotation_euler = [np.radians(ang.get(a, 0.0)) for a in "xyz"]
+    spread = rig.spread_bone(finger)
+    if spread:
+        pbs[spread].rotation_euler = (0.0, 0.0, pbs[rig.chain(finger)[0]].rotation_euler.z)
+        pbs[rig.chain(finger)[0]].rotation_euler.z = 0.0
 
 
 def natural_curl(side: str, finger: int) -> list:

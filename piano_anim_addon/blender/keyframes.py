@@ -9,7 +9,8 @@ Channels (``s`` is ``R`` or ``L``; see ``blender.scene`` and ``blender.hand_rig`
     ``Hand.s``: ``pose.bones["hand.s"].location`` / ``.rotation_euler`` (wrist),
         ``pose.bones["ik.<finger>.s"].location`` (IK targets; the keyboard-frame target
         converted to the bone's rest axes), ``pose.bones["<tip>.03.s"].constraints["IK"]
-        .influence`` and ``pose.bones["<bone>.s"].rotation_euler`` (FK angles).
+        .influence`` and ``pose.bones["<bone>.s"].rotation_euler`` (FK angles; an MCP's z on
+        its ``<finger>.spread.s`` bone).
     ``Key.021`` .. ``Key.108``: ``rotation_euler[0]`` (radians), one slot each in the
         shared action ``Piano Performance Keys`` (before Blender 4.4, which has no action
         slots: one action per key).
@@ -140,11 +141,22 @@ def write_hand(rig, hand, start_frame, fps, stats):
             raise KeyError(f"bone {tip!r} of {arm_obj.name!r} has no {hand_rig.IK_NAME!r} constraint")
         write_channels(action, arm_obj, con.path_from_id("influence"), curve,
                        _frames(curve, start_frame, fps), stats, tip)
+    spread_of = {rig.chain(f)[0]: rig.spread_bone(f) for f in range(1, 6)}
     for bone, curve in sorted(hand.fk_angles.items()):
         name = bone if bone.endswith(f".{side}") else f"{bone}.{side}"
         pb = _bone(arm_obj, name)
-        write_channels(action, arm_obj, f"{pb.path_from_id()}.rotation_euler", curve,
-                       _frames(curve, start_frame, fps), stats, name)
+        frames = _frames(curve, start_frame, fps)
+        spread = spread_of.get(name)
+        if spread:  # the MCP's z goes on its spread bone (see hand_rig), x stays here
+            vals = np.asarray(curve.values, dtype=np.float64).reshape(len(frames), 3)
+            sp = _bone(arm_obj, spread)
+            write_channels(action, arm_obj, f"{sp.path_from_id()}.rotation_euler", curve,
+                           frames, stats, spread, values=vals[:, 2:], indices=(2,))
+            write_channels(action, arm_obj, f"{pb.path_from_id()}.rotation_euler", curve,
+                           frames, stats, name, values=vals[:, :1], indices=(0,))
+        else:
+            write_channels(action, arm_obj, f"{pb.path_from_id()}.rotation_euler", curve,
+                           frames, stats, name)
     return action
 
 
