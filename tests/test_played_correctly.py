@@ -115,3 +115,31 @@ def test_the_check_sees_a_fingertip_sink_into_the_keys(ev, animated):
     assert sunk.sink_samples > 0 and sunk.max_sink_mm > 5.0, (sunk.sink_samples, sunk.max_sink_mm)
     assert {s[1] for s in sunk.sinks} == {"R"}  # only the lowered hand
     assert ev.evaluate_loaded(result, record, grid_step=10).sink_samples == 0  # restored
+
+
+def test_the_check_sees_a_joint_beyond_its_limits(ev, animated, monkeypatch):
+    """Negative control for the limit check: the sampled rotation of the right index's
+    distal joint turned 40 deg further (the rig's own limits, IK and FK, hold it in the
+    scene, so the excess is added where the check reads it)."""
+    import numpy as np
+
+    result, record = animated
+    bone = result.objects.hands["R"].tip_bone(2)
+    read = ev._Sampler.hand
+    a = np.radians(40.0)
+    rx = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+
+    def bent(sampler, s):
+        tips, targets, rots = read(sampler, s)
+        j = [c[2] for c in sampler.chain[s]].index(bone) if s == "R" else None
+        if j is not None:
+            rots = rots.copy()
+            rots[:, j] = rots[:, j] @ rx
+        return tips, targets, rots
+
+    monkeypatch.setattr(ev._Sampler, "hand", bent)
+    over = ev.evaluate_loaded(result, record, grid_step=10)
+    assert over.limit_samples > 0 and over.max_limit_excess_deg > 5.0, over.limit_worst
+    assert over.limit_worst.startswith(bone)
+    monkeypatch.undo()
+    assert ev.evaluate_loaded(result, record, grid_step=10).limit_samples == 0
