@@ -27,8 +27,9 @@ def _hand_key_poses(pose_plan) -> Mapping[str, Sequence]:
 
 def _wrist(hp: PoseArrays, fps):
     approach = hp.strike_time + C.APPROACH_TIME
+    away = np.array(C.IDLE_AWAY) * (1.0 if hp.side == "R" else -1.0, 1.0, 1.0)
     return wrist_path(hp.onset, hp.last_onset, hp.release, approach, hp.velocity, hp.location,
-                      hp.rotation, fps)
+                      hp.rotation, fps, idle_away=away)
 
 
 def _leap_releases(hp: PoseArrays, wrist, strokes):

@@ -128,3 +128,13 @@ PEDAL_PRESS_TIME = 0.05  # time for the foot to bring a pedal down / let it up (
 # --- Keys of the curves ------------------------------------------------------------------
 MIN_KEY_STEP = 1e-4  # keys closer in time than this are merged (float32 frames stay ordered)
 SETTLE_TIME = 0.5  # after the last release, before the performance ends
+
+# A hand with IDLE_TIME (s) between its keys' release and its next chord's onset moves
+# aside meanwhile (wrist_arc.wrist_path), IDLE_SETTLE after the release, in
+# IDLE_MOVE: up and away from the other hand by IDLE_AWAY (right hand; the left one's x
+# mirrored), its free fingertips with it, so the other hand can play where it was (a
+# beginner's piece passes middle C from one hand to the other). Estimates.
+IDLE_TIME = 1.5
+IDLE_SETTLE = 0.2
+IDLE_MOVE = 0.5
+IDLE_AWAY = (0.08, -0.03, 0.05)

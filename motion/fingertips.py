@@ -222,7 +222,7 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size):
     stroke) moved inside the finger's reach from the wrist as it is at that moment
     (REACH_SLACK inside) and above the keys (finger_reach); keys are added at the
     wrist's keys inside free spans (a waiting target stays in reach while the hand
-    moves)."""
+    moves), and an idle hand's move aside (``WristPath.away``) is added to them."""
     wt = wrist.times[(wrist.times > t[0] - 1.0) & (wrist.times < t[-1] + 1.0)]
     t, pos, kind = _insert_free_keys(t, pos, kind, wt, min_step=C.MIN_KEY_STEP)
     # the approach and lift-off keys next to a stroke stay (they lead straight on or off
@@ -232,6 +232,7 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size):
     if not len(free):
         return t, pos, kind
     pos = pos.copy()
+    pos[free] += wrist.away_at(t[free])  # an idle hand's fingers go aside with it
     pos[free] = reachable_above_keys(pos[free], f, *_wrist_at(wrist, t[free]), side, size)
     return t, pos, kind
 

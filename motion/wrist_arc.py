@@ -27,7 +27,15 @@ class WristPath:
     rotation: np.ndarray  # (n, 3)
     lift_times: np.ndarray  # the arcs' lift alone (for the free fingertips), (m,)
     lift: np.ndarray  # (m,)
-    leave: np.ndarray  # per chord: when the wrist starts moving on to the next chord
+    leave: np.ndarray  # per chord: when the wrist starts moving on to the next chord (or aside)
+    away_times: np.ndarray = None  # the idle hand's move aside alone (``idle_away``), (k,)
+    away: np.ndarray = None  # (k, 3)
+
+    def away_at(self, t):
+        """(len(t), 3): how far the idle hand is moved aside at times t."""
+        if self.away_times is None:
+            return np.zeros((len(t), 3))
+        return np.column_stack([np.interp(t, self.away_times, self.away[:, d]) for d in range(3)])
 
 
 def eq17_lift(velocity, duration, translation):
@@ -53,11 +61,15 @@ def dedupe(times, *arrays):
     return (t[keep],) + tuple(a[order][keep] for a in arrays)
 
 
-def wrist_path(onset, last_onset, release, approach, velocity, location, rotation, fps) -> WristPath:
+def wrist_path(onset, last_onset, release, approach, velocity, location, rotation, fps,
+               idle_away=(0.0, 0.0, 0.0)) -> WristPath:
     """Per chord (arrays over the hand's chords in time order): ``onset`` (first note),
     ``last_onset`` (last note of a rolled chord), ``release`` (when its keys start rising),
     ``approach`` (how long before the onset the fingers start their approach),
-    ``velocity`` (mean), ``location`` / ``rotation`` (n, 3) from the key poses."""
+    ``velocity`` (mean), ``location`` / ``rotation`` (n, 3) from the key poses.
+    ``idle_away``: where a hand with IDLE_TIME between its keys' release and its next
+    chord goes meanwhile, relative to its pose (up and away from the other hand's side),
+    so the other hand can play there; it sets off for the next chord from there."""
     n = len(onset)
     nxt = onset[1:]
     step = location[1:] - location[:-1]
@@ -65,24 +77,51 @@ def wrist_path(onset, last_onset, release, approach, velocity, location, rotatio
     lead = approach[1:] + C.MIN_TRANSITION_TIME + np.linalg.norm(step, axis=1) / C.LEAP_SPEED
     leave = np.maximum(last_onset[:-1], np.minimum(release[:-1], nxt - lead))
     leave = np.minimum(leave, nxt - C.MIN_KEY_STEP)
+    aside = np.flatnonzero(nxt - release[:-1] >= C.IDLE_TIME) if any(idle_away) else np.zeros(0, np.int64)
+    off = np.zeros((n - 1, 3))
+    off[aside] = idle_away
+    # ... and sets off from there for its next chord as late as it can
+    leave[aside] = nxt[aside] - np.maximum(lead[aside], C.IDLE_MOVE)
     duration = nxt - leave
-    lift = eq17_lift(velocity[1:], duration, np.linalg.norm(step, axis=1))
+    lift = eq17_lift(velocity[1:], duration, np.linalg.norm(step - off, axis=1))
     t, tau, w = window_samples(leave, nxt, transition_segments(duration, fps))
     s = minimum_jerk(tau)[:, None]
     up = lift[w] * lift_profile(tau)
-    loc = location[w] + s * step[w]
+    loc = location[w] + s * step[w] + (1 - s) * off[w]
     loc[:, 2] += up
     rot = rotation[w] + s * (rotation[1:] - rotation[:-1])[w]
+    # The idle hand's move aside, after its keys are up and its fingers off them; after
+    # its last chord too, and it comes from there to its first if that is late.
+    if any(idle_away):
+        aside = np.append(aside, n - 1)
+        off = np.vstack([off, idle_away])
+    go = release[aside] + C.IDLE_SETTLE
+    ta, taua, wa = window_samples(go, go + C.IDLE_MOVE, transition_segments(np.full(len(aside), C.IDLE_MOVE), fps))
+    sa = minimum_jerk(taua)[:, None] * off[aside][wa]
+    first_t, first_loc = onset[:1], location[:1]
+    if any(idle_away) and onset[0] >= C.IDLE_TIME:
+        arrive = max(approach[0] + C.MIN_TRANSITION_TIME, C.IDLE_MOVE)
+        first_t, tau0, _ = window_samples(onset[:1] - arrive, onset[:1], transition_segments(np.array([arrive]), fps))
+        back0 = (1 - minimum_jerk(tau0))[:, None] * np.asarray(idle_away)
+        first_loc = location[:1] + back0
+        ta, sa = np.concatenate([first_t, ta]), np.concatenate([back0, sa])
+        wa = np.concatenate([np.full(len(first_t), -1), wa])  # (rows of ``aside``; -1: before the first)
     # Compensation keys sit in the holds, between arriving at a chord and leaving it.
-    leave_all = np.append(leave, np.inf)
-    ct, ci, dz = compensation_keys(onset, leave_all, velocity)
+    free_until = np.append(leave, np.inf)
+    free_until[aside] = go
+    ct, ci, dz = compensation_keys(onset, free_until, velocity)
     cloc = location[ci].copy()
     cloc[:, 2] += dz
-    times = np.concatenate([onset[:1], t, ct])
-    loc = np.concatenate([location[:1], loc, cloc])
-    rot = np.concatenate([rotation[:1], rot, rotation[ci]])
+    chord_a = np.where(wa < 0, 0, aside[np.maximum(wa, 0)]) if len(aside) else np.zeros(len(wa), np.int64)
+    times = np.concatenate([first_t, t, ct, ta])
+    loc = np.concatenate([first_loc, loc, cloc, location[chord_a] + sa])
+    rot = np.concatenate([np.repeat(rotation[:1], len(first_t), 0), rot, rotation[ci], rotation[chord_a]])
     times, loc, rot = dedupe(times, loc, rot)
     lift_t, lift_v = dedupe(t, up)
     if n == 1:
         lift_t, lift_v = onset[:1], np.zeros(1)
-    return WristPath(times, loc, rot, lift_t, lift_v, leave_all)
+    back = np.isin(w, aside)
+    away_t, away_v = dedupe(np.concatenate([ta, t[back]]), np.concatenate([sa, ((1 - s) * off[:n - 1][w])[back]]))
+    if not len(away_t):
+        away_t, away_v = None, None
+    return WristPath(times, loc, rot, lift_t, lift_v, free_until, away_t, away_v)

@@ -76,9 +76,10 @@ def test_wrist_is_at_each_key_pose_at_the_onset_and_highest_mid_transition():
     wrist = motion.hands["R"].wrist_location
     for kp in plan["R"]:
         np.testing.assert_allclose([at(wrist, kp.time, d) for d in range(3)], kp.wrist.position, atol=1e-12)
-    z = wrist.values[:, 2]
+    between = wrist.times <= 1.5  # (after its last chord the hand moves aside)
+    z = wrist.values[between, 2]
     leave, arrive = 0.5, 1.5  # released at 0.5, well before it must leave
-    peak_t = wrist.times[np.argmax(z)]
+    peak_t = wrist.times[between][np.argmax(z)]
     assert peak_t == pytest.approx(0.5 * (leave + arrive), abs=0.05)
     p0, p1 = (np.array(kp.wrist.position) for kp in plan["R"])
     lift = eq17_lift(100, arrive - leave, np.linalg.norm(p1 - p0))
@@ -233,3 +234,34 @@ def test_a_held_key_is_let_go_before_the_moving_wrist_takes_its_finger_out_of_re
     t = np.linspace(0.0, 0.5, 101)
     down = np.array([at(moved.keys[65], tt) for tt in t]) > 0.0
     assert in_reach(moved, t)[down].all() and not in_reach(moved, t).all()
+
+
+def test_an_idle_hand_moves_aside_for_the_other_and_is_back_for_its_next_chord(monkeypatch):
+    """Middle C passed from hand to hand (as in a beginner's first piece): the right hand
+    plays it, the left hand plays it 2 s later, then the right again. While one plays,
+    the other is up and away, its fingertips with it; each is on its pose at its onsets."""
+    notes = [(60, 0.0, 1.0, 80, "R"), (60, 3.0, 4.0, 80, "L"), (60, 6.0, 7.0, 80, "R")]
+    perf, plan, motion = build(notes)
+    for side in "RL":
+        wrist = motion.hands[side].wrist_location
+        for kp in plan[side]:
+            np.testing.assert_allclose([at(wrist, kp.time, d) for d in range(3)], kp.wrist.position, atol=1e-9)
+
+    def tips(side, t):
+        hand = motion.hands[side]
+        return np.array([[at(hand.fingertip_targets[f], tt, d) for d in range(3)] for f in range(1, 6) for tt in t])
+    # the left hand waits aside while the right plays (before its first chord), and so
+    # does the right while the left plays
+    for player, idle, t in (("R", "L", np.linspace(0.0, 1.0, 11)), ("L", "R", np.linspace(3.0, 4.0, 11))):
+        a, b = tips(player, t), tips(idle, t)
+        gap = np.linalg.norm(a[:, None] - b[None], axis=2).min()
+        assert gap > 0.04, (player, idle, gap)
+        wrist = motion.hands[idle].wrist_location
+        rest = np.array(plan[idle][0].wrist.position)
+        moved = np.array([at(wrist, tt, 2) for tt in t]) - rest[2]
+        assert moved.min() > 0.5 * C.IDLE_AWAY[2]  # up, the whole time
+    # without the move aside the idle right hand is in the way (its thumb waits over C)
+    monkeypatch.setattr(C, "IDLE_AWAY", (0.0, 0.0, 0.0))
+    motion = build_motion(perf, plan, fps=30.0)
+    t = np.linspace(3.0, 4.0, 11)
+    assert np.linalg.norm(tips("L", t)[:, None] - tips("R", t)[None], axis=2).min() < 0.03
