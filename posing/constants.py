@@ -91,6 +91,10 @@ STRETCH_ROLL = 20.0
 # the crossing finger goes to, before the crossing (the paper measured it on motion
 # capture, per finger crossed; we have none, so about a third, more for farther fingers).
 CROSS_SHIFT = {2: 0.30, 3: 0.35, 4: 0.40}
+# The farthest a crossing finger passes under or over (five white keys; arpeggios cross
+# to a fourth, three): a leap flagged as a crossing (the top of a run, then back down to
+# the start of the next) is a shift of the hand, not a crossover.
+CROSS_REACH = 5 * keyboard.WHITE_KEY_WIDTH
 
 # --- 5 optimisation ------------------------------------------------------------------
 # Eq. 12 weight between cm of translation and degrees of rotation (the paper's default 1).

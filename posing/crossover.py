@@ -29,8 +29,9 @@ _TURNS = np.radians(np.linspace(-30.0, 30.0, 241))
 
 def crossings(chords, tips, instructed):
     """(departure index i, anchor finger, crossing finger, crossed finger j, technique)
-    for every crossover: chord i + 1 carries the fingering's flag (and is not a jump:
-    there the hand lifts and moves, nothing passes under or over)."""
+    for every crossover: chord i + 1 carries the fingering's flag (and is not a jump nor
+    farther than CROSS_REACH from the anchor's key: there the hand lifts and moves,
+    nothing passes under or over)."""
     out = []
     for i in range(len(chords) - 1):
         flags = chords[i + 1].flags
@@ -42,14 +43,16 @@ def crossings(chords, tips, instructed):
             cand = [f for f in (2, 3, 4) if instructed[i, f - 1] and tips[i, f - 1, 0] <= x_new]
             if cand:
                 a = max(cand, key=lambda f: tips[i, f - 1, 0])
-                out.append((i, a, 1, a, THUMB_UNDER))
+                if x_new - tips[i, a - 1, 0] <= C.CROSS_REACH:
+                    out.append((i, a, 1, a, THUMB_UNDER))
         if fm.FINGER_OVER in flags and instructed[i, 0]:
             x_thumb = tips[i, 0, 0]
             # The finger goes over to the thumb's far side.
             cand = [f for f in (2, 3, 4) if instructed[i + 1, f - 1] and tips[i + 1, f - 1, 0] < x_thumb]
             if cand:
                 j = max(cand, key=lambda f: tips[i + 1, f - 1, 0])
-                out.append((i, 1, j, j, FINGER_OVER))
+                if x_thumb - tips[i + 1, j - 1, 0] <= C.CROSS_REACH:
+                    out.append((i, 1, j, j, FINGER_OVER))
     return out
 
 
