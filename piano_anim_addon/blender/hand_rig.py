@@ -85,13 +85,25 @@ def pole_bone(rig_name, side):
 
 
 def spread_bone(finger, side):
-    """Name of the spread bone of a ``hand_geometry.FingerGeometry`` (None: the thumb)."""
-    return None if _split_axis(finger.joints[0]) is None else f"{finger.rig_name}.{SPREAD}.{side}"
+    """Name of the spread bone of a ``hand_geometry.FingerGeometry`` (None: the thumb,
+    whose base joint is free about all three axes and stays one bone)."""
+    return f"{finger.rig_name}.{SPREAD}.{side}" if set(finger.joints[0].limits) == {"x", "z"} else None
 
 
-def _split_axis(joint):
-    """``"z"`` for a joint free about x and z only (its z goes on a spread bone), else None."""
-    return "z" if set(joint.limits) == {"x", "z"} else None
+def joint_bones(finger, side):
+    """Per joint of a finger's chain, base to tip: the bones that turn it, each as (name,
+    XYZ Euler channels it takes, its free axes' limits). One bone with all three channels,
+    or for a split MCP its spread bone (z) and its ``.01`` bone (x)."""
+    spread = spread_bone(finger, side)
+    out = []
+    for i, joint in enumerate(finger.joints):
+        name = f"{joint.bone}.{side}"
+        if i == 0 and spread:
+            lim = joint.limits
+            out.append([(spread, (2,), {"z": lim["z"]}), (name, (0,), {"x": lim["x"]})])
+        else:
+            out.append([(name, (0, 1, 2), joint.limits)])
+    return out
 
 
 def joint_parent(pb):
@@ -121,6 +133,10 @@ class HandRig:
     def spread_bone(self, finger: int):
         """The bone holding the MCP's side-to-side turn of finger 2..5 (None for 1)."""
         return spread_bone(self.geometry.finger(finger), self.side)
+
+    def joint_bones(self, finger: int):
+        """``joint_bones`` of finger 1..5 of this hand."""
+        return joint_bones(self.geometry.finger(finger), self.side)
 
     def tip_bone(self, finger: int) -> str:
         return self.chain(finger)[-1]
@@ -234,19 +250,9 @@ def _generate_bones(arm_obj, geo):
 
 
 # --- stage 2: pose bone settings ---------------------------------------------------------
-def _joint_bones(f, side):
-    """(bone name, its free axes' limits) of every moving bone of a finger's chain, base
-    to tip: a split MCP gives its spread bone z and its ``.01`` bone x."""
-    out = []
-    for i, joint in enumerate(f.joints):
-        name = f"{joint.bone}.{side}"
-        axis = _split_axis(joint) if i == 0 else None
-        if axis:
-            out.append((spread_bone(f, side), {axis: joint.limits[axis]}))
-            out.append((name, {a: v for a, v in joint.limits.items() if a != axis}))
-        else:
-            out.append((name, joint.limits))
-    return out
+def _moving_bones(f, side):
+    """(name, free axes' limits) of every bone of a finger's IK chain, base to tip."""
+    return [(name, limits) for bones in joint_bones(f, side) for name, _, limits in bones]
 
 
 def _configure_bones(arm_obj, geo):
@@ -264,7 +270,7 @@ def _configure_bones(arm_obj, geo):
         if f.metacarpal_bone:
             pb = pbs[geo.bone(f.metacarpal_bone)]
             pb.lock_location = pb.lock_rotation = (True, True, True)
-        for name, limits in _joint_bones(f, geo.side):
+        for name, limits in _moving_bones(f, geo.side):
             pb = pbs[name]
             pb.lock_location = (True, True, True)
             pb.lock_rotation = tuple(a not in limits for a in "xyz")
@@ -316,7 +322,7 @@ def _rig_bones(arm_obj, geo, pole_angle):
     c.target, c.subtarget = arm_obj, f"{ELBOW}.{geo.side}"
     c.track_axis = "TRACK_Y"
     for f in geo.fingers:
-        for name, limits in _joint_bones(f, geo.side):
+        for name, limits in _moving_bones(f, geo.side):
             _lock_constraints(pbs[name], limits)
         # the IK constraint comes after the tip's Limit Rotation, so the IK result wins over
         # the FK limits (the IK limits hold it)
@@ -329,7 +335,7 @@ def _rig_bones(arm_obj, geo, pole_angle):
         # module docstring. Set ik.pole_target = arm_obj to try it.
         ik.pole_subtarget = pole_bone(f.rig_name, geo.side)
         ik.pole_angle = pole_angle
-        ik.chain_count = len(_joint_bones(f, geo.side))
+        ik.chain_count = len(_moving_bones(f, geo.side))
         ik.use_tail = True
         ik.use_stretch = False
         ik.iterations = 500
@@ -382,12 +388,10 @@ def set_fk(rig: HandRig, finger: int, angles):
     hand's own convention), clamped to the joint limits."""
     f = rig.geometry.finger(finger)
     pbs = rig.armature.pose.bones
-    for bone, ang in zip(rig.chain(finger), hg.clamp_angles(f, angles)):
-        pbs[bone].rotation_euler = [np.radians(ang.get(a, 0.0)) for a in "xyz"]
-    spread = rig.spread_bone(finger)
-    if spread:
-        pbs[spread].rotation_euler = (0.0, 0.0, pbs[rig.chain(finger)[0]].rotation_euler.z)
-        pbs[rig.chain(finger)[0]].rotation_euler.z = 0.0
+    for bones, ang in zip(rig.joint_bones(finger), hg.clamp_angles(f, angles)):
+        euler = np.radians([ang.get(a, 0.0) for a in "xyz"])
+        for name, channels, _ in bones:
+            pbs[name].rotation_euler = [euler[i] if i in channels else 0.0 for i in range(3)]
 
 
 def natural_curl(side: str, finger: int) -> list:

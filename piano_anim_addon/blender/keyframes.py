@@ -141,22 +141,16 @@ def write_hand(rig, hand, start_frame, fps, stats):
             raise KeyError(f"bone {tip!r} of {arm_obj.name!r} has no {hand_rig.IK_NAME!r} constraint")
         write_channels(action, arm_obj, con.path_from_id("influence"), curve,
                        _frames(curve, start_frame, fps), stats, tip)
-    spread_of = {rig.chain(f)[0]: rig.spread_bone(f) for f in range(1, 6)}
+    # a joint's Euler angles go on the bones that turn it (an MCP's z on its spread bone)
+    turned_by = {name: bones for f in range(1, 6) for name, bones in zip(rig.chain(f), rig.joint_bones(f))}
     for bone, curve in sorted(hand.fk_angles.items()):
         name = bone if bone.endswith(f".{side}") else f"{bone}.{side}"
-        pb = _bone(arm_obj, name)
         frames = _frames(curve, start_frame, fps)
-        spread = spread_of.get(name)
-        if spread:  # the MCP's z goes on its spread bone (see hand_rig), x stays here
-            vals = np.asarray(curve.values, dtype=np.float64).reshape(len(frames), 3)
-            sp = _bone(arm_obj, spread)
-            write_channels(action, arm_obj, f"{sp.path_from_id()}.rotation_euler", curve,
-                           frames, stats, spread, values=vals[:, 2:], indices=(2,))
+        vals = np.asarray(curve.values, dtype=np.float64).reshape(len(frames), 3)
+        for target, channels, _ in turned_by.get(name, [(name, (0, 1, 2), None)]):
+            pb = _bone(arm_obj, target)
             write_channels(action, arm_obj, f"{pb.path_from_id()}.rotation_euler", curve,
-                           frames, stats, name, values=vals[:, :1], indices=(0,))
-        else:
-            write_channels(action, arm_obj, f"{pb.path_from_id()}.rotation_euler", curve,
-                           frames, stats, name)
+                           frames, stats, target, values=vals[:, channels], indices=channels)
     return action
 
 
