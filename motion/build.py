@@ -6,7 +6,7 @@ import numpy as np
 
 from ..assets import keyboard as kb
 from ..assets.hand_size import hand_size as _hand_size
-from ..posing.kinematics import hand_model, to_hand, wrist_frames
+from ..posing.kinematics import hand_model, mirror_points, to_hand, wrist_frames
 from . import constants as C
 from .finger_reach import in_workspace
 from .fingertips import hand_fingertips, legato_limits
@@ -27,17 +27,24 @@ def _hand_key_poses(pose_plan) -> Mapping[str, Sequence]:
 
 def _wrist(hp: PoseArrays, fps):
     approach = hp.strike_time + C.APPROACH_TIME
-    away = np.array(C.IDLE_AWAY) * (1.0 if hp.side == "R" else -1.0, 1.0, 1.0)
+    away = np.array(C.IDLE_AWAY)
+    if hp.side == "L":
+        away = mirror_points(away)
     return wrist_path(hp.onset, hp.last_onset, hp.release, approach, hp.velocity, hp.location,
                       hp.rotation, fps, idle_away=away)
+
+
+def _last_chord(hp: PoseArrays, strokes):
+    """Per played note of the hand: the last of its chords the note still sounds in."""
+    hold = strokes.hold_end[hp.note_stroke]
+    return np.maximum(np.searchsorted(hp.onset, hold, side="left") - 1, hp.note_chord)
 
 
 def _leap_releases(hp: PoseArrays, wrist, strokes):
     """(rows, latest key-up time): a note still down as its hand moves on is back up
     (its finger off the key) once the wrist is HOLD_REACH (as far as a held finger can
     follow) along its way to the next chord."""
-    rows = hp.note_stroke
-    chord = np.maximum(np.searchsorted(hp.onset, strokes.hold_end[rows], side="left") - 1, hp.note_chord)
+    rows, chord = hp.note_stroke, _last_chord(hp, strokes)
     step = np.append(np.linalg.norm(np.diff(hp.location, axis=0), axis=1), 0.0)
     leap = step[chord] > C.HOLD_REACH
     rows, chord = rows[leap], chord[leap]
@@ -59,8 +66,7 @@ def _reach_releases(hp: PoseArrays, wrist, strokes, size):
     model = hand_model(_hand_size(size))
     rows, onset, hold = hp.note_stroke, strokes.onset[hp.note_stroke], strokes.hold_end[hp.note_stroke]
     # the wrist leaves the last chord the key sounds in (it is instructed in that pose)
-    chord = np.maximum(np.searchsorted(hp.onset, hold, side="left") - 1, hp.note_chord)
-    start = np.maximum(onset, wrist.leave[chord])
+    start = np.maximum(onset, wrist.leave[_last_chord(hp, strokes)])
     moving = np.flatnonzero(start < hold)
     rows, onset, hold, start = rows[moving], onset[moving], hold[moving], start[moving]
     # samples per key: its onset (is it in reach at all), when the wrist sets off, the

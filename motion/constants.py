@@ -63,8 +63,8 @@ HOLD_REACH = 0.05
 # inside the rig's limits), the key is up before (build._reach_releases): IK would drag
 # the pad along the key, across it into a neighbour or up off it, whichever way the
 # joint limits let the chain go. Measured over the 130 shared files (evaluate_performance
-# --all): 2 mm left 4 pad samples in a key and let 11,970 of 20,541 keys up early, 8 mm
-# 19 samples and 8,780 keys.
+# --all): 8 mm lets 8,778 of 20,541 keys up early and leaves 4 pad samples in a key; 2 mm
+# let 11,970 up (measured before posing.constants.CROSS_REACH, with 4 samples against 19).
 HELD_REACH_TOL = 0.008
 MIN_TRANSITION_TIME = 0.10
 TRANSITION_FRAMES_PER_KEY = 1.0  # one transition sample per frame (reaching profile)

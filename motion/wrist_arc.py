@@ -73,55 +73,55 @@ def wrist_path(onset, last_onset, release, approach, velocity, location, rotatio
     n = len(onset)
     nxt = onset[1:]
     step = location[1:] - location[:-1]
+    away = np.asarray(idle_away, float)
+    moves_aside = bool(away.any())
     # Leave a chord once its keys are released, but early enough to reach the next one.
     lead = approach[1:] + C.MIN_TRANSITION_TIME + np.linalg.norm(step, axis=1) / C.LEAP_SPEED
     leave = np.maximum(last_onset[:-1], np.minimum(release[:-1], nxt - lead))
     leave = np.minimum(leave, nxt - C.MIN_KEY_STEP)
-    aside = np.flatnonzero(nxt - release[:-1] >= C.IDLE_TIME) if any(idle_away) else np.zeros(0, np.int64)
-    off = np.zeros((n - 1, 3))
-    off[aside] = idle_away
-    # ... and sets off from there for its next chord as late as it can
-    leave[aside] = nxt[aside] - np.maximum(lead[aside], C.IDLE_MOVE)
+    # An idle hand sets off from aside for its next chord, as late as it can.
+    idle = np.flatnonzero(nxt - release[:-1] >= C.IDLE_TIME) if moves_aside else np.zeros(0, np.int64)
+    off = np.zeros((n - 1, 3))  # where each transition starts from, relative to its pose
+    off[idle] = away
+    leave[idle] = nxt[idle] - np.maximum(lead[idle], C.IDLE_MOVE)
     duration = nxt - leave
     lift = eq17_lift(velocity[1:], duration, np.linalg.norm(step - off, axis=1))
     t, tau, w = window_samples(leave, nxt, transition_segments(duration, fps))
     s = minimum_jerk(tau)[:, None]
     up = lift[w] * lift_profile(tau)
-    loc = location[w] + s * step[w] + (1 - s) * off[w]
+    back = (1 - s) * off[w]
+    loc = location[w] + s * step[w] + back
     loc[:, 2] += up
     rot = rotation[w] + s * (rotation[1:] - rotation[:-1])[w]
-    # The idle hand's move aside, after its keys are up and its fingers off them; after
-    # its last chord too, and it comes from there to its first if that is late.
-    if any(idle_away):
-        aside = np.append(aside, n - 1)
-        off = np.vstack([off, idle_away])
+    # Moves aside: (start, chord, offset from, offset to), each IDLE_MOVE long. After the
+    # keys of an idle chord are up and its fingers off them, after the last chord too,
+    # and from aside to the first chord if that comes late.
+    aside = np.append(idle, n - 1) if moves_aside else idle
     go = release[aside] + C.IDLE_SETTLE
-    ta, taua, wa = window_samples(go, go + C.IDLE_MOVE, transition_segments(np.full(len(aside), C.IDLE_MOVE), fps))
-    sa = minimum_jerk(taua)[:, None] * off[aside][wa]
-    first_t, first_loc = onset[:1], location[:1]
-    if any(idle_away) and onset[0] >= C.IDLE_TIME:
+    m_start, m_len, m_chord = go, np.full(len(aside), C.IDLE_MOVE), aside
+    m_from, m_to = np.zeros((len(aside), 3)), np.tile(away, (len(aside), 1))
+    if moves_aside and onset[0] >= C.IDLE_TIME:
         arrive = max(approach[0] + C.MIN_TRANSITION_TIME, C.IDLE_MOVE)
-        first_t, tau0, _ = window_samples(onset[:1] - arrive, onset[:1], transition_segments(np.array([arrive]), fps))
-        back0 = (1 - minimum_jerk(tau0))[:, None] * np.asarray(idle_away)
-        first_loc = location[:1] + back0
-        ta, sa = np.concatenate([first_t, ta]), np.concatenate([back0, sa])
-        wa = np.concatenate([np.full(len(first_t), -1), wa])  # (rows of ``aside``; -1: before the first)
+        m_start, m_len = np.append(onset[0] - arrive, m_start), np.append(arrive, m_len)
+        m_chord = np.append(0, m_chord)
+        m_from, m_to = np.vstack([away, m_from]), np.vstack([np.zeros(3), m_to])
+    ta, taua, wa = window_samples(m_start, m_start + m_len, transition_segments(m_len, fps))
+    sa = m_from[wa] + minimum_jerk(taua)[:, None] * (m_to - m_from)[wa]
     # Compensation keys sit in the holds, between arriving at a chord and leaving it.
     free_until = np.append(leave, np.inf)
     free_until[aside] = go
     ct, ci, dz = compensation_keys(onset, free_until, velocity)
     cloc = location[ci].copy()
     cloc[:, 2] += dz
-    chord_a = np.where(wa < 0, 0, aside[np.maximum(wa, 0)]) if len(aside) else np.zeros(len(wa), np.int64)
-    times = np.concatenate([first_t, t, ct, ta])
-    loc = np.concatenate([first_loc, loc, cloc, location[chord_a] + sa])
-    rot = np.concatenate([np.repeat(rotation[:1], len(first_t), 0), rot, rotation[ci], rotation[chord_a]])
+    times = np.concatenate([onset[:1], t, ct, ta])
+    loc = np.concatenate([location[:1], loc, cloc, location[m_chord[wa]] + sa])
+    rot = np.concatenate([rotation[:1], rot, rotation[ci], rotation[m_chord[wa]]])
     times, loc, rot = dedupe(times, loc, rot)
     lift_t, lift_v = dedupe(t, up)
     if n == 1:
         lift_t, lift_v = onset[:1], np.zeros(1)
-    back = np.isin(w, aside)
-    away_t, away_v = dedupe(np.concatenate([ta, t[back]]), np.concatenate([sa, ((1 - s) * off[:n - 1][w])[back]]))
+    from_aside = np.isin(w, idle)
+    away_t, away_v = dedupe(np.concatenate([ta, t[from_aside]]), np.concatenate([sa, back[from_aside]]))
     if not len(away_t):
         away_t, away_v = None, None
     return WristPath(times, loc, rot, lift_t, lift_v, free_until, away_t, away_v)
