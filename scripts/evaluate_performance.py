@@ -26,10 +26,12 @@ key has at rest, by the key's evaluated rotation about its hinge):
   sink    no pad is more than TOL_SINK below the (moving) top face of any key, inside
           that key's outline (own key or another).
   limits  every chain joint inside its limits (assets.hand_geometry) within TOL_DEG, read
-          as the evaluated local rotation relative to rest; a joint passes if it is
-          inside them either as XYZ Euler angles (FK, the Limit Rotation constraint's
-          parametrisation) or as swing (x, z) + twist (y), the parametrisation Blender's
-          IK limits apply to (see blender/hand_rig.py); locked axes count as (0, 0).
+          as the evaluated local rotation relative to rest (of a split MCP: both its
+          bones, see blender/hand_rig.py) as XYZ Euler angles, the parametrisation of
+          the Limit Rotation constraints and of one-axis bones' IK limits. The thumb's
+          CMC, one bone free about three axes, passes if inside them either so (FK) or
+          as swing (x, z) + twist (y), which Blender's IK limits apply to there. Locked
+          axes count as (0, 0).
   spacing the smallest distance between two pads of one hand, and between the hands.
 
 Prints one row per file, totals per collection and overall. Importable: ``evaluate_file``
@@ -391,7 +393,7 @@ def evaluate_loaded(result, record, grid_step=1, keep_notes=20) -> FileReport:
             lim = np.array([joint.limits.get(a, (0.0, 0.0)) for a in "xyz"])  # (3, 2)
             ex_e = np.maximum(lim[:, 0] - eu[:, j], eu[:, j] - lim[:, 1]).max(1)
             ex_s = np.maximum(lim[:, 0] - st[:, j], st[:, j] - lim[:, 1]).max(1)
-            ex = np.minimum(ex_e, ex_s)
+            ex = np.minimum(ex_e, ex_s) if "y" in joint.limits else ex_e
             over = ex > TOL_DEG
             rep.limit_samples += int(over.sum())
             if ex.max() > rep.max_limit_excess_deg:
