@@ -1,6 +1,7 @@
 """MIDI file -> Performance: filter to piano notes, assign hands, group chords."""
 
 import re
+from bisect import bisect_left, bisect_right
 from collections import Counter
 from dataclasses import dataclass
 
@@ -13,6 +14,10 @@ from .hand_split import split_hands
 from .model import HANDS, Note, Notice, PedalInterval, Performance, TrackInfo
 from .smf import DRUM_CHANNEL, PIANO_PROGRAMS, read_smf
 
+MIDDLE_C = 60
+# The hand that keeps a key both parts strike is the one playing nearest to it within
+# this many seconds (merge_unisons).
+UNISON_CONTEXT = 0.5
 _RIGHT_NAME = re.compile(r"(^|[^a-z])(right|rh|r\.?h\.?|treble|piano\s*r|rechts|droite|upper)([^a-z]|$)", re.I)
 _LEFT_NAME = re.compile(r"(^|[^a-z])(left|lh|l\.?h\.?|bass|piano\s*l|links|gauche|lower)([^a-z]|$)", re.I)
 
@@ -124,6 +129,43 @@ def _file_hands(raw, kept, options):
     return None, "automatic split"
 
 
+def _hand_distance(note, hand, notes, starts, tolerance, window=UNISON_CONTEXT):
+    """How far (semitones) ``note``'s key is from the nearest key ``hand`` strikes within
+    ``window`` seconds of it, the doubled strike itself apart (inf if none); ``starts``:
+    the notes' onsets, sorted."""
+    lo, hi = bisect_left(starts, note.start - window), bisect_right(starts, note.start + window)
+    near = [abs(n.pitch - note.pitch) for n in notes[lo:hi]
+            if n.hand == hand and not (n.pitch == note.pitch and abs(n.start - note.start) <= tolerance)]
+    return min(near, default=float("inf"))
+
+
+def merge_unisons(notes, tolerance):
+    """(notes, count): notes of one key struck together (onsets within ``tolerance``: two
+    tracks doubling a voice, or both hands' parts meeting on a key) are one note, held to
+    the latest end, at the loudest velocity; a key has room for one finger. Where the
+    two came from both hands, the hand that plays nearer keys around it keeps it (the
+    other would reach into it), the right one on a tie from middle C up."""
+    out, merged = [], 0
+    starts = [n.start for n in notes]
+    by_key: dict[int, int] = {}  # pitch -> index in out of its latest note
+    for n in notes:  # in onset order
+        k = by_key.get(n.pitch)
+        if k is not None and n.start - out[k].start <= tolerance:
+            first = out[k]
+            hand = first.hand
+            if n.hand != first.hand:
+                d = {h: _hand_distance(first, h, notes, starts, tolerance) for h in HANDS}
+                hand = min(HANDS, key=lambda h: (d[h], h != ("R" if first.pitch >= MIDDLE_C else "L")))
+            keep = first if hand == first.hand else n
+            out[k] = Note(first.pitch, first.start, max(first.end, n.end), max(first.velocity, n.velocity),
+                          hand, keep.track, keep.channel)
+            merged += 1
+            continue
+        by_key[n.pitch] = len(out)
+        out.append(n)
+    return out, merged
+
+
 def _merge_intervals(intervals):
     merged = []
     for start, end in sorted(intervals):
@@ -210,6 +252,10 @@ def load_performance(path, options: ImportOptions = ImportOptions()) -> Performa
         (Note(n.pitch, float(s), float(e), n.velocity, h, n.track, n.channel) for n, s, e, h in zip(kept, starts, ends, hands)),
         key=lambda n: (n.start, n.pitch, n.hand),
     )
+    notes, doubled = merge_unisons(notes, options.chord_tolerance)
+    if doubled:
+        notices.append(Notice("unison", f"{doubled} doubled notes (a key struck twice at once, by two tracks or "
+                              "both hands' parts) played as one", doubled))
 
     # Pedals count on the channels that play piano notes, from whichever track sends them.
     piano_channels = {n.channel for n in kept}

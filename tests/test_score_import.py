@@ -197,3 +197,20 @@ def test_pianobooster_plays_only_the_solo_tracks(shared_data):
     perf = load_performance(shared_data / "midi/pianobooster/BoosterMusic__06-Greensleeves.mid")
     assert {t.name for t in perf.tracks if t.hand != "-"} == {"Solo-Left", "Solo-Right"}
     assert perf.hand_source == "track names"
+
+
+def test_a_key_both_parts_strike_together_is_played_once_by_the_hand_nearer_to_it(tmp_path):
+    # Both parts meet on E4 at tick 480, the left 6 ticks first: the right hand plays
+    # around it (D4, F4), the left far below (C3, G3), so the right hand keeps it, held
+    # to the longer end.
+    right = track(notes([(62, 0, 480), (64, 486, 720), (65, 960, 1440)]), name="Right")
+    left = track(notes([(48, 0, 480), (64, 480, 960), (55, 960, 1440)], velocity=100), name="Left")
+    perf = load_performance(write(tmp_path / "u.mid", [right, left]))
+    e4 = [n for n in perf.notes if n.pitch == 64]
+    assert len(e4) == 1 and e4[0].hand == "R"
+    assert e4[0].end == pytest.approx(1.0) and e4[0].velocity == 100
+    assert [n.pitch for c in perf.chords["L"] for n in c.notes] == [48, 55]
+    assert [n.count for n in perf.notices if n.kind == "unison"] == [1]
+    # A key struck again later is a new note, not a doubling.
+    again = load_performance(write(tmp_path / "a.mid", [track(notes([(64, 0, 240), (64, 240, 480)]))]))
+    assert len(again.notes) == 2 and not [n for n in again.notices if n.kind == "unison"]
