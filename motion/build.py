@@ -25,13 +25,13 @@ def _hand_key_poses(pose_plan) -> Mapping[str, Sequence]:
     return {h: tuple(getattr(v, "optimised", v)) for h, v in hands.items()}
 
 
-def _wrist(hp: PoseArrays, fps):
+def _wrist(hp: PoseArrays, strokes, fps, size):
     approach = hp.strike_time + C.APPROACH_TIME
     away = np.array(C.IDLE_AWAY)
     if hp.side == "L":
         away = mirror_points(away)
     return wrist_path(hp.onset, hp.last_onset, hp.release, approach, hp.velocity, hp.location,
-                      hp.rotation, fps, idle_away=away)
+                      hp.rotation, fps, idle_away=away, arrive_share=_legato_arrivals(hp, strokes, size))
 
 
 def _last_chord(hp: PoseArrays, strokes):
@@ -45,7 +45,8 @@ def _leap_releases(hp: PoseArrays, wrist, strokes):
     (its finger off the key) once the wrist is HOLD_REACH (as far as a held finger can
     follow) along its way to the next chord."""
     rows, chord = hp.note_stroke, _last_chord(hp, strokes)
-    step = np.append(np.linalg.norm(np.diff(hp.location, axis=0), axis=1), 0.0)
+    # as far as the wrist goes before the next onset (a legato arrival stops short)
+    step = np.append(np.linalg.norm(np.diff(hp.location, axis=0), axis=1) * wrist.arrive_share, 0.0)
     leap = step[chord] > C.HOLD_REACH
     rows, chord = rows[leap], chord[leap]
     # time at which the minimum-jerk wrist path has covered HOLD_REACH of its step
@@ -54,6 +55,68 @@ def _leap_releases(hp: PoseArrays, wrist, strokes):
     leave = wrist.leave[chord]
     # the key is back up (the finger off it) by then (release_by starts it rising sooner)
     return rows, leave + at * (hp.onset[chord + 1] - leave)
+
+
+def _key_targets(hp: PoseArrays, notes):
+    """(len(notes), 3): where the pads of these played notes (indices into hp's note
+    arrays) meet their keys, pressed."""
+    pitch, xy = hp.note_pitch[notes], hp.note_xy[notes]
+    return np.column_stack([xy, kb.key_top_z(pitch, xy[:, 1], kb.KEY_PRESS_ANGLE)])
+
+
+def _in_reach(model, hp: PoseArrays, notes, loc, rot, tol):
+    """(len(notes),) bool: the keys of these notes within ``tol`` (metres, one or one
+    per note) of their fingers' workspace (posing's model, no REACH_SLACK) from the
+    wrist at ``loc`` / ``rot``."""
+    wl, wr = wrist_frames(loc, rot, hp.side)
+    target, finger = _key_targets(hp, notes), hp.note_finger[notes]
+    tol = np.broadcast_to(tol, len(notes))
+    out = np.zeros(len(notes), bool)
+    for f in range(1, 6):
+        sel = finger == f
+        out[sel] = in_workspace(model, f - 1, to_hand(target[sel], wl[sel], wr[sel], hp.side), tol[sel], slack=0.0)
+    return out
+
+
+def _legato_arrivals(hp: PoseArrays, strokes, size):
+    """Per transition (n - 1,): the share of the way to the next key pose the wrist has
+    come at the next chord's onset. 1 unless a key of the chord it leaves is held into
+    that onset (legato) and its finger cannot reach it from the next pose: then as far
+    along (LEGATO_SHARES) as the held keys stay in reach (HELD_REACH_TOL) and the next
+    chord's keys are in reach too; the wrist covers the rest in that chord's hold
+    (wrist_arc.wrist_path). The paper's crossover does the same (4.2): the wrist moves
+    on to the next pose after the crossed finger lets go and the thumb is down."""
+    n = len(hp.onset)
+    share = np.ones(max(n - 1, 0))
+    last = _last_chord(hp, strokes)
+    hold = strokes.hold_end[hp.note_stroke]
+    held = np.flatnonzero((last < n - 1) & (hold >= hp.onset[np.minimum(last + 1, n - 1)] - C.LEGATO_OVERLAP))
+    if not len(held):
+        return share
+    model = hand_model(_hand_size(size))
+    chord = last[held]
+    # the held keys from the next pose: those out of reach say which transitions to look at
+    out = ~_in_reach(model, hp, held, hp.location[chord + 1], hp.rotation[chord + 1], C.HELD_REACH_TOL)
+    moves = np.unique(chord[out])
+    if not len(moves):
+        return share
+    # every (transition, note, tolerance): its held keys and the next chord's keys
+    hold_t, hold_n = chord[np.isin(chord, moves)], held[np.isin(chord, moves)]
+    new = np.flatnonzero(np.isin(hp.note_chord - 1, moves))
+    t = np.concatenate([hold_t, hp.note_chord[new] - 1])
+    notes = np.concatenate([hold_n, new])
+    tol = np.concatenate([np.full(len(hold_n), C.HELD_REACH_TOL), np.full(len(new), C.NEW_REACH_TOL)])
+    s = np.asarray(C.LEGATO_SHARES)
+    tt, ss = np.repeat(t, len(s)), np.tile(s, len(t))
+    loc = hp.location[tt] + ss[:, None] * (hp.location[tt + 1] - hp.location[tt])
+    rot = hp.rotation[tt] + ss[:, None] * (hp.rotation[tt + 1] - hp.rotation[tt])
+    fine = _in_reach(model, hp, np.repeat(notes, len(s)), loc, rot, np.repeat(tol, len(s))).reshape(len(t), len(s))
+    # all of a transition's keys in reach at a share: the farthest such share
+    all_fine = np.ones((len(moves), len(s)), bool)
+    np.logical_and.at(all_fine, np.searchsorted(moves, t), fine)
+    far = np.where(all_fine.any(1), s[len(s) - 1 - np.argmax(all_fine[:, ::-1], 1)], 1.0)
+    share[moves] = far
+    return share
 
 
 def _reach_releases(hp: PoseArrays, wrist, strokes, size):
@@ -79,16 +142,8 @@ def _reach_releases(hp: PoseArrays, wrist, strokes, size):
     k = np.arange(note.size) - first[note]
     t = wrist.times[np.clip(lo[note] + k - 2, 0, len(wrist.times) - 1)]
     t = np.select([k == 0, k == 1, k == count[note] - 1], [onset[note], start[note], hold[note]], t)
-    loc, r = wrist_frames(interp_rows(t, wrist.times, wrist.location),
-                          interp_rows(t, wrist.times, wrist.rotation), hp.side)
-    pitch, xy = hp.note_pitch[moving][note], hp.note_xy[moving][note]
-    target = np.column_stack([xy, kb.key_top_z(pitch, xy[:, 1], kb.KEY_PRESS_ANGLE)])
-    finger = hp.note_finger[moving][note]
-    out = np.zeros(note.size, bool)
-    for f in range(1, 6):
-        sel = finger == f
-        out[sel] = ~in_workspace(model, f - 1, to_hand(target[sel], loc[sel], r[sel], hp.side),
-                                 C.HELD_REACH_TOL, slack=0.0)
+    loc, r = interp_rows(t, wrist.times, wrist.location), interp_rows(t, wrist.times, wrist.rotation)
+    out = ~_in_reach(model, hp, moving[note], loc, r, C.HELD_REACH_TOL)
     never = np.iinfo(np.int64).max
     first_out = np.minimum.reduceat(np.where(out & (k > 0), k, never), first) if len(first) else first
     i = np.flatnonzero(~out[first] & (first_out != never))
@@ -142,7 +197,7 @@ def build_motion(performance, pose_plan, fps: float = 30.0, hand_size="M") -> Pe
     hands, report = {}, {}
     plans = {side: hand_poses(side, sorted(poses, key=lambda kp: kp.time), lookup, strokes)
              for side, poses in _hand_key_poses(pose_plan).items() if poses}
-    wrists = {side: _wrist(hp, fps) for side, hp in plans.items()}
+    wrists = {side: _wrist(hp, strokes, fps, hand_size) for side, hp in plans.items()}
     # Keys rise early where their finger must leave (a leap, or its next stroke); a key
     # both hands play (the same note in both parts) stays down for the later one.
     latest = np.full(len(strokes), -np.inf)

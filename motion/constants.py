@@ -66,6 +66,19 @@ HOLD_REACH = 0.05
 # --all): 8 mm lets 8,778 of 20,541 keys up early and leaves 4 pad samples in a key; 2 mm
 # let 11,970 up (measured before posing.constants.CROSS_REACH, with 4 samples against 19).
 HELD_REACH_TOL = 0.008
+# A key held into the next chord's onset (its note ends within LEGATO_OVERLAP of it) that
+# the next pose cannot reach: the wrist arrives only part of the way there, the farthest
+# of LEGATO_SHARES from which the held key stays in reach and the next chord's keys are
+# within NEW_REACH_TOL of theirs (build._legato_arrivals); it covers the rest after the
+# onset, in the next chord's hold (up to CATCH_UP_MAX), as the paper's crossover moves on
+# after the thumb is down (4.2).
+LEGATO_OVERLAP = 0.05
+LEGATO_SHARES = tuple(i / 20 for i in range(21))
+NEW_REACH_TOL = 0.001
+CATCH_UP_MAX = 0.25
+# How far the pads are from the wrist, for how far a turn of the hand swings them
+# (m per radian; the medium hand's middle finger is about 0.1 m long from the wrist).
+HAND_REACH = 0.1
 MIN_TRANSITION_TIME = 0.10
 TRANSITION_FRAMES_PER_KEY = 1.0  # one transition sample per frame (reaching profile)
 TRANSITION_KEYS = (2, 16)  # at least / at most this many segments per transition

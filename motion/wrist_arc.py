@@ -9,6 +9,10 @@ above the mean of the two poses' heights (eq. 17 prints the sum of the two heigh
 mean is what "raised in the middle of two chords" means). V is linear in chord i's
 velocity, D linear in the time the transition has, H the basic height, inversely
 proportional to the wrist translation (constants.LIFT_*).
+
+Where a key is held into chord i's onset and pose i cannot reach it, the wrist arrives
+only part of the way (``arrive_share``, from motion.build) and catches up after the
+onset, as the paper's crossover does (4.2); compensation is added on top of the path.
 """
 
 from dataclasses import dataclass
@@ -17,6 +21,7 @@ import numpy as np
 
 from . import constants as C
 from .compensation import compensation_keys
+from .model import interp_rows
 from .reaching import lift_profile, minimum_jerk, window_samples
 
 
@@ -30,6 +35,7 @@ class WristPath:
     leave: np.ndarray  # per chord: when the wrist starts moving on to the next chord (or aside)
     away_times: np.ndarray = None  # the idle hand's move aside alone (``idle_away``), (k,)
     away: np.ndarray = None  # (k, 3)
+    arrive_share: np.ndarray = None  # per transition: share of the way covered at the onset
 
     def away_at(self, t):
         """(len(t), 3): how far the idle hand is moved aside at times t."""
@@ -62,14 +68,17 @@ def dedupe(times, *arrays):
 
 
 def wrist_path(onset, last_onset, release, approach, velocity, location, rotation, fps,
-               idle_away=(0.0, 0.0, 0.0)) -> WristPath:
+               idle_away=(0.0, 0.0, 0.0), arrive_share=None) -> WristPath:
     """Per chord (arrays over the hand's chords in time order): ``onset`` (first note),
     ``last_onset`` (last note of a rolled chord), ``release`` (when its keys start rising),
     ``approach`` (how long before the onset the fingers start their approach),
     ``velocity`` (mean), ``location`` / ``rotation`` (n, 3) from the key poses.
     ``idle_away``: where a hand with IDLE_TIME between its keys' release and its next
     chord goes meanwhile, relative to its pose (up and away from the other hand's side),
-    so the other hand can play there; it sets off for the next chord from there."""
+    so the other hand can play there; it sets off for the next chord from there.
+    ``arrive_share`` (n - 1,): the share of the way from pose i to pose i + 1 the wrist
+    has come at chord i + 1's onset (default 1: at the pose); it covers the rest in that
+    chord's hold, where there is room for it."""
     n = len(onset)
     nxt = onset[1:]
     step = location[1:] - location[:-1]
@@ -84,20 +93,49 @@ def wrist_path(onset, last_onset, release, approach, velocity, location, rotatio
     off = np.zeros((n - 1, 3))  # where each transition starts from, relative to its pose
     off[idle] = away
     leave[idle] = nxt[idle] - np.maximum(lead[idle], C.IDLE_MOVE)
+    aside = np.append(idle, n - 1) if moves_aside else idle
+    go = release[aside] + C.IDLE_SETTLE
+    free_until = np.append(leave, np.inf)
+    free_until[aside] = go
+    # Arrivals (legato) short of a pose: the wrist catches up in that chord's hold, in
+    # up to CATCH_UP_MAX but no quicker than a transition of that size, lengthening the
+    # hold for it where the next transition keeps MIN_TRANSITION_TIME; elsewhere it sets
+    # off from where it arrived (the pose is not reached). Not where the hand moves aside
+    # after the chord.
+    share = np.ones(n - 1) if arrive_share is None else np.asarray(arrive_share, float)
+    share = np.where(np.isin(np.arange(1, n), aside), 1.0, share)
+    turn = rotation[1:] - rotation[:-1]
+    arrive_loc = np.vstack([location[:1], location[:-1] + share[:, None] * step])
+    arrive_rot = np.vstack([rotation[:1], rotation[:-1] + share[:, None] * turn])
+    short = np.append(False, share < 1)  # per chord
+    # no quicker than a transition that far (the pads swing by the turn times HAND_REACH)
+    rest = np.linalg.norm(location - arrive_loc, axis=1) + C.HAND_REACH * np.abs(rotation - arrive_rot).sum(1)
+    catch = np.maximum(np.minimum(free_until - onset, C.CATCH_UP_MAX), C.MIN_TRANSITION_TIME + rest / C.LEAP_SPEED)
+    room = onset + catch <= np.append(nxt, np.inf) - C.MIN_TRANSITION_TIME
+    c = np.flatnonzero(short & room)
+    late = c[c < n - 1]
+    leave[late] = np.maximum(leave[late], onset[late] + catch[late])
+    free_until[late] = leave[late]
+    stay = short & ~room  # sets off from its arrival
+    depart_loc = np.where(stay[:, None], arrive_loc, location)[:-1]
+    depart_rot = np.where(stay[:, None], arrive_rot, rotation)[:-1]
+    tc, tauc, wc = window_samples(onset[c], onset[c] + catch[c], transition_segments(catch[c], fps))
+    sc = minimum_jerk(tauc)[:, None]
+    cloc = arrive_loc[c][wc] + sc * (location - arrive_loc)[c][wc]
+    crot = arrive_rot[c][wc] + sc * (rotation - arrive_rot)[c][wc]
+    move = arrive_loc[1:] - depart_loc
     duration = nxt - leave
-    lift = eq17_lift(velocity[1:], duration, np.linalg.norm(step - off, axis=1))
+    lift = eq17_lift(velocity[1:], duration, np.linalg.norm(move - off, axis=1))
     t, tau, w = window_samples(leave, nxt, transition_segments(duration, fps))
     s = minimum_jerk(tau)[:, None]
     up = lift[w] * lift_profile(tau)
     back = (1 - s) * off[w]
-    loc = location[w] + s * step[w] + back
+    loc = depart_loc[w] + s * move[w] + back
     loc[:, 2] += up
-    rot = rotation[w] + s * (rotation[1:] - rotation[:-1])[w]
+    rot = depart_rot[w] + s * (arrive_rot[1:] - depart_rot)[w]
     # Moves aside: (start, chord, offset from, offset to), each IDLE_MOVE long. After the
     # keys of an idle chord are up and its fingers off them, after the last chord too,
     # and from aside to the first chord if that comes late.
-    aside = np.append(idle, n - 1) if moves_aside else idle
-    go = release[aside] + C.IDLE_SETTLE
     m_start, m_len, m_chord = go, np.full(len(aside), C.IDLE_MOVE), aside
     m_from, m_to = np.zeros((len(aside), 3)), np.tile(away, (len(aside), 1))
     if moves_aside and onset[0] >= C.IDLE_TIME:
@@ -107,16 +145,20 @@ def wrist_path(onset, last_onset, release, approach, velocity, location, rotatio
         m_from, m_to = np.vstack([away, m_from]), np.vstack([np.zeros(3), m_to])
     ta, taua, wa = window_samples(m_start, m_start + m_len, transition_segments(m_len, fps))
     sa = m_from[wa] + minimum_jerk(taua)[:, None] * (m_to - m_from)[wa]
-    # Compensation keys sit in the holds, between arriving at a chord and leaving it.
-    free_until = np.append(leave, np.inf)
-    free_until[aside] = go
-    ct, ci, dz = compensation_keys(onset, free_until, velocity)
-    cloc = location[ci].copy()
-    cloc[:, 2] += dz
-    times = np.concatenate([onset[:1], t, ct, ta])
+    times = np.concatenate([onset[:1], t, tc, ta])
     loc = np.concatenate([location[:1], loc, cloc, location[m_chord[wa]] + sa])
-    rot = np.concatenate([rotation[:1], rot, rotation[ci], rotation[m_chord[wa]]])
+    rot = np.concatenate([rotation[:1], rot, crot, rotation[m_chord[wa]]])
     times, loc, rot = dedupe(times, loc, rot)
+    # Compensation, in the holds between arriving at a chord and leaving it, on top of
+    # whatever the wrist does there (a catch-up): a vertical offset, 0 outside them.
+    ct, ci, dz = compensation_keys(onset, free_until, velocity)
+    if len(ct):
+        zt, zv = dedupe(np.concatenate([onset[np.unique(ci)], ct]), np.concatenate([np.zeros(len(np.unique(ci))), dz]))
+        base_t = times
+        times = np.union1d(times, zt)
+        loc, rot = interp_rows(times, base_t, loc), interp_rows(times, base_t, rot)
+        loc[:, 2] += np.interp(times, zt, zv)
+        times, loc, rot = dedupe(times, loc, rot)
     lift_t, lift_v = dedupe(t, up)
     if n == 1:
         lift_t, lift_v = onset[:1], np.zeros(1)
@@ -124,4 +166,4 @@ def wrist_path(onset, last_onset, release, approach, velocity, location, rotatio
     away_t, away_v = dedupe(np.concatenate([ta, t[from_aside]]), np.concatenate([sa, back[from_aside]]))
     if not len(away_t):
         away_t, away_v = None, None
-    return WristPath(times, loc, rot, lift_t, lift_v, free_until, away_t, away_v)
+    return WristPath(times, loc, rot, lift_t, lift_v, free_until, away_t, away_v, share)

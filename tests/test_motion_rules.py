@@ -265,3 +265,59 @@ def test_an_idle_hand_moves_aside_for_the_other_and_is_back_for_its_next_chord(m
     motion = build_motion(perf, plan, fps=30.0)
     t = np.linspace(3.0, 4.0, 11)
     assert np.linalg.norm(tips("L", t)[:, None] - tips("R", t)[None], axis=2).min() < 0.03
+
+
+@pytest.mark.parametrize("step", [0.25, 0.4])
+def test_a_key_held_into_a_thumb_under_stays_down_to_its_end_and_the_wrist_moves_on_after(monkeypatch, step):
+    """C major up one octave, legato, 1 2 3 1 2 3 4 5: the middle finger holds E4 until
+    the thumb, passed under, plays F4. The pose of F4 (the thumb's) is too far on for the
+    middle finger, so the wrist is only part of the way there at F4's onset, with E4 and
+    F4 both in reach, and covers the rest while F4 sounds: to F4's pose where the hold
+    has time for it (0.4 s notes), straight on to G4's where not (0.25 s). Without that
+    (every arrival at its pose) E4 rises as soon as the wrist sets off."""
+    from piano_anim.assets.hand_size import hand_size
+    from piano_anim.fingering.planner import plan_performance
+    from piano_anim.motion import build as motion_build
+    from piano_anim.motion.finger_reach import in_workspace
+    from piano_anim.posing.kinematics import hand_model, to_hand, wrist_frames
+    from piano_anim.posing.plan import pose_performance
+
+    notes = [(p, step * i, step * (i + 1), 80, "R") for i, p in enumerate([60, 62, 64, 65, 67, 69, 71, 72])]
+    perf = performance_from(notes)
+    plan = pose_performance(perf, plan_performance(perf))
+    poses = plan.hands["R"].optimised
+    assert [kp.source.fingers for kp in poses[:4]] == [(1,), (2,), (3,), (1,)]
+    assert poses[3].technique == "thumb_under"
+    motion = build_motion(perf, plan, fps=30.0)
+    assert motion.report["notes_released_early"] == 0
+    assert motion.keys[64].times[2] == pytest.approx(3 * step)  # E4 starts rising as F4 is down
+    hand, model = motion.hands["R"], hand_model(hand_size("M"))
+
+    def wrist(t):
+        return (np.array([[at(hand.wrist_location, t, d) for d in range(3)]]),
+                np.array([[at(hand.wrist_rotation, t, d) for d in range(3)]]))
+
+    def reaches(finger, kp, t, tol):
+        wl, r = wrist_frames(*wrist(t), "R")
+        return in_workspace(model, finger - 1, to_hand(np.array([kp.fingertips[finger - 1]]), wl, r, "R"), tol,
+                            slack=0.0)[0]
+
+    f_pose, e_pose = np.array(poses[3].wrist.position), np.array(poses[2].wrist.position)
+    onset = 3 * step
+    assert np.linalg.norm(wrist(onset)[0][0] - e_pose) < 0.5 * np.linalg.norm(f_pose - e_pose)
+    assert reaches(3, poses[2], onset, C.HELD_REACH_TOL) and reaches(1, poses[3], onset, C.NEW_REACH_TOL)
+    # then on while F4 sounds (compared across the keys and along them: compensation
+    # moves the wrist up and down meanwhile), the thumb on F4 all the while
+    during = np.linspace(onset, onset + step, 401)
+    to_f = min(np.linalg.norm(wrist(t)[0][0, :2] - f_pose[:2]) for t in during)
+    assert (to_f < 1e-3) == (step == 0.4)
+    assert all(reaches(1, poses[3], t, C.HELD_REACH_TOL) for t in during[:-20])
+
+    monkeypatch.setattr(motion_build, "_legato_arrivals", lambda hp, strokes, size: np.ones(len(hp.onset) - 1))
+    plain = build_motion(perf, plan, fps=30.0)
+    assert plain.report["notes_released_early"] >= 1 and plain.keys[64].times[2] < onset - 0.1
+    np.testing.assert_allclose(np.array(wrist_at(plain, onset)), f_pose, atol=1e-9)
+
+
+def wrist_at(motion, t, side="R"):
+    return [at(motion.hands[side].wrist_location, t, d) for d in range(3)]
