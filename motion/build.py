@@ -151,8 +151,11 @@ def _reach_releases(hp: PoseArrays, wrist, strokes, size):
     return rows[i], t[first[i] + np.maximum(first_out[i] - 1, 1)]
 
 
-def _hand_motion(hp: PoseArrays, strokes, wrist, fps, size):
-    paths = hand_fingertips(hp, strokes, wrist, fps, size)
+def _hand_motion(hp: PoseArrays, strokes, wrist, fps, size, other=None):
+    """(HandMotion, dropped strokes); its free fingertips clear of ``other`` (the other
+    hand's HandMotion)."""
+    clear = tuple(other.fingertip_targets.values()) if other is not None else ()
+    paths = hand_fingertips(hp, strokes, wrist, fps, size, clear)
     motion = HandMotion(
         hand=hp.side,
         wrist_location=Curve(wrist.times, wrist.location, LINEAR),
@@ -215,8 +218,16 @@ def build_motion(performance, pose_plan, fps: float = 30.0, hand_size="M") -> Pe
     for hp in plans.values():
         fingered[hp.note_stroke] = True
     report["keys_without_finger"] = int((~fingered).sum())  # notes the fingering left out
-    for side, hp in plans.items():
-        hands[side], report[f"dropped_strokes_{side}"] = _hand_motion(hp, strokes, wrists[side], fps, hand_size)
+    # The first hand as it would be alone, the second clear of it, then the first clear
+    # of the second as that came out.
+    order = list(plans)
+    if len(order) == 2:
+        order = [order[0], order[1], order[0]]
+    for k, side in enumerate(order):
+        other = hands.get(order[k - 1]) if k else None
+        hands[side], report[f"dropped_strokes_{side}"] = _hand_motion(plans[side], strokes, wrists[side], fps,
+                                                                      hand_size, other)
+    for side in hands:
         report.update({f"{k}_{side}": v for k, v in fingertip_spacing(hands[side]).items()})
     keys = key_curves(strokes)
     pedals = pedal_curves(performance.pedals)

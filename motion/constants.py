@@ -130,6 +130,9 @@ CROSS_LIFT_SPEED = 0.5  # m/s: how fast that extra lift comes and goes (estimate
 # Free (moving or waiting) fingertips of fingers 2-5 keep at least this x distance from
 # their neighbours at every moment (fingertips._spaced_free_moves; estimate).
 MIN_MOVING_GAP = 0.012
+# Free fingertips of one hand keep at least this far from the other hand's (pad centres;
+# pads are about 15 mm wide, so closer would put one through the other; hands_apart).
+HANDS_GAP = 0.016
 # A free (waiting or moving) fingertip target stays this far inside the finger's reach
 # (tip-base distance of the extended finger) from the wrist as it is at that moment, so
 # IK reaches it rather than stretching the chain towards it (and the pad into the keys).

@@ -25,6 +25,7 @@ from ..fingering.free_fingers import in_finger_order
 from . import constants as C
 from .finger_dependence import Y_MAX, dependence, sympathy_offsets
 from .finger_reach import fk_angles, reachable_above_keys
+from .hands_apart import clear_of, near_times
 from .keys import pad_floor
 from .model import LINEAR, Curve, interp_rows
 from .posing_input import PoseArrays
@@ -138,16 +139,16 @@ def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps
     return FingerPath(t, pos, kind, infl, dropped)
 
 
-def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fps, size):
-    """The five fingers' paths, spaced apart, within reach of the wrist and above the
-    keys, with the FK pose that reaches them; -> {finger: FingerPath} with final
-    (deduplicated) keys."""
+def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fps, size, other=()):
+    """The five fingers' paths, spaced apart, clear of the ``other`` hand's fingertip
+    target Curves, within reach of the wrist and above the keys, with the FK pose that
+    reaches them; -> {finger: FingerPath} with final (deduplicated) keys."""
     paths = {f: finger_path(poses, f, strokes, wrist, fps) for f in range(1, 6)}
     _keep_apart(paths, poses)
     final = _spaced_free_moves({f: dedupe(p.times, p.pos, p.kind) for f, p in paths.items()}, poses.side)
     out = {}
     for f, p in paths.items():
-        t, pos, kind = _within_reach(*final[f], f, wrist, poses.side, size)
+        t, pos, kind = _within_reach(*final[f], f, wrist, poses.side, size, other)
         pos = _above_keys(pos, kind)  # (where the straight pieces between keys pass over black keys)
         blended = _while_blended(t, p.influence)
         fk = fk_angles(pos[blended], f, *_wrist_at(wrist, t[blended]), poses.side, size)
@@ -217,13 +218,16 @@ def _wrist_at(wrist: WristPath, t):
     return interp_rows(t, wrist.times, wrist.location), interp_rows(t, wrist.times, wrist.rotation)
 
 
-def _within_reach(t, pos, kind, f, wrist: WristPath, side, size):
+def _within_reach(t, pos, kind, f, wrist: WristPath, side, size, other=()):
     """Free targets (neither CONTACT keys nor the approach and lift-off keys beside a
     stroke) moved inside the finger's reach from the wrist as it is at that moment
     (REACH_SLACK inside) and above the keys (finger_reach); keys are added at the
     wrist's keys inside free spans (a waiting target stays in reach while the hand
-    moves), and an idle hand's move aside (``WristPath.away``) is added to them."""
+    moves), and an idle hand's move aside (``WristPath.away``) is added to them. First
+    they are moved clear of the ``other`` hand's fingertips (hands_apart), with keys
+    added where those come near."""
     wt = wrist.times[(wrist.times > t[0] - 1.0) & (wrist.times < t[-1] + 1.0)]
+    wt = dedupe(np.union1d(wt, near_times(t, pos, other)))[0]
     t, pos, kind = _insert_free_keys(t, pos, kind, wt, min_step=C.MIN_KEY_STEP)
     # the approach and lift-off keys next to a stroke stay (they lead straight on or off
     # the key; projecting them too was measured worse: 74 pads into other keys instead
@@ -233,6 +237,7 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size):
         return t, pos, kind
     pos = pos.copy()
     pos[free] += wrist.away_at(t[free])  # an idle hand's fingers go aside with it
+    pos[free] = clear_of(t[free], pos[free], other, side)
     pos[free] = reachable_above_keys(pos[free], f, *_wrist_at(wrist, t[free]), side, size)
     return t, pos, kind
 

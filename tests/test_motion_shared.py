@@ -195,3 +195,39 @@ def test_neighbouring_fingertips_rarely_come_closer_than_the_gap(played):
         for side in motion.hands:
             assert motion.report[f"share_of_keys_closer_than_gap_{side}"] < 0.1, name
             assert motion.report[f"min_fingertip_distance_{side}"] > 0.0, name
+
+
+def _closest_between_hands(motion):
+    from piano_anim.motion.model import interp_rows
+
+    t = np.arange(0.0, motion.duration, 1 / 120)
+    tips = {h: np.stack([interp_rows(t, c.times, c.values) for c in hand.fingertip_targets.values()])
+            for h, hand in motion.hands.items()}
+    return float(np.linalg.norm(tips["R"][:, None] - tips["L"][None], axis=3).min())
+
+
+def test_free_fingertips_keep_clear_of_the_other_hand(shared_data, monkeypatch):
+    """F# major arpeggios, the hands an octave apart: at the bottom of the right hand's
+    run its thumb plays the key over which the left thumb waits. With the free fingertips
+    kept clear of the other hand (motion.hands_apart) the two come no closer than 5 mm
+    (pad centres); without, they meet."""
+    from piano_anim.fingering.planner import plan_performance
+    from piano_anim.motion.hands_apart import clear_of
+    from piano_anim.motion.model import Curve
+    from piano_anim.posing.plan import pose_performance
+
+    perf = load_performance(shared_data / "beringer/midi/arpeggios_common_fsharp_major.mid")
+    poses = pose_performance(perf, plan_performance(perf), "M")
+    assert _closest_between_hands(build_motion(perf, poses, fps=FPS)) > 0.005
+    monkeypatch.setattr(C, "HANDS_GAP", 0.0)
+    assert _closest_between_hands(build_motion(perf, poses, fps=FPS)) < 0.002
+
+    # the rule itself: out to HANDS_GAP, straight away from the other pad, never down
+    monkeypatch.undo()
+    other = [Curve(np.array([0.0, 1.0]), np.zeros((2, 3)))]
+    pos = np.array([[0.004, 0.0, 0.003], [0.0, 0.0, -0.005], [0.03, 0.0, 0.0]])
+    out = clear_of(np.array([0.2, 0.5, 0.7]), pos, other, "L")
+    np.testing.assert_allclose(np.linalg.norm(out[:2], axis=1), C.HANDS_GAP)
+    np.testing.assert_allclose(out[0] / np.linalg.norm(out[0]), pos[0] / np.linalg.norm(pos[0]))
+    np.testing.assert_allclose(out[1], [-C.HANDS_GAP, 0.0, 0.0])  # below it: out to its own (left) side
+    np.testing.assert_array_equal(out[2], pos[2])
