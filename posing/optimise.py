@@ -7,7 +7,8 @@ arpeggio added (``Problem.yaw_offset``). Eq. 12 is then a smooth function of the
   c1, c2 (eq. 13, 14): every instructed finger reaches its key within its joint limits,
       by the kinematic model of ``posing.kinematics`` (margins >= 0, analytic jacobian);
   c3 (eq. 15): bounds P_i0 - zeta .. P_i0 + zeta around the initial pose.
-The initial poses of section 4 are first brought within reach (``make_feasible``); a
+The initial poses of section 4 are first brought within reach (``make_feasible``, by
+moving the wrist with the orientation 4.1.3 gave it held, as a fixed turn); a
 wide stretch that eq. 5-7's orientation leaves out of reach gets the smallest extra turn
 and tilt that reaches it (``_stretch_turn``, kept fixed like a crossover's turn); where
 a chord cannot be reached even so (a span beyond the hand) it is reported and keeps the
@@ -81,6 +82,8 @@ class Problem:
     yaw_offset: np.ndarray  # (n,) radians, crossover / arpeggio turn
     weights: np.ndarray  # (5,) eq. 5
 
+    held_yaw: np.ndarray = None  # (n,) while set: a yaw held whatever the position (NaN: eq. 5's)
+
     def __post_init__(self):
         self.rows, self.fingers = np.nonzero(self.instructed)  # one per (chord, instructed finger)
 
@@ -88,7 +91,12 @@ class Problem:
         """c4: Euler rotations (k, 3) of chords ``idx`` at positions ``pos`` (k, 3), and
         the gradient of the yaw with respect to the position (k, 3)."""
         yaw, grad = eq5_yaw(self.tips[idx], pos, self.weights)
-        rot = np.stack([self.pitch[idx], self.roll[idx], yaw + self.yaw_offset[idx]], -1)
+        yaw = yaw + self.yaw_offset[idx]
+        if self.held_yaw is not None:
+            held = ~np.isnan(self.held_yaw[idx])
+            yaw = np.where(held, self.held_yaw[idx], yaw)
+            grad = np.where(held[:, None], 0.0, grad)
+        rot = np.stack([self.pitch[idx], self.roll[idx], yaw], -1)
         return rot, grad
 
     def margins(self, pos, idx, with_jac=True):
@@ -215,15 +223,9 @@ def _nearest_feasible(problem: Problem, i, pos0):
     return pos if worst_margin(problem, pos[None], idx)[0] >= -FEASIBLE_TOL else None
 
 
-@single_threaded_blas()
-def make_feasible(problem: Problem, pos0, iterations=200):
-    """Initial poses brought within reach: the position near ``pos0`` where c1/c2 hold.
-    First for all chords at once, Levenberg-Marquardt on the shortfalls (a 3 x 3 system
-    per chord, vectorised); the few chords it leaves, one by one with SLSQP. Where no
-    such position exists (a span the hand cannot reach) the chord keeps the position
-    that breaks them least. Returns (positions, infeasible (n,) bool)."""
-    pos = pos0.copy()
-    target = 1e-3  # aim a little inside, so the check has room
+def _levenberg_marquardt(problem: Problem, pos, idx, target, iterations):
+    """Chords ``idx`` moved (in place in ``pos``) until their margins reach ``target``:
+    Levenberg-Marquardt on the shortfalls, a 3 x 3 system per chord, all at once."""
 
     def cost(idx, p):
         where, val, grad = problem.margins(p, idx)
@@ -232,7 +234,6 @@ def make_feasible(problem: Problem, pos0, iterations=200):
         np.add.at(c, where, (short**2).sum(1))
         return where, short, grad, c
 
-    idx = np.nonzero(worst_margin(problem, pos) < target)[0]
     mu = np.full(len(idx), 1e-3)
     for _ in range(iterations):
         if not len(idx):
@@ -252,6 +253,32 @@ def make_feasible(problem: Problem, pos0, iterations=200):
         # Done: met, or stalled (LM's damping ran away, or less than 0.1% gained).
         left = (c_trial > 0) & (mu < 1e6) & ~(better & (c - c_trial < 1e-3 * c))
         idx, mu = idx[left], mu[left]
+
+
+@single_threaded_blas()
+def make_feasible(problem: Problem, pos0, iterations=200):
+    """Initial poses brought within reach: the position near ``pos0`` where c1/c2 hold.
+    First for all chords at once, Levenberg-Marquardt on the shortfalls, with each
+    chord's yaw held as eq. 5 gives it at ``pos0`` (4.1.3 orientates the hand there;
+    moving the wrist sideways would turn it by eq. 5 as well, often far): where that
+    reaches, the turn is kept as a fixed offset (c4); the others again from ``pos0``
+    with eq. 5's yaw; the few chords left, one by one with SLSQP. Where no such
+    position exists (a span the hand cannot reach) the chord keeps the position that
+    breaks them least. Returns (positions, infeasible (n,) bool)."""
+    pos = pos0.copy()
+    target = 1e-3  # aim a little inside, so the check has room
+    idx = np.nonzero(worst_margin(problem, pos) < target)[0]
+    if len(idx):
+        yaw0 = problem.rotation(pos[idx], idx)[0][:, 2]
+        problem.held_yaw = np.full(len(pos), np.nan)
+        problem.held_yaw[idx] = yaw0
+        _levenberg_marquardt(problem, pos, idx, target, iterations)
+        reached = worst_margin(problem, pos[idx], idx) >= -FEASIBLE_TOL
+        problem.held_yaw = None
+        kept = idx[reached]
+        problem.yaw_offset[kept] += yaw0[reached] - problem.rotation(pos[kept], kept)[0][:, 2]
+        pos[idx[~reached]] = pos0[idx[~reached]]
+        _levenberg_marquardt(problem, pos, idx[~reached], target, iterations)
     worst = worst_margin(problem, pos)
     infeasible = worst < -FEASIBLE_TOL
     # Left well short, a chord is out of reach (LM has converged on its least shortfall);

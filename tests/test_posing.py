@@ -407,3 +407,25 @@ def test_posing_reaches_every_close_span_the_fingering_may_emit(size):
     table_only = _close_pairs(spans, rig_minimum=False)
     unreached = pose_hand(HandPlan("R", tuple(table_only)), SIZE, optimise_poses=False).infeasible
     assert {(2, 4), (2, 5)} <= {table_only[i].fingers for i in unreached}
+
+
+def test_make_feasible_moves_the_wrist_without_turning_the_hand():
+    """A chord out of reach from its initial pose is brought within reach by moving the
+    wrist with the yaw eq. 5 gives at the initial position held (as a fixed offset, c4):
+    moving it sideways with eq. 5 recomputed would turn the hand too."""
+    from piano_anim.posing.optimise import Problem, make_feasible, worst_margin
+    from piano_anim.posing.wrist import eq5_weights, initial_pose
+
+    model = hand_model(SIZE)
+    # C4 with the thumb, the other fingers waiting far up (pre-placed for a leap):
+    # the initial pose leaves the thumb out of reach.
+    tips = np.array([contact_points(model, [60, 72, 74, 76, 77], [1, 2, 3, 4, 5])])
+    tips[0, 1:, 2] += 0.01
+    instructed = np.array([[True, False, False, False, False]])
+    pos, rot = initial_pose(model, SIZE, tips, instructed)
+    problem = Problem(model, tips, instructed, rot[:, 0], rot[:, 1], np.zeros(1), eq5_weights(SIZE))
+    assert worst_margin(problem, pos)[0] < 0
+    fixed, infeasible = make_feasible(problem, pos)
+    assert not infeasible[0] and worst_margin(problem, fixed)[0] >= -1e-4
+    assert np.linalg.norm(fixed - pos) > 0.005
+    np.testing.assert_allclose(problem.rotation(fixed, np.arange(1))[0][0, 2], rot[0, 2], atol=1e-9)

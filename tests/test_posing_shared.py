@@ -61,3 +61,19 @@ def test_plan_command_prints_the_figures_and_draws_the_curves(shared_data, tmp_p
     assert info["total_cost_after"] < info["total_cost_before"]
     assert info["infeasible_chords"] == [] and info["chords"] == {"R": 0, "L": 35}
     assert png.stat().st_size > 20_000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_broken_chords_do_not_swing_the_hand_from_note_to_note(shared_data):
+    """F major broken chords, eight notes a second: the hand keeps its orientation while
+    its fingers take the chord's notes one by one. Before the repair of unreachable
+    initial poses held eq. 5's yaw (the wrist moved sideways and eq. 5 turned the hand
+    with it), the right hand swung by 36 deg between neighbouring notes (95th
+    percentile), up to 48 deg."""
+    import numpy as np
+
+    perf = load_performance(shared_data / "beringer/midi/broken_chords_f_major.mid")
+    plan = pose_performance(perf, plan_performance(perf, SIZE), SIZE)
+    for side, hp in plan.hands.items():
+        yaw = np.degrees([kp.wrist.rotation[2] for kp in hp.optimised])
+        turn = np.abs(np.diff(yaw))
+        assert np.percentile(turn, 95) < 5.0 and turn.max() < 10.0, (side, np.percentile(turn, 95), turn.max())
