@@ -133,6 +133,7 @@ MIN_MOVING_GAP = 0.012
 # Free fingertips of one hand keep at least this far from the other hand's (pad centres;
 # pads are about 15 mm wide, so closer would put one through the other; hands_apart).
 HANDS_GAP = 0.016
+HANDS_SHIFT_SPEED = 0.5  # m/s: how fast such a shift comes and goes (estimate, as CROSS_LIFT_SPEED)
 # A free (waiting or moving) fingertip target stays this far inside the finger's reach
 # (tip-base distance of the extended finger) from the wrist as it is at that moment, so
 # IK reaches it rather than stretching the chain towards it (and the pad into the keys).

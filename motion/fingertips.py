@@ -27,7 +27,7 @@ from .finger_dependence import Y_MAX, dependence, sympathy_offsets
 from .finger_reach import fk_angles, reachable_above_keys
 from .hands_apart import clear_of, near_times
 from .keys import pad_floor
-from .model import LINEAR, Curve, interp_rows
+from .model import LINEAR, Curve, gradual, interp_rows
 from .posing_input import PoseArrays
 from .reaching import minimum_jerk, window_samples
 from .timing import KeyStrokes
@@ -270,7 +270,7 @@ def _keep_apart(paths, poses: PoseArrays):
         lift = np.zeros(len(p.times))
         lift[moving] = z - p.pos[moving, 2]
         # at once, so the next finger sees this one raised and passes over it, not level
-        p.pos[:, 2] += np.minimum(_gradual(p.times, lift, C.CROSS_LIFT_SPEED),
+        p.pos[:, 2] += np.minimum(gradual(p.times, lift, C.CROSS_LIFT_SPEED),
                                   C.CROSS_LIFT_SPEED * _time_to_contact(p.times, p.kind))
 
 
@@ -283,15 +283,6 @@ def _time_to_contact(t, kind):
     before = np.abs(t - ct[np.clip(i - 1, 0, len(ct) - 1)])
     after = np.abs(ct[np.clip(i, 0, len(ct) - 1)] - t)
     return np.minimum(before, after)
-
-
-def _gradual(t, r, speed):
-    """The smallest r' >= r that changes by at most ``speed`` per second (so a raise
-    comes and goes smoothly): r'_k = max_j (r_j - speed |t_k - t_j|), in two running
-    maxima."""
-    fwd = np.maximum.accumulate(r + speed * t) - speed * t
-    bwd = np.maximum.accumulate((r - speed * t)[::-1])[::-1] + speed * t
-    return np.maximum(fwd, bwd)
 
 
 def _waiting_anchors(poses: PoseArrays, f, wrist: WristPath, strike, up, separate):

@@ -2,14 +2,15 @@
 
 Both thumbs waiting over the same keys, or one hand's free fingers left where the other
 plays, would put one hand's pads through the other's: a free (waiting or moving) target
-closer than HANDS_GAP to any fingertip target of the other hand at that moment is moved
-out to HANDS_GAP from it, straight away from it but never down (into the keys).
+closer than HANDS_GAP to a fingertip target of the other hand at that moment moves across
+the keys, towards its own hand's side, until it is HANDS_GAP away; the shift comes and
+goes at HANDS_SHIFT_SPEED at most, so the finger glides aside rather than jumps.
 """
 
 import numpy as np
 
 from . import constants as C
-from .model import interp_rows
+from .model import gradual, interp_rows
 
 
 def near_times(t, pos, other):
@@ -25,19 +26,20 @@ def near_times(t, pos, other):
 
 
 def clear_of(t, pos, other, side):
-    """Free targets ``pos`` (n, 3) at times ``t`` of a hand (``side``), moved to at least
-    HANDS_GAP from each of ``other`` (the other hand's fingertip target Curves)."""
-    pos = pos.copy()
-    outward = np.array([1.0 if side == "R" else -1.0, 0.0, 0.0])  # towards the hand's own side
+    """Free targets ``pos`` (n, 3) at times ``t`` (increasing) of a hand (``side``),
+    shifted across the keys towards the hand's own side until they are HANDS_GAP from
+    each of ``other`` (the other hand's fingertip target Curves), by at most HANDS_GAP
+    beyond the other's fingertip."""
+    sign = 1.0 if side == "R" else -1.0
+    shift = np.zeros(len(t))
     for curve in other:
         q = interp_rows(t, curve.times, curve.values)
-        away = pos - q
-        near = np.flatnonzero(np.linalg.norm(away, axis=1) < C.HANDS_GAP)
-        if not len(near):
-            continue
-        away = away[near]
-        away[:, 2] = np.maximum(away[:, 2], 0.0)
-        length = np.linalg.norm(away, axis=1)
-        away = np.where(length[:, None] > 1e-6, away, outward)
-        pos[near] = q[near] + C.HANDS_GAP * away / np.linalg.norm(away, axis=1)[:, None]
-    return pos
+        d = pos - q
+        across = np.sqrt(np.maximum(C.HANDS_GAP**2 - d[:, 1] ** 2 - d[:, 2] ** 2, 0.0))
+        need = np.where(np.linalg.norm(d, axis=1) < C.HANDS_GAP, across - sign * d[:, 0], 0.0)
+        shift = np.maximum(shift, np.clip(need, 0.0, 2 * C.HANDS_GAP))
+    if not shift.any():
+        return pos
+    out = pos.copy()
+    out[:, 0] += sign * gradual(t, shift, C.HANDS_SHIFT_SPEED)
+    return out

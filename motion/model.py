@@ -17,6 +17,15 @@ def interp_rows(t, times, values):
     return np.column_stack([np.interp(t, times, values[:, d]) for d in range(values.shape[1])])
 
 
+def gradual(t, r, speed):
+    """The smallest r' >= r (given at increasing times ``t``) that changes by at most
+    ``speed`` per second (so a raise comes and goes smoothly): r'_k = max_j (r_j -
+    speed |t_k - t_j|), in two running maxima."""
+    fwd = np.maximum.accumulate(r + speed * t) - speed * t
+    bwd = np.maximum.accumulate((r - speed * t)[::-1])[::-1] + speed * t
+    return np.maximum(fwd, bwd)
+
+
 @dataclass(frozen=True)
 class Curve:
     times: np.ndarray  # shape (n,), seconds, strictly increasing

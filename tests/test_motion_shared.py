@@ -207,27 +207,30 @@ def _closest_between_hands(motion):
 
 
 def test_free_fingertips_keep_clear_of_the_other_hand(shared_data, monkeypatch):
-    """F# major arpeggios, the hands an octave apart: at the bottom of the right hand's
-    run its thumb plays the key over which the left thumb waits. With the free fingertips
-    kept clear of the other hand (motion.hands_apart) the two come no closer than 5 mm
-    (pad centres); without, they meet."""
+    """C diminished seventh arpeggios, the hands an octave apart: free fingertips of one
+    hand come where the other plays (the thumbs meet). Kept clear of the other hand
+    (motion.hands_apart), the two hands' fingertips stay 12 mm apart (pad centres);
+    without, they meet."""
     from piano_anim.fingering.planner import plan_performance
     from piano_anim.motion.hands_apart import clear_of
     from piano_anim.motion.model import Curve
     from piano_anim.posing.plan import pose_performance
 
-    perf = load_performance(shared_data / "beringer/midi/arpeggios_common_fsharp_major.mid")
+    perf = load_performance(shared_data / "beringer/midi/arpeggios_dim7_c.mid")
     poses = pose_performance(perf, plan_performance(perf), "M")
-    assert _closest_between_hands(build_motion(perf, poses, fps=FPS)) > 0.005
+    assert _closest_between_hands(build_motion(perf, poses, fps=FPS)) > 0.012
     monkeypatch.setattr(C, "HANDS_GAP", 0.0)
-    assert _closest_between_hands(build_motion(perf, poses, fps=FPS)) < 0.002
+    assert _closest_between_hands(build_motion(perf, poses, fps=FPS)) < 0.003
 
-    # the rule itself: out to HANDS_GAP, straight away from the other pad, never down
+    # the rule itself: across the keys to the hand's own side (left for the left hand)
+    # until HANDS_GAP away, the shift coming and going at HANDS_SHIFT_SPEED
     monkeypatch.undo()
-    other = [Curve(np.array([0.0, 1.0]), np.zeros((2, 3)))]
-    pos = np.array([[0.004, 0.0, 0.003], [0.0, 0.0, -0.005], [0.03, 0.0, 0.0]])
-    out = clear_of(np.array([0.2, 0.5, 0.7]), pos, other, "L")
-    np.testing.assert_allclose(np.linalg.norm(out[:2], axis=1), C.HANDS_GAP)
-    np.testing.assert_allclose(out[0] / np.linalg.norm(out[0]), pos[0] / np.linalg.norm(pos[0]))
-    np.testing.assert_allclose(out[1], [-C.HANDS_GAP, 0.0, 0.0])  # below it: out to its own (left) side
-    np.testing.assert_array_equal(out[2], pos[2])
+    other = [Curve(np.array([0.0, 2.0]), np.zeros((2, 3)))]
+    t = np.array([0.0, 0.98, 1.0, 1.02, 2.0])
+    pos = np.array([[0.05, 0.0, 0.0], [0.05, 0.0, 0.0], [0.004, 0.0, 0.003], [0.05, 0.0, 0.0], [0.0, 0.03, 0.0]])
+    out = clear_of(t, pos, other, "L")
+    np.testing.assert_allclose(out[2], [-np.sqrt(C.HANDS_GAP**2 - 0.003**2), 0.0, 0.003])
+    shift = pos[:, 0] - out[:, 0]
+    np.testing.assert_allclose(shift[[1, 3]], shift[2] - 0.02 * C.HANDS_SHIFT_SPEED)  # ramps in and out
+    np.testing.assert_array_equal(out[[0, 4]], pos[[0, 4]])  # long before and after: untouched
+    assert np.all(out[:, 1:] == pos[:, 1:])
