@@ -67,6 +67,51 @@ def dedupe(times, *arrays):
     return (t[keep],) + tuple(a[order][keep] for a in arrays)
 
 
+def _arrivals(onset, location, rotation, share, free_until, fps):
+    """Where the wrist is at each chord's onset (``share`` (n - 1,) of the way from the
+    pose before, see ``wrist_path``) and where it sets off from for the next: its pose,
+    after catching up in the chord's hold, in up to CATCH_UP_MAX but no quicker than a
+    transition of that size (the hold lengthened for it where the next transition keeps
+    MIN_TRANSITION_TIME); elsewhere from where it arrived (the pose is not reached).
+    Returns (arrive loc, rot (n, 3); depart loc, rot (n - 1, 3); the catch-ups' keys
+    (times, loc, rot); per chord the time its hold must last to (-inf: as it was))."""
+    n = len(onset)
+    step, turn = location[1:] - location[:-1], rotation[1:] - rotation[:-1]
+    arrive_loc = np.vstack([location[:1], location[:-1] + share[:, None] * step])
+    arrive_rot = np.vstack([rotation[:1], rotation[:-1] + share[:, None] * turn])
+    short = np.append(False, share < 1)
+    # the pads swing by the turn times HAND_REACH
+    rest = np.linalg.norm(location - arrive_loc, axis=1) + C.HAND_REACH * np.abs(rotation - arrive_rot).sum(1)
+    catch = np.maximum(np.minimum(free_until - onset, C.CATCH_UP_MAX), C.MIN_TRANSITION_TIME + rest / C.LEAP_SPEED)
+    room = onset + catch <= np.append(onset[1:], np.inf) - C.MIN_TRANSITION_TIME
+    c = np.flatnonzero(short & room)
+    held_until = np.full(n, -np.inf)
+    held_until[c] = onset[c] + catch[c]
+    stay = short & ~room
+    depart_loc = np.where(stay[:, None], arrive_loc, location)[:-1]
+    depart_rot = np.where(stay[:, None], arrive_rot, rotation)[:-1]
+    tc, tau, w = window_samples(onset[c], held_until[c], transition_segments(catch[c], fps))
+    s = minimum_jerk(tau)[:, None]
+    cloc = arrive_loc[c][w] + s * (location - arrive_loc)[c][w]
+    crot = arrive_rot[c][w] + s * (rotation - arrive_rot)[c][w]
+    return arrive_loc, arrive_rot, depart_loc, depart_rot, (tc, cloc, crot), held_until
+
+
+def _with_compensation(times, loc, rot, onset, free_until, velocity):
+    """The wrist keys with compensation (compensation_keys) added: a vertical offset in
+    the holds between arriving at a chord and leaving it, on top of whatever the wrist
+    does there (a catch-up), 0 outside them."""
+    ct, ci, dz = compensation_keys(onset, free_until, velocity)
+    if not len(ct):
+        return times, loc, rot
+    starts = onset[np.unique(ci)]
+    zt, zv = dedupe(np.concatenate([starts, ct]), np.concatenate([np.zeros(len(starts)), dz]))
+    at = np.union1d(times, zt)
+    loc, rot = interp_rows(at, times, loc), interp_rows(at, times, rot)
+    loc[:, 2] += np.interp(at, zt, zv)
+    return dedupe(at, loc, rot)
+
+
 def wrist_path(onset, last_onset, release, approach, velocity, location, rotation, fps,
                idle_away=(0.0, 0.0, 0.0), arrive_share=None) -> WristPath:
     """Per chord (arrays over the hand's chords in time order): ``onset`` (first note),
@@ -97,32 +142,12 @@ def wrist_path(onset, last_onset, release, approach, velocity, location, rotatio
     go = release[aside] + C.IDLE_SETTLE
     free_until = np.append(leave, np.inf)
     free_until[aside] = go
-    # Arrivals (legato) short of a pose: the wrist catches up in that chord's hold, in
-    # up to CATCH_UP_MAX but no quicker than a transition of that size, lengthening the
-    # hold for it where the next transition keeps MIN_TRANSITION_TIME; elsewhere it sets
-    # off from where it arrived (the pose is not reached). Not where the hand moves aside
-    # after the chord.
     share = np.ones(n - 1) if arrive_share is None else np.asarray(arrive_share, float)
-    share = np.where(np.isin(np.arange(1, n), aside), 1.0, share)
-    turn = rotation[1:] - rotation[:-1]
-    arrive_loc = np.vstack([location[:1], location[:-1] + share[:, None] * step])
-    arrive_rot = np.vstack([rotation[:1], rotation[:-1] + share[:, None] * turn])
-    short = np.append(False, share < 1)  # per chord
-    # no quicker than a transition that far (the pads swing by the turn times HAND_REACH)
-    rest = np.linalg.norm(location - arrive_loc, axis=1) + C.HAND_REACH * np.abs(rotation - arrive_rot).sum(1)
-    catch = np.maximum(np.minimum(free_until - onset, C.CATCH_UP_MAX), C.MIN_TRANSITION_TIME + rest / C.LEAP_SPEED)
-    room = onset + catch <= np.append(nxt, np.inf) - C.MIN_TRANSITION_TIME
-    c = np.flatnonzero(short & room)
-    late = c[c < n - 1]
-    leave[late] = np.maximum(leave[late], onset[late] + catch[late])
-    free_until[late] = leave[late]
-    stay = short & ~room  # sets off from its arrival
-    depart_loc = np.where(stay[:, None], arrive_loc, location)[:-1]
-    depart_rot = np.where(stay[:, None], arrive_rot, rotation)[:-1]
-    tc, tauc, wc = window_samples(onset[c], onset[c] + catch[c], transition_segments(catch[c], fps))
-    sc = minimum_jerk(tauc)[:, None]
-    cloc = arrive_loc[c][wc] + sc * (location - arrive_loc)[c][wc]
-    crot = arrive_rot[c][wc] + sc * (rotation - arrive_rot)[c][wc]
+    share = np.where(np.isin(np.arange(1, n), aside), 1.0, share)  # not where it moves aside after
+    arrive_loc, arrive_rot, depart_loc, depart_rot, catch, held_until = _arrivals(
+        onset, location, rotation, share, free_until, fps)
+    free_until = np.maximum(free_until, held_until)
+    leave = np.minimum(np.maximum(leave, held_until[:-1]), nxt - C.MIN_KEY_STEP)
     move = arrive_loc[1:] - depart_loc
     duration = nxt - leave
     lift = eq17_lift(velocity[1:], duration, np.linalg.norm(move - off, axis=1))
@@ -145,20 +170,11 @@ def wrist_path(onset, last_onset, release, approach, velocity, location, rotatio
         m_from, m_to = np.vstack([away, m_from]), np.vstack([np.zeros(3), m_to])
     ta, taua, wa = window_samples(m_start, m_start + m_len, transition_segments(m_len, fps))
     sa = m_from[wa] + minimum_jerk(taua)[:, None] * (m_to - m_from)[wa]
+    tc, cloc, crot = catch
     times = np.concatenate([onset[:1], t, tc, ta])
     loc = np.concatenate([location[:1], loc, cloc, location[m_chord[wa]] + sa])
     rot = np.concatenate([rotation[:1], rot, crot, rotation[m_chord[wa]]])
-    times, loc, rot = dedupe(times, loc, rot)
-    # Compensation, in the holds between arriving at a chord and leaving it, on top of
-    # whatever the wrist does there (a catch-up): a vertical offset, 0 outside them.
-    ct, ci, dz = compensation_keys(onset, free_until, velocity)
-    if len(ct):
-        zt, zv = dedupe(np.concatenate([onset[np.unique(ci)], ct]), np.concatenate([np.zeros(len(np.unique(ci))), dz]))
-        base_t = times
-        times = np.union1d(times, zt)
-        loc, rot = interp_rows(times, base_t, loc), interp_rows(times, base_t, rot)
-        loc[:, 2] += np.interp(times, zt, zv)
-        times, loc, rot = dedupe(times, loc, rot)
+    times, loc, rot = _with_compensation(*dedupe(times, loc, rot), onset, free_until, velocity)
     lift_t, lift_v = dedupe(t, up)
     if n == 1:
         lift_t, lift_v = onset[:1], np.zeros(1)
