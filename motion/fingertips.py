@@ -246,29 +246,30 @@ def _keep_apart(paths, poses: PoseArrays):
     """Fingertips of a hand do not pass through each other. Waiting places are in
     finger order per chord (fingering.free_fingers); but fingers move at different
     times (a finger
-    holds its key while the others go on), so a moving fingertip that comes closer than
-    MIN_FINGERTIP_GAP across x to a neighbour, as it is at that moment, passes over it,
-    CROSS_CLEARANCE above. The thumb may pass its neighbour while the hand crosses over
-    or under."""
+    holds its key while the others go on), so a moving or waiting fingertip that comes
+    closer than MIN_FINGERTIP_GAP across x to a neighbour, as it is at that moment,
+    passes (or waits) over it, CROSS_CLEARANCE above. The thumb may pass its neighbour
+    while the hand crosses over or under, and the thumb and the index wait side by side."""
     sign = 1.0 if poses.side == "R" else -1.0
     for f in range(1, 6):
         p = paths[f]
-        moving = np.flatnonzero(p.kind == HOVER)
-        t, u = p.times[moving], sign * p.pos[moving, 0]
+        free = np.flatnonzero(p.kind != CONTACT)
+        waiting = p.kind[free] == WAIT
+        t, u = p.times[free], sign * p.pos[free, 0]
         chord = np.clip(np.searchsorted(poses.onset, t), 0, len(poses.onset) - 1)
         thumb_free = poses.crossing[chord] | poses.crossing[np.maximum(chord - 1, 0)]
-        z = p.pos[moving, 2].copy()
+        z = p.pos[free, 2].copy()
         for q_f, side in ((f - 1, 1.0), (f + 1, -1.0)):
             if not 1 <= q_f <= 5:
                 continue
             q = paths[q_f]
             close = side * (u - sign * np.interp(t, q.times, q.pos[:, 0])) < C.MIN_FINGERTIP_GAP
-            if {f, q_f} == {1, 2}:
-                close &= ~thumb_free
+            if {f, q_f} == {1, 2}:  # the thumb waits under or beside the index, as it plays
+                close &= ~thumb_free & ~waiting
             over = np.interp(t, q.times, q.pos[:, 2]) + C.CROSS_CLEARANCE
             z = np.where(close, np.maximum(z, over), z)
         lift = np.zeros(len(p.times))
-        lift[moving] = z - p.pos[moving, 2]
+        lift[free] = z - p.pos[free, 2]
         # at once, so the next finger sees this one raised and passes over it, not level
         p.pos[:, 2] += np.minimum(gradual(p.times, lift, C.CROSS_LIFT_SPEED),
                                   C.CROSS_LIFT_SPEED * _time_to_contact(p.times, p.kind))

@@ -234,3 +234,18 @@ def test_free_fingertips_keep_clear_of_the_other_hand(shared_data, monkeypatch):
     np.testing.assert_allclose(shift[[1, 3]], shift[2] - 0.02 * C.HANDS_SHIFT_SPEED)  # ramps in and out
     np.testing.assert_array_equal(out[[0, 4]], pos[[0, 4]])  # long before and after: untouched
     assert np.all(out[:, 1:] == pos[:, 1:])
+
+
+def test_a_waiting_fingertip_with_no_room_beside_its_neighbours_waits_above_them(shared_data, monkeypatch):
+    """The top of D harmonic minor, C#6 D6 C#6 with fingers 3 5 3: the ring finger waits
+    where there is no room for it between the middle finger on the black key and the
+    little finger beside it, so it waits CROSS_CLEARANCE above them (its pad 2 mm from
+    the middle finger's when it waited level with them)."""
+    from piano_anim.fingering.planner import plan_performance
+    from piano_anim.posing.plan import pose_performance
+
+    perf = load_performance(shared_data / "beringer/midi/scales_d_minor_harmonic.mid")
+    poses = pose_performance(perf, plan_performance(perf), "M")
+    assert build_motion(perf, poses, fps=FPS).report["min_fingertip_distance_R"] > 0.005
+    monkeypatch.setattr(C, "CROSS_CLEARANCE", 0.0)
+    assert build_motion(perf, poses, fps=FPS).report["min_fingertip_distance_R"] < 0.003
