@@ -24,7 +24,7 @@ import ctypes
 import glob
 import os
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy
@@ -82,7 +82,7 @@ class Problem:
     yaw_offset: np.ndarray  # (n,) radians, crossover / arpeggio turn
     weights: np.ndarray  # (5,) eq. 5
 
-    held_yaw: np.ndarray = None  # (n,) while set: a yaw held whatever the position (NaN: eq. 5's)
+    held_yaw: np.ndarray = None  # (n,) a yaw held whatever the position (NaN: eq. 5's), or None
 
     def __post_init__(self):
         self.rows, self.fingers = np.nonzero(self.instructed)  # one per (chord, instructed finger)
@@ -270,11 +270,11 @@ def make_feasible(problem: Problem, pos0, iterations=200):
     idx = np.nonzero(worst_margin(problem, pos) < target)[0]
     if len(idx):
         yaw0 = problem.rotation(pos[idx], idx)[0][:, 2]
-        problem.held_yaw = np.full(len(pos), np.nan)
-        problem.held_yaw[idx] = yaw0
-        _levenberg_marquardt(problem, pos, idx, target, iterations)
-        reached = worst_margin(problem, pos[idx], idx) >= -FEASIBLE_TOL
-        problem.held_yaw = None
+        held_yaw = np.full(len(pos), np.nan)
+        held_yaw[idx] = yaw0
+        held = replace(problem, held_yaw=held_yaw)  # the same arrays, the yaw held
+        _levenberg_marquardt(held, pos, idx, target, iterations)
+        reached = worst_margin(held, pos[idx], idx) >= -FEASIBLE_TOL
         kept = idx[reached]
         problem.yaw_offset[kept] += yaw0[reached] - problem.rotation(pos[kept], kept)[0][:, 2]
         pos[idx[~reached]] = pos0[idx[~reached]]

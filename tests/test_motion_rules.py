@@ -291,9 +291,10 @@ def test_a_key_held_into_a_thumb_under_stays_down_to_its_end_and_the_wrist_moves
     motion = build_motion(perf, plan, fps=30.0)
     assert motion.report["notes_released_early"] == 0
     assert motion.keys[64].times[2] == pytest.approx(3 * step)  # E4 starts rising as F4 is down
-    hand, model = motion.hands["R"], hand_model(hand_size("M"))
+    model = hand_model(hand_size("M"))
 
-    def wrist(t):
+    def wrist(t, of=motion):
+        hand = of.hands["R"]
         return (np.array([[at(hand.wrist_location, t, d) for d in range(3)]]),
                 np.array([[at(hand.wrist_rotation, t, d) for d in range(3)]]))
 
@@ -316,8 +317,4 @@ def test_a_key_held_into_a_thumb_under_stays_down_to_its_end_and_the_wrist_moves
     monkeypatch.setattr(motion_build, "_legato_arrivals", lambda hp, strokes, size: np.ones(len(hp.onset) - 1))
     plain = build_motion(perf, plan, fps=30.0)
     assert plain.report["notes_released_early"] >= 1 and plain.keys[64].times[2] < onset - 0.1
-    np.testing.assert_allclose(np.array(wrist_at(plain, onset)), f_pose, atol=1e-9)
-
-
-def wrist_at(motion, t, side="R"):
-    return [at(motion.hands[side].wrist_location, t, d) for d in range(3)]
+    np.testing.assert_allclose(wrist(onset, plain)[0][0], f_pose, atol=1e-9)
