@@ -8,9 +8,9 @@ play (KeyPose.fingertips) and waits there, dipping with the strikes of its neigh
 (finger_dependence). Moving and waiting fingertips keep HOVER_CLEARANCE above every key
 top they pass over; waiting places keep their side of their neighbours (the fingering
 stage, free_fingers.in_finger_order) and a moving fingertip that comes closer than
-MIN_FINGERTIP_GAP to one passes over it. Free fingertips of
-fingers 2-5 then keep MIN_MOVING_GAP across x from their neighbours at every key
-(_spaced_free_moves), and free targets are kept inside the finger's reach from the wrist
+MIN_FINGERTIP_GAP to one passes over it. Free fingertips then
+keep MIN_MOVING_GAP across x from their neighbours at every key, the thumb too but
+where the hand crosses over or under (_spaced_free_moves), and free targets are kept inside the finger's reach from the wrist
 as it is at each moment and above the keys (_within_reach, finger_reach), so IK seldom
 stretches a pad into the keys (approach and lift-off keys beside a stroke are left as
 they are); the FK pose blended in between strokes reaches the same targets.
@@ -145,7 +145,7 @@ def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fp
     reaches them; -> {finger: FingerPath} with final (deduplicated) keys."""
     paths = {f: finger_path(poses, f, strokes, wrist, fps) for f in range(1, 6)}
     _keep_apart(paths, poses)
-    final = _spaced_free_moves({f: dedupe(p.times, p.pos, p.kind) for f, p in paths.items()}, poses.side)
+    final = _spaced_free_moves({f: dedupe(p.times, p.pos, p.kind) for f, p in paths.items()}, poses)
     out = {}
     for f, p in paths.items():
         t, pos, kind = _within_reach(*final[f], f, wrist, poses.side, size, other)
@@ -179,31 +179,39 @@ def _with_neighbours(mask):
     return out
 
 
-def _spaced_free_moves(curves, side):
+def _spaced_free_moves(curves, poses: PoseArrays):
     """Free fingertips (away from their strokes: not on a key nor on the way on or off
-    it) of fingers 2-5 keep MIN_MOVING_GAP across x from their neighbours at every key
-    of any of the five curves: a moving or waiting fingertip that would come closer is
-    held off beside its neighbour (fingers move at different times, so a free finger
-    flying to its next place would otherwise pass through one that is still down).
-    ``curves``: finger -> (times, pos, kind); returns the same with keys added where a
-    target was moved."""
-    sign = 1.0 if side == "R" else -1.0
+    it) keep MIN_MOVING_GAP across x from their neighbours at every key of any of the
+    five curves: a moving or waiting fingertip that would come closer is held off beside
+    its neighbour (fingers move at different times, so a free finger flying to its next
+    place would otherwise pass through one that is still down). A free thumb is held off
+    beside the index but holds none off itself, and passes the others where the hand
+    crosses over or under. ``curves``: finger -> (times, pos, kind); returns the same
+    with keys added where a target was moved."""
+    sign = 1.0 if poses.side == "R" else -1.0
     T = np.unique(np.concatenate([curves[f][0] for f in range(1, 6)]))
-    u = np.zeros((4, len(T)))  # fingers 2-5
-    fixed = np.zeros((4, len(T)), bool)
-    for f in range(2, 6):
+    u = np.zeros((5, len(T)))
+    fixed = np.zeros((5, len(T)), bool)
+    for f in range(1, 6):
         t, pos, kind = curves[f]
-        u[f - 2] = sign * np.interp(T, t, pos[:, 0])
+        u[f - 1] = sign * np.interp(T, t, pos[:, 0])
         i = np.searchsorted(t, T)
         lo, hi = np.clip(i - 1, 0, len(t) - 1), np.clip(i, 0, len(t) - 1)
-        fixed[f - 2] = (kind[lo] == CONTACT) | (kind[hi] == CONTACT)
-    new = in_finger_order(u.T, ~fixed.T, C.MIN_MOVING_GAP).T
+        fixed[f - 1] = (kind[lo] == CONTACT) | (kind[hi] == CONTACT)
+    new = u.copy()
+    new[1:] = in_finger_order(u[1:].T, ~fixed[1:].T, C.MIN_MOVING_GAP).T
+    # the thumb then keeps its side of the index as that came out (it holds no finger
+    # off: a free thumb waits under the hand), but where the hand crosses over or under
+    # and no further than THUMB_HOLD_OFF_MAX (the index on its way past it, in a leap)
+    free = ~fixed[0] & ~_crossing_at(poses, T)
+    held = np.clip(u[0] - (new[1] - C.MIN_MOVING_GAP), 0.0, C.THUMB_HOLD_OFF_MAX)
+    new[0] = np.where(free, u[0] - held, u[0])
     out = dict(curves)
-    for f in range(2, 6):
-        moved = np.abs(new[f - 2] - u[f - 2]) > 1e-6
+    for f in range(1, 6):
+        moved = np.abs(new[f - 1] - u[f - 1]) > 1e-6
         if not moved.any():
             continue
-        tm, xm = T[moved], sign * new[f - 2][moved]
+        tm, xm = T[moved], sign * new[f - 1][moved]
         # keys at the moved times (a key within MIN_KEY_STEP of one of its own is that
         # key; moved times are never inside a stroke), then x moved there and at its own keys
         t, pos, kind = _insert_free_keys(*curves[f], tm, min_step=C.MIN_KEY_STEP)
@@ -212,6 +220,13 @@ def _spaced_free_moves(curves, side):
         pos[own, 0] = np.interp(t[own], tm, xm)
         out[f] = dedupe(t, pos, kind)
     return out
+
+
+def _crossing_at(poses: PoseArrays, t):
+    """(len(t),) bool: at times t the hand is in a crossover (the chord sounding or the
+    next one passes the thumb under or a finger over)."""
+    chord = np.clip(np.searchsorted(poses.onset, t), 0, len(poses.onset) - 1)
+    return poses.crossing[chord] | poses.crossing[np.maximum(chord - 1, 0)]
 
 
 def _wrist_at(wrist: WristPath, t):
@@ -256,8 +271,7 @@ def _keep_apart(paths, poses: PoseArrays):
         free = np.flatnonzero(p.kind != CONTACT)
         waiting = p.kind[free] == WAIT
         t, u = p.times[free], sign * p.pos[free, 0]
-        chord = np.clip(np.searchsorted(poses.onset, t), 0, len(poses.onset) - 1)
-        thumb_free = poses.crossing[chord] | poses.crossing[np.maximum(chord - 1, 0)]
+        thumb_free = _crossing_at(poses, t)
         z = p.pos[free, 2].copy()
         for q_f, side in ((f - 1, 1.0), (f + 1, -1.0)):
             if not 1 <= q_f <= 5:

@@ -249,3 +249,29 @@ def test_a_waiting_fingertip_with_no_room_beside_its_neighbours_waits_above_them
     assert build_motion(perf, poses, fps=FPS).report["min_fingertip_distance_R"] > 0.005
     monkeypatch.setattr(C, "CROSS_CLEARANCE", 0.0)
     assert build_motion(perf, poses, fps=FPS).report["min_fingertip_distance_R"] < 0.003
+
+
+def test_a_free_thumb_keeps_its_side_of_the_index(shared_data, monkeypatch):
+    """C dominant seventh arpeggios, the left hand's last notes (F4, D4, B3, G3 with
+    1 2 3 4 after the thumb passes under): the thumb, free first, goes to its place
+    beside the index while the index is still on its way there, and waits beside it, not
+    in it (targets 12 mm apart; 4.5 mm when only fingers 2-5 were kept apart). Where the
+    hand crosses over or under, the thumb is left out (it passes the others there)."""
+    from piano_anim.fingering.planner import plan_performance
+    from piano_anim.motion import fingertips
+    from piano_anim.posing.plan import pose_performance
+
+    perf = load_performance(shared_data / "beringer/midi/arpeggios_dom7_c.mid")
+    poses = pose_performance(perf, plan_performance(perf), "M")
+    assert build_motion(perf, poses, fps=FPS).report["min_fingertip_distance_L"] > 0.009
+    # the thumb left out of the spacing: a metre to its side there, and kept as it was
+    spaced = fingertips._spaced_free_moves
+
+    def without_thumb(curves, hand_poses):
+        t, pos, kind = curves[1]
+        far = pos.copy()
+        far[:, 0] -= 1.0 if hand_poses.side == "R" else -1.0
+        return {**spaced({**curves, 1: (t, far, kind)}, hand_poses), 1: curves[1]}
+
+    monkeypatch.setattr(fingertips, "_spaced_free_moves", without_thumb)
+    assert build_motion(perf, poses, fps=FPS).report["min_fingertip_distance_L"] < 0.006
