@@ -25,7 +25,7 @@ from ..fingering.free_fingers import in_finger_order
 from . import constants as C
 from .finger_dependence import Y_MAX, dependence, sympathy_offsets
 from .finger_reach import fk_angles, reachable_above_keys
-from .hands_apart import clear_of, near_times
+from .hands_apart import clear_of, near_times, over
 from .keys import pad_floor
 from .model import LINEAR, Curve, gradual, interp_rows
 from .posing_input import PoseArrays
@@ -240,7 +240,8 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size, other=()):
     wrist's keys inside free spans (a waiting target stays in reach while the hand
     moves), and an idle hand's move aside (``WristPath.away``) is added to them. First
     they are moved clear of the ``other`` hand's fingertips (hands_apart), with keys
-    added where those come near."""
+    added where those come near; where reach brings one back near them, it goes over
+    them (hands_apart.over)."""
     wt = wrist.times[(wrist.times > t[0] - 1.0) & (wrist.times < t[-1] + 1.0)]
     wt = dedupe(np.union1d(wt, near_times(t, pos, other)))[0]
     t, pos, kind = _insert_free_keys(t, pos, kind, wt, min_step=C.MIN_KEY_STEP)
@@ -254,6 +255,11 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size, other=()):
     pos[free] += wrist.away_at(t[free])  # an idle hand's fingers go aside with it
     pos[free] = clear_of(t[free], pos[free], other, side)
     pos[free] = reachable_above_keys(pos[free], f, *_wrist_at(wrist, t[free]), side, size)
+    # where that left it by the other hand's: over it, as far as the finger reaches
+    raised = over(t[free], pos[free], other, side)
+    up = raised[:, 2] > pos[free, 2]
+    if up.any():
+        pos[free[up]] = reachable_above_keys(raised[up], f, *_wrist_at(wrist, t[free[up]]), side, size)
     return t, pos, kind
 
 

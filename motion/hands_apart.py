@@ -4,7 +4,8 @@ Both thumbs waiting over the same keys, or one hand's free fingers left where th
 plays, would put one hand's pads through the other's: a free (waiting or moving) target
 closer than HANDS_GAP to a fingertip target of the other hand at that moment moves across
 the keys, towards its own hand's side, until it is HANDS_GAP away; the shift comes and
-goes at HANDS_SHIFT_SPEED at most, so the finger glides aside rather than jumps.
+goes at HANDS_SHIFT_SPEED at most, so the finger glides aside rather than jumps. Where
+the finger's reach stops that (``over``), it rises over the other's instead.
 """
 
 import numpy as np
@@ -42,4 +43,23 @@ def clear_of(t, pos, other, side):
         return pos
     out = pos.copy()
     out[:, 0] += sign * gradual(t, shift, C.HANDS_SHIFT_SPEED)
+    return out
+
+
+def over(t, pos, other, side):
+    """Free targets ``pos`` (n, 3) at times ``t`` of a hand still closer than HANDS_GAP
+    to a fingertip of ``other`` (where the finger's reach stops the move across: both
+    thumbs over the keys between the hands) raised until they are HANDS_GAP apart, the
+    right hand's over the left's (at the same height) or the higher one's further; the
+    lift comes and goes at HANDS_SHIFT_SPEED."""
+    lift = np.zeros(len(t))
+    for curve in other:
+        d = pos - interp_rows(t, curve.times, curve.values)
+        above = (d[:, 2] > 0) | ((d[:, 2] == 0) & (side == "R"))
+        up = np.sqrt(np.maximum(C.HANDS_GAP**2 - d[:, 0] ** 2 - d[:, 1] ** 2, 0.0)) - d[:, 2]
+        lift = np.maximum(lift, np.where(above & (np.linalg.norm(d, axis=1) < C.HANDS_GAP), up, 0.0))
+    if not lift.any():
+        return pos
+    out = pos.copy()
+    out[:, 2] += gradual(t, lift, C.HANDS_SHIFT_SPEED)
     return out

@@ -206,6 +206,21 @@ def _closest_between_hands(motion):
     return float(np.linalg.norm(tips["R"][:, None] - tips["L"][None], axis=3).min())
 
 
+def _other_hands_rule(rule, pos, side):
+    """``rule`` (hands_apart.clear_of or over) applied to free targets ``pos`` (5, 3) at
+    0, 0.98, 1, 1.02 and 2 s, the other hand's one fingertip resting at the origin:
+    (its output, how far each target was moved). The move must come and go at
+    HANDS_SHIFT_SPEED around the moment at 1 s, and leave the first and last alone."""
+    from piano_anim.motion.model import Curve
+
+    other = [Curve(np.array([0.0, 2.0]), np.zeros((2, 3)))]
+    out = rule(np.array([0.0, 0.98, 1.0, 1.02, 2.0]), pos, other, side)
+    moved = np.linalg.norm(out - pos, axis=1)
+    np.testing.assert_allclose(moved[[1, 3]], moved[2] - 0.02 * C.HANDS_SHIFT_SPEED)  # ramps in and out
+    np.testing.assert_array_equal(out[[0, 4]], pos[[0, 4]])  # long before and after: untouched
+    return out, moved
+
+
 def test_free_fingertips_keep_clear_of_the_other_hand(shared_data, monkeypatch):
     """C diminished seventh arpeggios, the hands an octave apart: free fingertips of one
     hand come where the other plays (the thumbs meet). Kept clear of the other hand
@@ -213,7 +228,6 @@ def test_free_fingertips_keep_clear_of_the_other_hand(shared_data, monkeypatch):
     without, they meet."""
     from piano_anim.fingering.planner import plan_performance
     from piano_anim.motion.hands_apart import clear_of
-    from piano_anim.motion.model import Curve
     from piano_anim.posing.plan import pose_performance
 
     perf = load_performance(shared_data / "beringer/midi/arpeggios_dim7_c.mid")
@@ -225,15 +239,10 @@ def test_free_fingertips_keep_clear_of_the_other_hand(shared_data, monkeypatch):
     # the rule itself: across the keys to the hand's own side (left for the left hand)
     # until HANDS_GAP away, the shift coming and going at HANDS_SHIFT_SPEED
     monkeypatch.undo()
-    other = [Curve(np.array([0.0, 2.0]), np.zeros((2, 3)))]
-    t = np.array([0.0, 0.98, 1.0, 1.02, 2.0])
     pos = np.array([[0.05, 0.0, 0.0], [0.05, 0.0, 0.0], [0.004, 0.0, 0.003], [0.05, 0.0, 0.0], [0.0, 0.03, 0.0]])
-    out = clear_of(t, pos, other, "L")
+    out, _ = _other_hands_rule(clear_of, pos, "L")
     np.testing.assert_allclose(out[2], [-np.sqrt(C.HANDS_GAP**2 - 0.003**2), 0.0, 0.003])
-    shift = pos[:, 0] - out[:, 0]
-    np.testing.assert_allclose(shift[[1, 3]], shift[2] - 0.02 * C.HANDS_SHIFT_SPEED)  # ramps in and out
-    np.testing.assert_array_equal(out[[0, 4]], pos[[0, 4]])  # long before and after: untouched
-    assert np.all(out[:, 1:] == pos[:, 1:])
+    assert np.all(out[:, 0] <= pos[:, 0]) and np.all(out[:, 1:] == pos[:, 1:])
 
 
 def test_a_waiting_fingertip_with_no_room_beside_its_neighbours_waits_above_them(shared_data, monkeypatch):
@@ -275,3 +284,31 @@ def test_a_free_thumb_keeps_its_side_of_the_index(shared_data, monkeypatch):
 
     monkeypatch.setattr(fingertips, "_spaced_free_moves", without_thumb)
     assert build_motion(perf, poses, fps=FPS).report["min_fingertip_distance_L"] < 0.006
+
+
+def test_free_thumbs_of_both_hands_between_them_pass_one_over_the_other(shared_data, monkeypatch):
+    """A major scales, where the hands play a sixth apart (C#5-A5 over E4-C#5): each
+    thumb waits for its next key over C#5-D5, where the other's does. Moved across the
+    keys, each would leave its finger's reach, so (hands_apart.over) the right thumb
+    goes over the left: 8 mm apart and more (pad centres), under 5 mm without."""
+    from piano_anim.fingering.planner import plan_performance
+    from piano_anim.motion import fingertips
+    from piano_anim.motion.hands_apart import over
+    from piano_anim.motion.model import Curve
+    from piano_anim.posing.plan import pose_performance
+
+    perf = load_performance(shared_data / "beringer/midi/scales_a_major.mid")
+    poses = pose_performance(perf, plan_performance(perf), "M")
+    assert _closest_between_hands(build_motion(perf, poses, fps=FPS)) > 0.008
+    monkeypatch.setattr(fingertips, "over", lambda t, pos, other, side: pos)
+    assert _closest_between_hands(build_motion(perf, poses, fps=FPS)) < 0.005
+
+    # the rule itself: the right hand's target over the left's when level, raised until
+    # HANDS_GAP away, the lift coming and going at HANDS_SHIFT_SPEED; the lower one stays
+    monkeypatch.undo()
+    pos = np.array([[0.0, 0.05, 0.0], [0.0, 0.05, 0.0], [0.004, 0.0, 0.0], [0.0, 0.05, 0.0], [0.03, 0.0, 0.0]])
+    out, _ = _other_hands_rule(over, pos, "R")
+    np.testing.assert_allclose(out[2], [0.004, 0.0, np.sqrt(C.HANDS_GAP**2 - 0.004**2)])
+    assert np.all(out[:, 2] >= pos[:, 2]) and np.all(out[:, :2] == pos[:, :2])
+    level = [Curve(np.array([0.0, 2.0]), np.zeros((2, 3)))]
+    np.testing.assert_array_equal(over(np.array([1.0]), pos[2:3], level, "L"), pos[2:3])
