@@ -129,11 +129,11 @@ CROSS_CLEARANCE = 0.015  # a moving fingertip passing a neighbour goes this far 
 CROSS_LIFT_SPEED = 0.5  # m/s: how fast that extra lift comes and goes (estimate)
 
 # Free (moving or waiting) fingertips keep at least this x distance from their
-# neighbours at every moment, the thumb but where the hand crosses over or under
-# (fingertips._spaced_free_moves; estimate).
+# neighbours at every moment (fingertips._spaced_free_moves; estimate); a free thumb from
+# the index too, but not where the hand crosses over or under, and held off by no more
+# than THUMB_HOLD_OFF_MAX (further past it, the index is on its way past, in a leap;
+# estimate, two gaps).
 MIN_MOVING_GAP = 0.012
-# ... a free thumb as well, held off by no more than this (further past the index, the
-# index is on its way past it, in a leap; estimate, two gaps)
 THUMB_HOLD_OFF_MAX = 0.024
 # Free fingertips of one hand keep at least this far from the other hand's (pad centres;
 # pads are about 15 mm wide, so closer would put one through the other; hands_apart).

@@ -8,10 +8,11 @@ play (KeyPose.fingertips) and waits there, dipping with the strikes of its neigh
 (finger_dependence). Moving and waiting fingertips keep HOVER_CLEARANCE above every key
 top they pass over; waiting places keep their side of their neighbours (the fingering
 stage, free_fingers.in_finger_order) and a moving fingertip that comes closer than
-MIN_FINGERTIP_GAP to one passes over it. Free fingertips then
-keep MIN_MOVING_GAP across x from their neighbours at every key, the thumb too but
-where the hand crosses over or under (_spaced_free_moves), and free targets are kept inside the finger's reach from the wrist
-as it is at each moment and above the keys (_within_reach, finger_reach), so IK seldom
+MIN_FINGERTIP_GAP to one passes over it. Free fingertips then keep MIN_MOVING_GAP across
+x from their neighbours at every key (a free thumb beside the index, but not where the
+hand crosses over or under; _spaced_free_moves), and free targets are kept inside the
+finger's reach from the wrist as it is at each moment, above the keys and clear of the
+other hand's fingertips (_within_reach, finger_reach, hands_apart), so IK seldom
 stretches a pad into the keys (approach and lift-off keys beside a stroke are left as
 they are); the FK pose blended in between strokes reaches the same targets.
 """

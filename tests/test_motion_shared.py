@@ -208,9 +208,9 @@ def _closest_between_hands(motion):
 
 def _other_hands_rule(rule, pos, side):
     """``rule`` (hands_apart.clear_of or over) applied to free targets ``pos`` (5, 3) at
-    0, 0.98, 1, 1.02 and 2 s, the other hand's one fingertip resting at the origin:
-    (its output, how far each target was moved). The move must come and go at
-    HANDS_SHIFT_SPEED around the moment at 1 s, and leave the first and last alone."""
+    0, 0.98, 1, 1.02 and 2 s, the other hand's one fingertip resting at the origin; the
+    move must come and go at HANDS_SHIFT_SPEED around the moment at 1 s and leave the
+    first and last alone."""
     from piano_anim.motion.model import Curve
 
     other = [Curve(np.array([0.0, 2.0]), np.zeros((2, 3)))]
@@ -218,7 +218,7 @@ def _other_hands_rule(rule, pos, side):
     moved = np.linalg.norm(out - pos, axis=1)
     np.testing.assert_allclose(moved[[1, 3]], moved[2] - 0.02 * C.HANDS_SHIFT_SPEED)  # ramps in and out
     np.testing.assert_array_equal(out[[0, 4]], pos[[0, 4]])  # long before and after: untouched
-    return out, moved
+    return out
 
 
 def test_free_fingertips_keep_clear_of_the_other_hand(shared_data, monkeypatch):
@@ -240,7 +240,7 @@ def test_free_fingertips_keep_clear_of_the_other_hand(shared_data, monkeypatch):
     # until HANDS_GAP away, the shift coming and going at HANDS_SHIFT_SPEED
     monkeypatch.undo()
     pos = np.array([[0.05, 0.0, 0.0], [0.05, 0.0, 0.0], [0.004, 0.0, 0.003], [0.05, 0.0, 0.0], [0.0, 0.03, 0.0]])
-    out, _ = _other_hands_rule(clear_of, pos, "L")
+    out = _other_hands_rule(clear_of, pos, "L")
     np.testing.assert_allclose(out[2], [-np.sqrt(C.HANDS_GAP**2 - 0.003**2), 0.0, 0.003])
     assert np.all(out[:, 0] <= pos[:, 0]) and np.all(out[:, 1:] == pos[:, 1:])
 
@@ -307,7 +307,7 @@ def test_free_thumbs_of_both_hands_between_them_pass_one_over_the_other(shared_d
     # HANDS_GAP away, the lift coming and going at HANDS_SHIFT_SPEED; the lower one stays
     monkeypatch.undo()
     pos = np.array([[0.0, 0.05, 0.0], [0.0, 0.05, 0.0], [0.004, 0.0, 0.0], [0.0, 0.05, 0.0], [0.03, 0.0, 0.0]])
-    out, _ = _other_hands_rule(over, pos, "R")
+    out = _other_hands_rule(over, pos, "R")
     np.testing.assert_allclose(out[2], [0.004, 0.0, np.sqrt(C.HANDS_GAP**2 - 0.004**2)])
     assert np.all(out[:, 2] >= pos[:, 2]) and np.all(out[:, :2] == pos[:, :2])
     level = [Curve(np.array([0.0, 2.0]), np.zeros((2, 3)))]
