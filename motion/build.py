@@ -101,7 +101,8 @@ def _legato_arrivals(hp: PoseArrays, strokes, size):
     if not len(moves):
         return share
     # every (transition, note, tolerance): its held keys and the next chord's keys
-    hold_t, hold_n = chord[np.isin(chord, moves)], held[np.isin(chord, moves)]
+    looked_at = np.isin(chord, moves)
+    hold_t, hold_n = chord[looked_at], held[looked_at]
     new = np.flatnonzero(np.isin(hp.note_chord - 1, moves))
     t = np.concatenate([hold_t, hp.note_chord[new] - 1])
     notes = np.concatenate([hold_n, new])

@@ -26,24 +26,34 @@ def near_times(t, pos, other):
     return np.unique(np.concatenate(out))
 
 
+def _eased(t, pos, other, axis, sign, need):
+    """``pos`` (n, 3) at times ``t`` moved along ``axis`` (towards ``sign``) by the most
+    any of ``other`` (the other hand's fingertip target Curves) needs of it, ``need(d)``
+    (n,) for d = pos - that fingertip, where they are closer than HANDS_GAP; the move
+    comes and goes at HANDS_SHIFT_SPEED at most."""
+    amount = np.zeros(len(t))
+    for curve in other:
+        d = pos - interp_rows(t, curve.times, curve.values)
+        amount = np.maximum(amount, np.where(np.linalg.norm(d, axis=1) < C.HANDS_GAP, need(d), 0.0))
+    if not amount.any():
+        return pos
+    out = pos.copy()
+    out[:, axis] += sign * gradual(t, amount, C.HANDS_SHIFT_SPEED)
+    return out
+
+
 def clear_of(t, pos, other, side):
     """Free targets ``pos`` (n, 3) at times ``t`` (increasing) of a hand (``side``),
     shifted across the keys towards the hand's own side until they are HANDS_GAP from
     each of ``other`` (the other hand's fingertip target Curves), by at most HANDS_GAP
     beyond the other's fingertip."""
     sign = 1.0 if side == "R" else -1.0
-    shift = np.zeros(len(t))
-    for curve in other:
-        q = interp_rows(t, curve.times, curve.values)
-        d = pos - q
-        across = np.sqrt(np.maximum(C.HANDS_GAP**2 - d[:, 1] ** 2 - d[:, 2] ** 2, 0.0))
-        need = np.where(np.linalg.norm(d, axis=1) < C.HANDS_GAP, across - sign * d[:, 0], 0.0)
-        shift = np.maximum(shift, np.clip(need, 0.0, 2 * C.HANDS_GAP))
-    if not shift.any():
-        return pos
-    out = pos.copy()
-    out[:, 0] += sign * gradual(t, shift, C.HANDS_SHIFT_SPEED)
-    return out
+
+    def across(d):
+        return np.clip(np.sqrt(np.maximum(C.HANDS_GAP**2 - d[:, 1] ** 2 - d[:, 2] ** 2, 0.0)) - sign * d[:, 0],
+                       0.0, 2 * C.HANDS_GAP)
+
+    return _eased(t, pos, other, 0, sign, across)
 
 
 def over(t, pos, other, side):
@@ -52,14 +62,9 @@ def over(t, pos, other, side):
     thumbs over the keys between the hands) raised until they are HANDS_GAP apart, the
     right hand's over the left's (at the same height) or the higher one's further; the
     lift comes and goes at HANDS_SHIFT_SPEED."""
-    lift = np.zeros(len(t))
-    for curve in other:
-        d = pos - interp_rows(t, curve.times, curve.values)
+
+    def up(d):
         above = (d[:, 2] > 0) | ((d[:, 2] == 0) & (side == "R"))
-        up = np.sqrt(np.maximum(C.HANDS_GAP**2 - d[:, 0] ** 2 - d[:, 1] ** 2, 0.0)) - d[:, 2]
-        lift = np.maximum(lift, np.where(above & (np.linalg.norm(d, axis=1) < C.HANDS_GAP), up, 0.0))
-    if not lift.any():
-        return pos
-    out = pos.copy()
-    out[:, 2] += gradual(t, lift, C.HANDS_SHIFT_SPEED)
-    return out
+        return np.where(above, np.sqrt(np.maximum(C.HANDS_GAP**2 - d[:, 0] ** 2 - d[:, 1] ** 2, 0.0)) - d[:, 2], 0.0)
+
+    return _eased(t, pos, other, 2, 1.0, up)

@@ -7,14 +7,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..assets.keyboard import HIGHEST_PITCH, LOWEST_PITCH, pitch_name
+from ..assets.keyboard import HIGHEST_PITCH, LOWEST_PITCH, MIDDLE_C, pitch_name
 from .chords import CHORD_TOLERANCE, ROLL_TOLERANCE, group_chords
 from .errors import MidiImportError
 from .hand_split import split_hands
 from .model import HANDS, Note, Notice, PedalInterval, Performance, TrackInfo
 from .smf import DRUM_CHANNEL, PIANO_PROGRAMS, read_smf
 
-MIDDLE_C = 60
 # The hand that keeps a key both parts strike is the one playing nearest to it within
 # this many seconds (merge_unisons).
 UNISON_CONTEXT = 0.5
