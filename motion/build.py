@@ -8,14 +8,14 @@ from ..assets import keyboard as kb
 from ..assets.hand_size import hand_size as _hand_size
 from ..posing.kinematics import hand_model, mirror_points, to_hand, wrist_frames
 from . import constants as C
-from .finger_reach import in_workspace
+from .finger_reach import into_workspace
 from .fingertips import hand_fingertips, legato_limits
 from .keys import key_curves, pedal_curves
 from .model import LINEAR, Curve, HandMotion, PerformanceMotion, interp_rows
 from .posing_input import PoseArrays, hand_poses, stroke_lookup
 from .reaching import minimum_jerk
 from .timing import key_timing, release_by
-from .wrist_arc import wrist_path
+from .wrist_arc import pose_distance, wrist_path
 
 
 def _hand_key_poses(pose_plan) -> Mapping[str, Sequence]:
@@ -31,7 +31,7 @@ def _wrist(hp: PoseArrays, strokes, fps, size):
     if hp.side == "L":
         away = mirror_points(away)
     return wrist_path(hp.onset, hp.last_onset, hp.release, approach, hp.velocity, hp.location,
-                      hp.rotation, fps, idle_away=away, arrive_share=_legato_arrivals(hp, strokes, size))
+                      hp.rotation, fps, idle_away=away, arrive=_legato_arrivals(hp, strokes, size))
 
 
 def _last_chord(hp: PoseArrays, strokes):
@@ -46,7 +46,7 @@ def _leap_releases(hp: PoseArrays, wrist, strokes):
     follow) along its way to the next chord."""
     rows, chord = hp.note_stroke, _last_chord(hp, strokes)
     # as far as the wrist goes before the next onset (a legato arrival stops short)
-    step = np.append(np.linalg.norm(np.diff(hp.location, axis=0), axis=1) * wrist.arrive_share, 0.0)
+    step = np.append(np.linalg.norm(wrist.arrive_location - hp.location[:-1], axis=1), 0.0)
     leap = step[chord] > C.HOLD_REACH
     rows, chord = rows[leap], chord[leap]
     # time at which the minimum-jerk wrist path has covered HOLD_REACH of its step
@@ -64,43 +64,71 @@ def _key_targets(hp: PoseArrays, notes):
     return np.column_stack([xy, kb.key_top_z(pitch, xy[:, 1], kb.KEY_PRESS_ANGLE)])
 
 
-def _in_reach(model, hp: PoseArrays, notes, loc, rot, tol):
-    """(len(notes),) bool: the keys of these notes within ``tol`` (metres, one or one
-    per note) of their fingers' workspace (posing's model, no REACH_SLACK) from the
-    wrist at ``loc`` / ``rot``."""
+def _reach_gap(model, hp: PoseArrays, notes, loc, rot):
+    """(len(notes),): how far (m) the keys of these notes are out of their fingers'
+    workspace (posing's model, no REACH_SLACK) from the wrist at ``loc`` / ``rot``."""
     wl, wr = wrist_frames(loc, rot, hp.side)
     target, finger = _key_targets(hp, notes), hp.note_finger[notes]
-    tol = np.broadcast_to(tol, len(notes))
-    out = np.zeros(len(notes), bool)
+    out = np.zeros(len(notes))
     for f in range(1, 6):
         sel = finger == f
-        out[sel] = in_workspace(model, f - 1, to_hand(target[sel], wl[sel], wr[sel], hp.side), tol[sel], slack=0.0)
+        h = to_hand(target[sel], wl[sel], wr[sel], hp.side)
+        out[sel] = np.linalg.norm(into_workspace(model, f - 1, h, slack=0.0) - h, axis=1)
     return out
 
 
+def _in_reach(model, hp: PoseArrays, notes, loc, rot, tol):
+    """(len(notes),) bool: the keys of these notes within ``tol`` (metres, one or one
+    per note) of their fingers' workspace from the wrist at ``loc`` / ``rot``."""
+    return _reach_gap(model, hp, notes, loc, rot) < tol
+
+
 def _legato_arrivals(hp: PoseArrays, strokes, size):
-    """Per transition (n - 1,): the share of the way to the next key pose the wrist has
-    come at the next chord's onset. 1 unless a key of the chord it leaves is held into
-    that onset (legato) and its finger cannot reach it from the next pose: then as far
-    along (LEGATO_SHARES) as the held keys stay in reach (HELD_REACH_TOL) and the next
-    chord's keys are in reach too; the wrist covers the rest in that chord's hold
-    (wrist_arc.wrist_path). The paper's crossover does the same (4.2): the wrist moves
-    on to the next pose after the crossed finger lets go and the thumb is down."""
+    """Where the wrist is at each chord's onset from the second on: (location, rotation),
+    (n - 1, 3) each. At its pose unless a key of the chord it leaves is held into that
+    onset (legato) and its finger cannot reach it from the pose: then the place nearest
+    the pose (by ``pose_distance``) from which the held keys stay in reach
+    (HELD_REACH_TOL) and the next chord's keys are in reach too. Looked for on the way
+    between the two poses (LEGATO_SHARES) and, where no place on it will do, on the way
+    with the hand shifted, raised or lowered and turned (LEGATO_TURNS), as a pianist
+    turns the hand to pass the thumb under or a finger over it. The wrist covers the
+    rest in that chord's hold (wrist_arc.wrist_path). The paper's crossover does the
+    same (4.2): the wrist moves on to the next pose after the crossed finger lets go and
+    the thumb is down."""
     n = len(hp.onset)
-    share = np.ones(max(n - 1, 0))
+    loc, rot = hp.location[1:].copy(), hp.rotation[1:].copy()
     last = _last_chord(hp, strokes)
     hold = strokes.hold_end[hp.note_stroke]
     held = np.flatnonzero((last < n - 1) & (hold >= hp.onset[np.minimum(last + 1, n - 1)] - C.LEGATO_OVERLAP))
     if not len(held):
-        return share
+        return loc, rot
     model = hand_model(_hand_size(size))
     chord = last[held]
     # the held keys from the next pose: those out of reach say which transitions to look at
     out = ~_in_reach(model, hp, held, hp.location[chord + 1], hp.rotation[chord + 1], C.HELD_REACH_TOL)
     moves = np.unique(chord[out])
-    if not len(moves):
-        return share
-    # every (transition, note, tolerance): its held keys and the next chord's keys
+    found, at_loc, at_rot, short = _legato_places(model, hp, moves, chord, held, np.zeros((1, 6)))
+    loc[moves[found]], rot[moves[found]] = at_loc[found], at_rot[found]
+    # turns reach only keys the way misses by little
+    moves = moves[~found & (short < C.LEGATO_TURN_REACH)]
+    if len(moves):
+        found, at_loc, at_rot, _ = _legato_places(model, hp, moves, chord, held, _LEGATO_TURNS)
+        loc[moves[found]], rot[moves[found]] = at_loc[found], at_rot[found]
+    return loc, rot
+
+
+# LEGATO_TURNS as (n, 6) offsets of the wrist: location (m), rotation (radians)
+_LEGATO_TURNS = np.array([(dx, 0.0, dz, 0.0, 0.0, yaw) for dx in C.LEGATO_TURNS["shift"]
+                          for dz in C.LEGATO_TURNS["raise"] for yaw in np.radians(C.LEGATO_TURNS["yaw"])])
+
+
+def _legato_places(model, hp: PoseArrays, moves, chord, held, turns):
+    """For transitions ``moves`` (indices of the chords they leave): whether some wrist on
+    the way (LEGATO_SHARES of it, each with every offset of ``turns``) reaches their held
+    keys (``held`` notes, left in ``chord``) and the next chord's keys, and the one
+    nearest the next pose: (found (k,) bool, location (k, 3), rotation (k, 3), and how
+    far (m) beyond its tolerance the farthest key is from the wrist nearest to
+    reaching them all (k,))."""
     looked_at = np.isin(chord, moves)
     hold_t, hold_n = chord[looked_at], held[looked_at]
     new = np.flatnonzero(np.isin(hp.note_chord - 1, moves))
@@ -108,16 +136,23 @@ def _legato_arrivals(hp: PoseArrays, strokes, size):
     notes = np.concatenate([hold_n, new])
     tol = np.concatenate([np.full(len(hold_n), C.HELD_REACH_TOL), np.full(len(new), C.NEW_REACH_TOL)])
     s = np.asarray(C.LEGATO_SHARES)
-    tt, ss = np.repeat(t, len(s)), np.tile(s, len(t))
-    loc = hp.location[tt] + ss[:, None] * (hp.location[tt + 1] - hp.location[tt])
-    rot = hp.rotation[tt] + ss[:, None] * (hp.rotation[tt + 1] - hp.rotation[tt])
-    fine = _in_reach(model, hp, np.repeat(notes, len(s)), loc, rot, np.repeat(tol, len(s))).reshape(len(t), len(s))
-    # all of a transition's keys in reach at a share: the farthest such share
-    all_fine = np.ones((len(moves), len(s)), bool)
-    np.logical_and.at(all_fine, np.searchsorted(moves, t), fine)
-    far = np.where(all_fine.any(1), s[len(s) - 1 - np.argmax(all_fine[:, ::-1], 1)], 1.0)
-    share[moves] = far
-    return share
+    # candidates per transition: every share with every offset
+    cs, co = np.repeat(s, len(turns)), np.tile(turns, (len(s), 1))
+    m = len(cs)
+    a, b = hp.location[moves], hp.location[moves + 1]
+    ra, rb = hp.rotation[moves], hp.rotation[moves + 1]
+    side = -1.0 if hp.side == "L" else 1.0  # offsets mirror with the hand (a shift: outwards)
+    cand_loc = a[:, None] + cs[None, :, None] * (b - a)[:, None] + co[None, :, :3] * (side, 1.0, 1.0)
+    cand_rot = ra[:, None] + cs[None, :, None] * (rb - ra)[:, None] + co[None, :, 3:] * (1.0, side, side)
+    row = np.searchsorted(moves, t)
+    gap = _reach_gap(model, hp, np.repeat(notes, m), cand_loc[row].reshape(-1, 3), cand_rot[row].reshape(-1, 3))
+    worst = np.full((len(moves), m), -np.inf)  # per candidate: its farthest key, beyond its tolerance
+    np.maximum.at(worst, row, gap.reshape(len(t), m) - tol[:, None])
+    all_fine = worst < 0
+    cost = np.where(all_fine, pose_distance(cand_loc, cand_rot, b[:, None], rb[:, None]), np.inf)
+    best = np.argmin(cost, axis=1)
+    k = np.arange(len(moves))
+    return all_fine[k, best], cand_loc[k, best], cand_rot[k, best], worst.min(1)
 
 
 def _reach_releases(hp: PoseArrays, wrist, strokes, size):

@@ -11,7 +11,7 @@ velocity, D linear in the time the transition has, H the basic height, inversely
 proportional to the wrist translation (constants.LIFT_*).
 
 Where a key is held into chord i's onset and pose i cannot reach it, the wrist arrives
-only part of the way (``arrive_share``, from motion.build) and catches up after the
+only part of the way, or turned (``arrive``, from motion.build), and catches up after the
 onset, as the paper's crossover does (4.2); compensation is added on top of the path.
 """
 
@@ -35,7 +35,7 @@ class WristPath:
     leave: np.ndarray  # per chord: when the wrist starts moving on to the next chord (or aside)
     away_times: np.ndarray = None  # the idle hand's move aside alone (``idle_away``), (k,)
     away: np.ndarray = None  # (k, 3)
-    arrive_share: np.ndarray = None  # per transition: share of the way covered at the onset
+    arrive_location: np.ndarray = None  # (n - 1, 3) where the wrist is at each chord's onset after the first
 
     def away_at(self, t):
         """(len(t), 3): how far the idle hand is moved aside at times t."""
@@ -67,21 +67,24 @@ def dedupe(times, *arrays):
     return (t[keep],) + tuple(a[order][keep] for a in arrays)
 
 
-def _arrivals(onset, location, rotation, share, free_until, fps):
-    """Where the wrist is at each chord's onset (``share`` (n - 1,) of the way from the
-    pose before, see ``wrist_path``) and where it sets off from for the next: its pose,
+def pose_distance(loc, rot, to_loc, to_rot):
+    """How far (m) a wrist is from a pose: its way there plus the swing of the pads by
+    the turn (HAND_REACH per radian)."""
+    return np.linalg.norm(to_loc - loc, axis=-1) + C.HAND_REACH * np.abs(to_rot - rot).sum(-1)
+
+
+def _arrivals(onset, location, rotation, arrive_loc, arrive_rot, free_until, fps):
+    """Where the wrist is at each chord's onset (``arrive_loc`` / ``arrive_rot`` (n - 1, 3)
+    from the second on, see ``wrist_path``) and where it sets off from for the next: its pose,
     after catching up in the chord's hold, in up to CATCH_UP_MAX but no quicker than a
     transition of that size (the hold lengthened for it where the next transition keeps
     MIN_TRANSITION_TIME); elsewhere from where it arrived (the pose is not reached).
     Returns (arrive loc, rot (n, 3); depart loc, rot (n - 1, 3); the catch-ups' keys
     (times, loc, rot); per chord the time its hold must last to (-inf: as it was))."""
     n = len(onset)
-    step, turn = location[1:] - location[:-1], rotation[1:] - rotation[:-1]
-    arrive_loc = np.vstack([location[:1], location[:-1] + share[:, None] * step])
-    arrive_rot = np.vstack([rotation[:1], rotation[:-1] + share[:, None] * turn])
-    short = np.append(False, share < 1)
-    # the pads swing by the turn times HAND_REACH
-    rest = np.linalg.norm(location - arrive_loc, axis=1) + C.HAND_REACH * np.abs(rotation - arrive_rot).sum(1)
+    arrive_loc, arrive_rot = np.vstack([location[:1], arrive_loc]), np.vstack([rotation[:1], arrive_rot])
+    short = (arrive_loc != location).any(1) | (arrive_rot != rotation).any(1)
+    rest = pose_distance(arrive_loc, arrive_rot, location, rotation)
     catch = np.maximum(np.minimum(free_until - onset, C.CATCH_UP_MAX), C.MIN_TRANSITION_TIME + rest / C.LEAP_SPEED)
     room = onset + catch <= np.append(onset[1:], np.inf) - C.MIN_TRANSITION_TIME
     c = np.flatnonzero(short & room)
@@ -113,7 +116,7 @@ def _with_compensation(times, loc, rot, onset, free_until, velocity):
 
 
 def wrist_path(onset, last_onset, release, approach, velocity, location, rotation, fps,
-               idle_away=(0.0, 0.0, 0.0), arrive_share=None) -> WristPath:
+               idle_away=(0.0, 0.0, 0.0), arrive=None) -> WristPath:
     """Per chord (arrays over the hand's chords in time order): ``onset`` (first note),
     ``last_onset`` (last note of a rolled chord), ``release`` (when its keys start rising),
     ``approach`` (how long before the onset the fingers start their approach),
@@ -121,9 +124,9 @@ def wrist_path(onset, last_onset, release, approach, velocity, location, rotatio
     ``idle_away``: where a hand with IDLE_TIME between its keys' release and its next
     chord goes meanwhile, relative to its pose (up and away from the other hand's side),
     so the other hand can play there; it sets off for the next chord from there.
-    ``arrive_share`` (n - 1,): the share of the way from pose i to pose i + 1 the wrist
-    has come at chord i + 1's onset (default 1: at the pose); it covers the rest in that
-    chord's hold, where there is room for it."""
+    ``arrive`` (location, rotation), (n - 1, 3) each: where the wrist is at chord i + 1's
+    onset (default: at its pose); it covers the rest to the pose in that chord's hold,
+    where there is room for it."""
     n = len(onset)
     nxt = onset[1:]
     step = location[1:] - location[:-1]
@@ -142,10 +145,11 @@ def wrist_path(onset, last_onset, release, approach, velocity, location, rotatio
     go = release[aside] + C.IDLE_SETTLE
     free_until = np.append(leave, np.inf)
     free_until[aside] = go
-    share = np.ones(n - 1) if arrive_share is None else np.asarray(arrive_share, float)
-    share = np.where(np.isin(np.arange(1, n), aside), 1.0, share)  # not where it moves aside after
+    at_loc, at_rot = (location[1:], rotation[1:]) if arrive is None else map(np.asarray, arrive)
+    aside_before = np.isin(np.arange(1, n), aside)[:, None]  # not where it moves aside after
+    at_loc, at_rot = np.where(aside_before, location[1:], at_loc), np.where(aside_before, rotation[1:], at_rot)
     arrive_loc, arrive_rot, depart_loc, depart_rot, catch, held_until = _arrivals(
-        onset, location, rotation, share, free_until, fps)
+        onset, location, rotation, at_loc, at_rot, free_until, fps)
     free_until = np.maximum(free_until, held_until)
     leave = np.minimum(np.maximum(leave, held_until[:-1]), nxt - C.MIN_KEY_STEP)
     move = arrive_loc[1:] - depart_loc
@@ -182,4 +186,4 @@ def wrist_path(onset, last_onset, release, approach, velocity, location, rotatio
     away_t, away_v = dedupe(np.concatenate([ta, t[from_aside]]), np.concatenate([sa, back[from_aside]]))
     if not len(away_t):
         away_t, away_v = None, None
-    return WristPath(times, loc, rot, lift_t, lift_v, free_until, away_t, away_v, share)
+    return WristPath(times, loc, rot, lift_t, lift_v, free_until, away_t, away_v, arrive_loc[1:])

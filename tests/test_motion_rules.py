@@ -314,7 +314,53 @@ def test_a_key_held_into_a_thumb_under_stays_down_to_its_end_and_the_wrist_moves
     assert (to_f < 1e-3) == (step == 0.4)
     assert all(reaches(1, poses[3], t, C.HELD_REACH_TOL) for t in during[:-20])
 
-    monkeypatch.setattr(motion_build, "_legato_arrivals", lambda hp, strokes, size: np.ones(len(hp.onset) - 1))
+    monkeypatch.setattr(motion_build, "_legato_arrivals", lambda hp, strokes, size: (hp.location[1:], hp.rotation[1:]))
     plain = build_motion(perf, plan, fps=30.0)
     assert plain.report["notes_released_early"] >= 1 and plain.keys[64].times[2] < onset - 0.1
     np.testing.assert_allclose(wrist(onset, plain)[0][0], f_pose, atol=1e-9)
+
+
+def test_where_no_wrist_on_the_way_keeps_a_held_key_a_shifted_or_turned_one_does(monkeypatch):
+    """C major arpeggio, two octaves up and down, legato (1 2 3 1 2 3 5 3 2 1 3 2 1):
+    where the wrist on the way between two poses cannot keep the held key and reach the
+    next one, it arrives shifted, raised or turned (LEGATO_TURNS) where it can (the
+    thumb's C4 into the index's E4, with the wrist lower): fewer keys rise early than
+    with the way alone, and at every onset a held key reaches, both it and the new key
+    are in reach of their fingers from the wrist as it is then."""
+    from piano_anim.assets.hand_size import hand_size
+    from piano_anim.fingering.planner import plan_performance
+    from piano_anim.motion import build as motion_build
+    from piano_anim.motion.finger_reach import in_workspace
+    from piano_anim.posing.kinematics import hand_model, to_hand, wrist_frames
+    from piano_anim.posing.plan import pose_performance
+
+    step = 0.25
+    pitches = [60, 64, 67, 72, 76, 79, 84, 79, 76, 72, 67, 64, 60]
+    perf = performance_from([(p, step * i, step * (i + 1), 80, "R") for i, p in enumerate(pitches)])
+    plan = pose_performance(perf, plan_performance(perf))
+    poses = plan.hands["R"].optimised
+    assert [kp.source.fingers[0] for kp in poses] == [1, 2, 3, 1, 2, 3, 5, 3, 2, 1, 3, 2, 1]
+    motion = build_motion(perf, plan, fps=30.0)
+    monkeypatch.setattr(motion_build, "_LEGATO_TURNS", np.zeros((1, 6)))
+    on_the_way = build_motion(perf, plan, fps=30.0)
+    assert motion.report["notes_released_early"] < on_the_way.report["notes_released_early"]
+
+    model, hand = hand_model(hand_size("M")), motion.hands["R"]
+
+    def reaches(finger, tip, t, tol):
+        loc = np.array([[at(hand.wrist_location, t, d) for d in range(3)]])
+        rot = np.array([[at(hand.wrist_rotation, t, d) for d in range(3)]])
+        wl, r = wrist_frames(loc, rot, "R")
+        return in_workspace(model, finger - 1, to_hand(np.array([tip]), wl, r, "R"), tol, slack=0.0)[0]
+
+    kept = 0
+    for before, after in zip(poses[:-1], poses[1:]):
+        pitch, onset = before.source.chord.pitches[0], after.source.chord.notes[0].start
+        key = motion.keys[pitch]
+        if at(key, onset - 1e-4) < A - 1e-9:  # up before the next onset: not kept
+            continue
+        kept += 1
+        f_held, f_new = before.source.fingers[0], after.source.fingers[0]
+        assert reaches(f_held, before.fingertips[f_held - 1], onset, C.HELD_REACH_TOL)
+        assert reaches(f_new, after.fingertips[f_new - 1], onset, C.NEW_REACH_TOL)
+    assert kept == len(poses) - 1 - motion.report["notes_released_early"]
