@@ -90,8 +90,8 @@ def _legato_arrivals(hp: PoseArrays, strokes, size):
     the pose (by ``pose_distance``) from which the held keys stay in reach
     (HELD_REACH_TOL) and the next chord's keys are in reach too. Looked for on the way
     between the two poses (LEGATO_SHARES) and, where no place on it will do, on the way
-    with the hand shifted, raised or lowered and turned (LEGATO_TURNS), as a pianist
-    turns the hand to pass the thumb under or a finger over it. The wrist covers the
+    with the hand shifted, raised or lowered, turned and rolled (LEGATO_TURNS), as a
+    pianist turns the hand to pass the thumb under or a finger over it. The wrist covers the
     rest in that chord's hold (wrist_arc.wrist_path). The paper's crossover does the
     same (4.2): the wrist moves on to the next pose after the crossed finger lets go and
     the thumb is down."""
@@ -107,6 +107,8 @@ def _legato_arrivals(hp: PoseArrays, strokes, size):
     # the held keys from the next pose: those out of reach say which transitions to look at
     out = ~_in_reach(model, hp, held, hp.location[chord + 1], hp.rotation[chord + 1], C.HELD_REACH_TOL)
     moves = np.unique(chord[out])
+    if not len(moves):
+        return loc, rot
     found, at_loc, at_rot, short = _legato_places(model, hp, moves, chord, held, np.zeros((1, 6)))
     loc[moves[found]], rot[moves[found]] = at_loc[found], at_rot[found]
     # turns reach only keys the way misses by little
@@ -118,11 +120,23 @@ def _legato_arrivals(hp: PoseArrays, strokes, size):
 
 
 # LEGATO_TURNS as (n, 6) offsets of the wrist: location (m), rotation (radians)
-_LEGATO_TURNS = np.array([(dx, 0.0, dz, 0.0, 0.0, yaw) for dx in C.LEGATO_TURNS["shift"]
-                          for dz in C.LEGATO_TURNS["raise"] for yaw in np.radians(C.LEGATO_TURNS["yaw"])])
+_LEGATO_TURNS = np.array([(dx, 0.0, dz, 0.0, roll, yaw) for dx in C.LEGATO_TURNS["shift"]
+                          for dz in C.LEGATO_TURNS["raise"] for yaw in np.radians(C.LEGATO_TURNS["yaw"])
+                          for roll in np.radians(C.LEGATO_TURNS["roll"])])
+
+
+_CANDIDATES = 100_000  # wrist places looked at in one go (memory: a few arrays of them per key)
 
 
 def _legato_places(model, hp: PoseArrays, moves, chord, held, turns):
+    """``_places_on_the_way`` for transitions ``moves`` (k,), in blocks of them."""
+    block = max(1, _CANDIDATES // (len(turns) * len(C.LEGATO_SHARES)))
+    parts = [_places_on_the_way(model, hp, moves[i:i + block], chord, held, turns)
+             for i in range(0, len(moves), block)]
+    return tuple(np.concatenate(p) for p in zip(*parts))
+
+
+def _places_on_the_way(model, hp: PoseArrays, moves, chord, held, turns):
     """For transitions ``moves`` (indices of the chords they leave): whether some wrist on
     the way (LEGATO_SHARES of it, each with every offset of ``turns``) reaches their held
     keys (``held`` notes, left in ``chord``) and the next chord's keys, and the one

@@ -66,7 +66,7 @@ HOLD_REACH = 0.05
 # --all, before the legato arrivals below): 8 mm let 8,778 of 20,541 keys up early and
 # left 4 pad samples in a key; 2 mm let 11,970 up (measured before posing.constants.
 # CROSS_REACH, with 4 samples against 19). With the legato arrivals: 4,312 of 20,540;
-# shifted and turned (LEGATO_TURNS) where the way alone cannot: 2,957.
+# shifted and turned (LEGATO_TURNS) where the way alone cannot: 2,566.
 HELD_REACH_TOL = 0.008
 # A key held into the next chord's onset (its note ends within LEGATO_OVERLAP of it) that
 # the next pose cannot reach: the wrist arrives only part of the way there, the farthest
@@ -78,11 +78,13 @@ LEGATO_OVERLAP = 0.05
 LEGATO_SHARES = tuple(i / 20 for i in range(21))
 # ... and where no place on that way will do, the same way with the hand shifted across
 # the keys away from the other hand (m; towards it, the two hands' thumbs met in B
-# major arpeggios), raised or lowered (m) and turned about the vertical (degrees), every
-# combination (estimates: the paper's crossover turns the hand to keep the crossed finger
-# on its key, 4.2, eq. 10; turns of 20-30 deg swung the hands faster than 300 deg/s).
+# major arpeggios), raised or lowered (m), turned about the vertical and rolled onto the
+# little finger's or the thumb's side (degrees), every combination (estimates: the
+# paper's crossover turns the hand to keep the crossed finger on its key, 4.2, eq. 10,
+# and posing rolls it for a stretch; turns of 20-30 deg swung the hands faster than 300
+# deg/s).
 LEGATO_TURNS = {"shift": (0.0, 0.015), "raise": (-0.01, 0.0, 0.01),
-                "yaw": (-10.0, 0.0, 10.0)}
+                "yaw": (-10.0, 0.0, 10.0), "roll": (-10.0, 0.0, 10.0)}
 # Looked for only where the way misses the keys by less than this (m): on the shared
 # files no key the way missed by more than 15 mm was kept by a turn.
 LEGATO_TURN_REACH = 0.02
