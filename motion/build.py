@@ -91,8 +91,8 @@ def _legato_arrivals(hp: PoseArrays, strokes, size):
     (HELD_REACH_TOL) and the next chord's keys are in reach too. Looked for on the way
     between the two poses (LEGATO_SHARES) and, where no place on it will do, on the way
     with the hand shifted, raised or lowered, turned and rolled (LEGATO_TURNS), as a
-    pianist turns the hand to pass the thumb under or a finger over it. The wrist covers the
-    rest in that chord's hold (wrist_arc.wrist_path). The paper's crossover does the
+    pianist turns the hand to pass the thumb under or a finger over it. The wrist covers
+    the rest in that chord's hold (wrist_arc.wrist_path). The paper's crossover does the
     same (4.2): the wrist moves on to the next pose after the crossed finger lets go and
     the thumb is down."""
     n = len(hp.onset)

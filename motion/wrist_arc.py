@@ -75,8 +75,8 @@ def pose_distance(loc, rot, to_loc, to_rot):
 
 def _arrivals(onset, location, rotation, arrive_loc, arrive_rot, free_until, fps):
     """Where the wrist is at each chord's onset (``arrive_loc`` / ``arrive_rot`` (n - 1, 3)
-    from the second on, see ``wrist_path``) and where it sets off from for the next: its pose,
-    after catching up in the chord's hold, in up to CATCH_UP_MAX but no quicker than a
+    from the second on, see ``wrist_path``) and where it sets off from for the next: its
+    pose, after catching up in the chord's hold, in up to CATCH_UP_MAX but no quicker than a
     transition of that size (the hold lengthened for it where the next transition keeps
     MIN_TRANSITION_TIME); elsewhere from where it arrived (the pose is not reached).
     Returns (arrive loc, rot (n, 3); depart loc, rot (n - 1, 3); the catch-ups' keys
