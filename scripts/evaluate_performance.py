@@ -11,7 +11,7 @@ grid of whole frames (every ``--grid-step`` frames over the performance), and re
 from the evaluated depsgraph: fingertip pads (tail of each ``.03`` bone,
 ``matrix_world @ pose_bone.tail``), the chain bones' evaluated pose matrices, and every
 key's evaluated rotation. The hand meshes are hidden while sampling (they do not move
-the bones; skinning them would only cost time).
+the bones; Blender skinning them would only cost time: the palms are skinned here).
 
 Checks (tolerances below, in the key's own frame: a fingertip is taken into the frame the
 key has at rest, by the key's evaluated rotation about its hinge):
@@ -33,6 +33,10 @@ key has at rest, by the key's evaluated rotation about its hinge):
           as swing (x, z) + twist (y), which Blender's IK limits apply to there. Locked
           axes count as (0, 0).
   spacing the smallest distance between two pads of one hand, and between the hands.
+  palms   the lowest point of each palm (the hand mesh's vertices carried mostly by the
+          wrist and metacarpal bones, skinned from the sampled bone matrices as the
+          Armature modifier does; the subdivided surface lies above its cage's lowest
+          vertex) above the top of the keys at rest under it: reported, not a failure.
 
 Prints one row per file, totals per collection and overall. Importable: ``evaluate_file``
 returns a ``FileReport`` (tests/test_played_correctly.py uses it).
@@ -85,6 +89,7 @@ class FileReport:
     min_tip_distance_mm: float = float("inf")  # two pads of one hand
     min_tip_pair: str = ""
     min_between_hands_mm: float = float("inf")
+    min_palm_clearance_mm: float = float("inf")  # lowest palm point above the key tops under it
     samples: int = 0
     seconds: dict = field(default_factory=dict)
 
@@ -197,7 +202,7 @@ class _Sampler:
         self.angles = np.zeros((samples, len(self.keys)))
         # bone indices: tips (fingers 1-5), IK targets and chain bones with their parents
         self.tip_idx, self.target_idx, self.chain = {}, {}, {}
-        self.world, self.mats, self.tails = {}, {}, {}
+        self.world, self.mats, self.tails, self.palm = {}, {}, {}, {}
         for s, rig in self.rigs.items():
             names = [b.name for b in rig.armature.pose.bones]
             self.tip_idx[s] = [names.index(rig.tip_bone(f)) for f in range(1, 6)]
@@ -214,6 +219,7 @@ class _Sampler:
                                   prest.T @ rest))
             self.chain[s] = chain
             n = len(names)
+            self.palm[s] = _palm_skin(objs.meshes.get(s), rig.armature, names)
             self.world[s] = np.zeros((samples, 4, 4))  # the armature's matrix_world
             self.mats[s] = np.zeros((samples, n * 16), np.float32)  # pose matrices, column-major
             self.tails[s] = np.zeros((samples, n * 3), np.float32)
@@ -228,6 +234,17 @@ class _Sampler:
         self.objects.foreach_get("matrix_world", self._key_buf)
         m = self._key_buf.reshape(-1, 4, 4)[self.key_rows].astype(float)  # column-major: m[i, col, row]
         self.angles[k] = np.arctan2(m[:, 1, 2], m[:, 1, 1])
+
+    def palm_points(self, s):
+        """Of every sample, hand ``s``'s palm vertices in the world (S, V, 3) (None
+        without a mesh): linear blend skinning with the sampled pose matrices."""
+        if self.palm[s] is None:
+            return None
+        bones, weights, rest_inv, co = self.palm[s]
+        w = self.world[s]
+        mats = self.mats[s].reshape(len(w), -1, 4, 4).transpose(0, 1, 3, 2)[:, bones].astype(float)
+        skin = np.einsum("vb,sbij,bjk,vk->svi", weights, mats, rest_inv, co, optimize=True)
+        return np.einsum("sij,svj->svi", w[:, :3, :3], skin[..., :3]) + w[:, None, :3, 3]
 
     def hand(self, s):
         """Of every sample, hand ``s``: pads (S, 5, 3) and IK targets (S, 5, 3) in the world
@@ -247,6 +264,35 @@ class _Sampler:
         rel_t = np.array([c[5] for c in chain]).transpose(0, 2, 1)
         rots = rel_t @ r[:, pi].transpose(0, 1, 3, 2) @ r[:, bi]
         return tips, targets, rots
+
+
+def _palm_skin(mesh, armature, bone_names):
+    """(bone indices (B,), weights (V, B), rest inverses (B, 4, 4), rest points (V, 4) in
+    the armature's space) of the vertices of ``mesh`` carried mostly (over half) by bones that
+    are not a finger's, or None."""
+    if mesh is None:
+        return None
+    from piano_anim.assets.hand_geometry import RIG_NAMES
+
+    groups = {vg.index: vg.name for vg in mesh.vertex_groups if vg.name in bone_names}
+    cols = sorted(set(groups.values()))
+    col = {n: i for i, n in enumerate(cols)}
+    to_arm = np.linalg.inv(np.array(armature.matrix_world)) @ np.array(mesh.matrix_world)
+    rows, pts = [], []
+    for v in mesh.data.vertices:
+        w = np.zeros(len(cols))
+        for g in v.groups:
+            if g.group in groups:
+                w[col[groups[g.group]]] += g.weight
+        finger = sum(w[i] for n, i in col.items() if n.startswith(RIG_NAMES))
+        if w.sum() > 0 and finger < 0.5 * w.sum():
+            rows.append(w / w.sum())
+            pts.append(to_arm @ np.append(np.array(v.co), 1.0))
+    if not rows:
+        return None
+    bones = np.array([bone_names.index(n) for n in cols])
+    rest_inv = np.linalg.inv(np.array([np.array(armature.data.bones[n].matrix_local) for n in cols]))
+    return bones, np.array(rows), rest_inv, np.array(pts)
 
 
 def _hide_meshes(objs, hide):
@@ -414,6 +460,18 @@ def evaluate_loaded(result, record, grid_step=1, keep_notes=20) -> FileReport:
     if len(sides) == 2:
         d = np.linalg.norm(tips[0][:, :, None, :] - tips[1][:, None, :, :], axis=3).min((1, 2))
         rep.min_between_hands_mm = float(d.min()) * 1e3
+
+    # --- palms
+    black = kb.is_black(pitches)
+    brects = rects[black, 0]
+    for s in sides:
+        palm = sampler.palm_points(s)
+        if palm is None:
+            continue
+        x, y = palm[..., 0:1], palm[..., 1:2]
+        on_black = ((x >= brects[:, 0]) & (x <= brects[:, 1]) & (y >= brects[:, 2]) & (y <= brects[:, 3])).any(-1)
+        top_z = np.where(on_black, kb.BLACK_KEY_HEIGHT, np.where((y[..., 0] >= 0) & (y[..., 0] <= kb.WHITE_KEY_LENGTH), 0.0, -np.inf))
+        rep.min_palm_clearance_mm = min(rep.min_palm_clearance_mm, float((palm[..., 2] - top_z).min()) * 1e3)
     rep.seconds["checks"] = time.perf_counter() - t1
     return rep
 
@@ -461,7 +519,7 @@ def _fmt_mm(v):
 def print_table(reports, out=sys.stdout):
     head = (f"{'file':42s} {'notes':>6s} {'ok':>6s} {'share':>7s} {'nofing':>6s} {'notdn':>5s} {'offkey':>6s} "
             f"{'height':>6s} {'keyNoN':>6s} {'sink':>5s} {'sinkmm':>6s} {'limit':>5s} {'limdeg':>6s} "
-            f"{'tipmm':>6s} {'LRmm':>6s} {'s':>5s}")
+            f"{'tipmm':>6s} {'LRmm':>6s} {'palmmm':>6s} {'s':>5s}")
     print(head, file=out)
     for r in reports:
         f = r.failures
@@ -469,14 +527,16 @@ def print_table(reports, out=sys.stdout):
               f"{f.get('no finger', 0):6d} {f.get('key not down', 0):5d} {f.get('off key', 0):6d} "
               f"{f.get('height', 0):6d} {r.keys_without_note:6d} {r.sink_samples:5d} {r.max_sink_mm:6.1f} "
               f"{r.limit_samples:5d} {r.max_limit_excess_deg:6.1f} {_fmt_mm(r.min_tip_distance_mm):>6s} "
-              f"{_fmt_mm(r.min_between_hands_mm):>6s} {sum(r.seconds.values()):5.1f}", file=out)
+              f"{_fmt_mm(r.min_between_hands_mm):>6s} {_fmt_mm(r.min_palm_clearance_mm):>6s} "
+              f"{sum(r.seconds.values()):5.1f}", file=out)
     print(file=out)
     groups = {}
     for r in reports:
         groups.setdefault(collection(r.path), []).append(r)
     groups["all"] = list(reports)
     print(f"{'collection':24s} {'files':>5s} {'notes':>7s} {'correct':>7s} {'share':>8s}  failures  "
-          f"keys-without-note  sink samples (other key; IK target in the key too)  limit samples  min tip mm  min L-R mm", file=out)
+          f"keys-without-note  sink samples (other key; IK target in the key too)  limit samples  min tip mm  min L-R mm  "
+          f"min palm mm", file=out)
     for name, rs in groups.items():
         n = sum(r.notes for r in rs)
         c = sum(r.correct for r in rs)
@@ -489,7 +549,8 @@ def print_table(reports, out=sys.stdout):
               f"({sum(r.sink_other_key for r in rs)}; target too {sum(r.sink_target_too for r in rs)})  "
               f"{sum(r.limit_samples for r in rs)}  "
               f"{_fmt_mm(min(r.min_tip_distance_mm for r in rs))}  "
-              f"{_fmt_mm(min(r.min_between_hands_mm for r in rs))}", file=out)
+              f"{_fmt_mm(min(r.min_between_hands_mm for r in rs))}  "
+              f"{_fmt_mm(min(r.min_palm_clearance_mm for r in rs))}", file=out)
 
 
 def main(argv=None):

@@ -70,6 +70,12 @@ def test_every_joint_stays_within_its_limits(report):
     assert report.limit_samples == 0, report.limit_worst
 
 
+def test_the_palms_stay_above_the_keys(report):
+    # the lowest skin of the palms above the key tops under it; the legato arrivals
+    # (motion.build) may lower the wrist by 1 cm: 37.8-51 mm here (43.8-51 before them)
+    assert report.min_palm_clearance_mm > 10.0
+
+
 @pytest.fixture
 def animated(shared_data):
     """(load result, piano_performance.json record) of the first file, in a new scene."""
@@ -115,6 +121,21 @@ def test_the_check_sees_a_fingertip_sink_into_the_keys(ev, animated):
     assert sunk.sink_samples > 0 and sunk.max_sink_mm > 5.0, (sunk.sink_samples, sunk.max_sink_mm)
     assert {s[1] for s in sunk.sinks} == {"R"}  # only the lowered hand
     assert ev.evaluate_loaded(result, record, grid_step=10).sink_samples == 0  # restored
+
+
+def test_the_check_sees_a_palm_in_the_keys(ev, animated):
+    """Negative control for the palm check: the right hand lowered by 5 cm (its armature
+    object) puts its palm below the key tops, by about as much as it went down."""
+    result, record = animated
+    before = ev.evaluate_loaded(result, record, grid_step=10).min_palm_clearance_mm
+    arm = result.objects.hands["R"].armature
+    z = arm.location.z
+    arm.location.z = z - 0.05
+    try:
+        low = ev.evaluate_loaded(result, record, grid_step=10).min_palm_clearance_mm
+    finally:
+        arm.location.z = z
+    assert 10.0 < before < 50.0 and low < 0.0 and low == pytest.approx(before - 50.0, abs=10.0)
 
 
 def test_the_check_sees_a_joint_beyond_its_limits(ev, animated, monkeypatch):
