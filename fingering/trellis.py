@@ -312,6 +312,9 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
     for a in range(5):
         again |= (n_pitch == p_pitch[..., a : a + 1]) & (p_pitch[..., a : a + 1] >= 0)
     keep = KEEP_FINGER_COST * (struck & again & (p_pitch != n_pitch)).sum(axis=3)
+    # ... not where the key joins a fuller chord: that is fingered as a whole (A4 with 2,
+    # then A4 D5 F#5 with 1 2 4, not with 2 4 5 at the edge of the 4-5 span)
+    keep = np.where((n_pitch >= 0).sum(3) > (p_pitch >= 0).sum(3), 0.0, keep)
 
     thumb_black = THUMB_ON_BLACK_BESIDE_WHITE * (
         _thumb_black_by_white_step(n_black[..., 0], n_pitch[..., 0], p_pitch, p_black)

@@ -152,6 +152,22 @@ def test_changing_fingers_on_a_struck_key_costs_c_keep_unless_there_is_time():
     assert parts["keep"][0, same, choices.index((2, 3, 4))] == 2 * KEEP_FINGER_COST
 
 
+def test_a_key_joining_a_fuller_chord_is_fingered_with_the_chord():
+    """G4 A4 (1 2), then A4 D5 F#5 together (Pachelbel's Canon has it): the chord takes
+    the thumb on A4, not 2 4 5 (keeping 2 on the struck key, 4 and 5 on a major third at
+    the edge of their span); no C_keep where the key joins a fuller chord. A chord
+    struck again as it was still keeps its fingers (the tests above)."""
+    notes = [note(67, 0.0, 0.3), note(69, 0.3, 0.6)] + [note(p, 0.6, 1.2) for p in (69, 74, 78)]
+    chords = plan_fingering(chords_of(notes)).hands["R"].chords
+    assert [fc.fingers for fc in chords[:2]] == [(1,), (2,)]
+    assert chords[2].fingers[0] == 1, chords[2].fingers
+    trellis = build_trellis(chords_of(notes)["R"], "R", finger_spans())
+    state = trellis.state
+    parts = transition_costs({k: v[1:2] for k, v in state.items()}, {k: v[2:3] for k, v in state.items()},
+                             np.array([0.3]), finger_spans())
+    assert not parts["keep"].any()
+
+
 def test_both_solvers_agree_with_many_repeats():
     # Random pieces from a few pitches, so that notes and chords repeat often.
     rng = np.random.default_rng(11)
