@@ -66,7 +66,7 @@ HOLD_REACH = 0.05
 # --all, before the legato arrivals below): 8 mm let 8,778 of 20,541 keys up early and
 # left 4 pad samples in a key; 2 mm let 11,970 up (measured before posing.constants.
 # CROSS_REACH, with 4 samples against 19). With the legato arrivals: 4,312 of 20,540;
-# shifted and turned (LEGATO_TURNS) where the way alone cannot: 2,566.
+# shifted and turned (LEGATO_TURNS) where the way alone cannot: 2,567.
 HELD_REACH_TOL = 0.008
 # A key held into the next chord's onset (its note ends within LEGATO_OVERLAP of it) that
 # the next pose cannot reach: the wrist arrives only part of the way there, the farthest
