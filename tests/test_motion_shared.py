@@ -290,7 +290,9 @@ def test_free_thumbs_of_both_hands_between_them_pass_one_over_the_other(shared_d
     """A major scales, where the hands play a sixth apart (C#5-A5 over E4-C#5): each
     thumb waits for its next key over C#5-D5, where the other's does. Moved across the
     keys, each would leave its finger's reach, so (hands_apart.over) the right thumb
-    goes over the left: 8 mm apart and more (pad centres), under 5 mm without."""
+    goes over the left: 8.4-8.9 mm apart (pad centres), 4.5-5.2 mm without. (Posing
+    differs in the last bits from one process to the next, and SLSQP carries that into
+    tenths of a millimetre here: hence margins, and the rule's gain compared.)"""
     from piano_anim.fingering.planner import plan_performance
     from piano_anim.motion import fingertips
     from piano_anim.motion.hands_apart import over
@@ -299,9 +301,10 @@ def test_free_thumbs_of_both_hands_between_them_pass_one_over_the_other(shared_d
 
     perf = load_performance(shared_data / "beringer/midi/scales_a_major.mid")
     poses = pose_performance(perf, plan_performance(perf), "M")
-    assert _closest_between_hands(build_motion(perf, poses, fps=FPS)) > 0.008
+    with_over = _closest_between_hands(build_motion(perf, poses, fps=FPS))
     monkeypatch.setattr(fingertips, "over", lambda t, pos, other, side: pos)
-    assert _closest_between_hands(build_motion(perf, poses, fps=FPS)) < 0.005
+    without = _closest_between_hands(build_motion(perf, poses, fps=FPS))
+    assert with_over > 0.0075 and without < 0.006 and with_over - without > 0.0025, (with_over, without)
 
     # the rule itself: the right hand's target over the left's when level, raised until
     # HANDS_GAP away, the lift coming and going at HANDS_SHIFT_SPEED; the lower one stays
