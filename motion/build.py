@@ -64,17 +64,21 @@ def _key_targets(hp: PoseArrays, notes):
     return np.column_stack([xy, kb.key_top_z(pitch, xy[:, 1], kb.KEY_PRESS_ANGLE)])
 
 
-def _reach_gap(model, hp: PoseArrays, notes, loc, rot):
-    """(len(notes),): how far (m) the keys of these notes are out of their fingers'
-    workspace (posing's model, no REACH_SLACK) from the wrist at ``loc`` / ``rot``."""
-    wl, wr = wrist_frames(loc, rot, hp.side)
-    target, finger = _key_targets(hp, notes), hp.note_finger[notes]
-    out = np.zeros(len(notes))
+def _workspace_gap(model, finger, h):
+    """(n,): how far (m) hand-frame pad targets ``h`` (n, 3) of fingers ``finger`` (n,)
+    are out of their workspace (posing's model, no REACH_SLACK)."""
+    out = np.zeros(len(h))
     for f in range(1, 6):
         sel = finger == f
-        h = to_hand(target[sel], wl[sel], wr[sel], hp.side)
-        out[sel] = np.linalg.norm(into_workspace(model, f - 1, h, slack=0.0) - h, axis=1)
+        out[sel] = np.linalg.norm(into_workspace(model, f - 1, h[sel], slack=0.0) - h[sel], axis=1)
     return out
+
+
+def _reach_gap(model, hp: PoseArrays, notes, loc, rot):
+    """(len(notes),): how far (m) the keys of these notes are out of their fingers'
+    workspace from the wrist at ``loc`` / ``rot`` (one per note)."""
+    wl, wr = wrist_frames(loc, rot, hp.side)
+    return _workspace_gap(model, hp.note_finger[notes], to_hand(_key_targets(hp, notes), wl, wr, hp.side))
 
 
 def _in_reach(model, hp: PoseArrays, notes, loc, rot, tol):
@@ -159,9 +163,13 @@ def _places_on_the_way(model, hp: PoseArrays, moves, chord, held, turns):
     cand_loc = a[:, None] + cs[None, :, None] * (b - a)[:, None] + co[None, :, :3] * (side, 1.0, 1.0)
     cand_rot = ra[:, None] + cs[None, :, None] * (rb - ra)[:, None] + co[None, :, 3:] * (1.0, side, side)
     row = np.searchsorted(moves, t)
-    gap = _reach_gap(model, hp, np.repeat(notes, m), cand_loc[row].reshape(-1, 3), cand_rot[row].reshape(-1, 3))
+    # every key from every candidate of its transition (the frames once per candidate)
+    wl, wr = wrist_frames(cand_loc.reshape(-1, 3), cand_rot.reshape(-1, 3), hp.side)
+    frame = (row[:, None] * m + np.arange(m)).ravel()
+    pads = to_hand(np.repeat(_key_targets(hp, notes), m, axis=0), wl[frame], wr[frame], hp.side)
+    gap = _workspace_gap(model, np.repeat(hp.note_finger[notes], m), pads).reshape(len(t), m)
     worst = np.full((len(moves), m), -np.inf)  # per candidate: its farthest key, beyond its tolerance
-    np.maximum.at(worst, row, gap.reshape(len(t), m) - tol[:, None])
+    np.maximum.at(worst, row, gap - tol[:, None])
     all_fine = worst < 0
     cost = np.where(all_fine, pose_distance(cand_loc, cand_rot, b[:, None], rb[:, None]), np.inf)
     best = np.argmin(cost, axis=1)

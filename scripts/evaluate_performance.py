@@ -240,10 +240,10 @@ class _Sampler:
         without a mesh): linear blend skinning with the sampled pose matrices."""
         if self.palm[s] is None:
             return None
-        bones, weights, rest_inv, co = self.palm[s]
+        bones, weights, local = self.palm[s]
         w = self.world[s]
         mats = self.mats[s].reshape(len(w), -1, 4, 4).transpose(0, 1, 3, 2)[:, bones].astype(float)
-        skin = np.einsum("vb,sbij,bjk,vk->svi", weights, mats, rest_inv, co, optimize=True)
+        skin = np.einsum("vb,sbij,bvj->svi", weights, mats, local, optimize=True)
         return np.einsum("sij,svj->svi", w[:, :3, :3], skin[..., :3]) + w[:, None, :3, 3]
 
     def hand(self, s):
@@ -267,9 +267,9 @@ class _Sampler:
 
 
 def _palm_skin(mesh, armature, bone_names):
-    """(bone indices (B,), weights (V, B), rest inverses (B, 4, 4), rest points (V, 4) in
-    the armature's space) of the vertices of ``mesh`` carried mostly (over half) by bones that
-    are not a finger's, or None."""
+    """(bone indices (B,), weights (V, B), the rest points in each bone's rest frame
+    (B, V, 4)) of the vertices of ``mesh`` carried mostly (over half) by bones that are
+    not a finger's, or None: a sample's pose matrices (armature space) then skin them."""
     if mesh is None:
         return None
     from piano_anim.assets.hand_geometry import RIG_NAMES
@@ -292,7 +292,7 @@ def _palm_skin(mesh, armature, bone_names):
         return None
     bones = np.array([bone_names.index(n) for n in cols])
     rest_inv = np.linalg.inv(np.array([np.array(armature.data.bones[n].matrix_local) for n in cols]))
-    return bones, np.array(rows), rest_inv, np.array(pts)
+    return bones, np.array(rows), np.einsum("bjk,vk->bvj", rest_inv, np.array(pts))
 
 
 def _hide_meshes(objs, hide):
@@ -461,16 +461,16 @@ def evaluate_loaded(result, record, grid_step=1, keep_notes=20) -> FileReport:
         d = np.linalg.norm(tips[0][:, :, None, :] - tips[1][:, None, :, :], axis=3).min((1, 2))
         rep.min_between_hands_mm = float(d.min()) * 1e3
 
-    # --- palms
+    # --- palms: above the white keys' tops (keyboard depth) or a black key's (its outline)
     black = kb.is_black(pitches)
-    brects = rects[black, 0]
+    brects, btop = rects[black, 0], top[black].max()
     for s in sides:
         palm = sampler.palm_points(s)
         if palm is None:
             continue
         x, y = palm[..., 0:1], palm[..., 1:2]
         on_black = ((x >= brects[:, 0]) & (x <= brects[:, 1]) & (y >= brects[:, 2]) & (y <= brects[:, 3])).any(-1)
-        top_z = np.where(on_black, kb.BLACK_KEY_HEIGHT, np.where((y[..., 0] >= 0) & (y[..., 0] <= kb.WHITE_KEY_LENGTH), 0.0, -np.inf))
+        top_z = np.where(on_black, btop, np.where((y[..., 0] >= 0) & (y[..., 0] <= kb.WHITE_KEY_LENGTH), 0.0, -np.inf))
         rep.min_palm_clearance_mm = min(rep.min_palm_clearance_mm, float((palm[..., 2] - top_z).min()) * 1e3)
     rep.seconds["checks"] = time.perf_counter() - t1
     return rep

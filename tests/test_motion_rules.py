@@ -28,6 +28,23 @@ def at(curve, t, col=None):
     return np.interp(t, curve.times, v)
 
 
+def reaches(motion, finger, tip, t, tol):
+    """(len(t),) bool: is ``tip`` (3,) within ``tol`` (m) of the right hand's ``finger``'s
+    workspace (posing's model of the medium hand, no REACH_SLACK) from the wrist of
+    ``motion`` at times ``t``?"""
+    from piano_anim.assets.hand_size import hand_size
+    from piano_anim.motion.finger_reach import in_workspace
+    from piano_anim.posing.kinematics import hand_model, to_hand, wrist_frames
+
+    t = np.atleast_1d(t)
+    hand = motion.hands["R"]
+    loc = np.column_stack([at(hand.wrist_location, t, d) for d in range(3)])
+    rot = np.column_stack([at(hand.wrist_rotation, t, d) for d in range(3)])
+    wl, r = wrist_frames(loc, rot, "R")
+    return in_workspace(hand_model(hand_size("M")), finger - 1, to_hand(np.tile(tip, (len(t), 1)), wl, r, "R"),
+                        tol, slack=0.0)
+
+
 @pytest.mark.parametrize("fps", [24.0, 30.0, 60.0])
 @pytest.mark.parametrize("rate", [4.0, 10.0, 16.0])
 def test_repeated_notes_are_down_at_each_onset_and_seen_up_between(fps, rate):
@@ -200,10 +217,7 @@ def test_a_held_key_is_let_go_before_the_moving_wrist_takes_its_finger_out_of_re
     fingertip off; C4, in reach all along, and F4 without the shift are held to their end."""
     from dataclasses import replace
 
-    from piano_anim.assets.hand_size import hand_size
     from piano_anim.fingering.planner import plan_performance
-    from piano_anim.motion.finger_reach import in_workspace
-    from piano_anim.posing.kinematics import hand_model, to_hand, wrist_frames
     from piano_anim.posing.model import WristPose
     from piano_anim.posing.plan import pose_performance
 
@@ -221,19 +235,12 @@ def test_a_held_key_is_let_go_before_the_moving_wrist_takes_its_finger_out_of_re
     assert moved.keys[60].times[2] == 0.5  # the thumb's key, in reach, is held
     assert moved.keys[65].times[3] < 0.5
 
-    def in_reach(motion, t):
-        """Is F4's contact point (nearly) inside the ring finger's workspace at times t?"""
-        hand, model = motion.hands["R"], hand_model(hand_size("M"))
-        loc = np.column_stack([at(hand.wrist_location, t, d) for d in range(3)])
-        rot = np.column_stack([at(hand.wrist_rotation, t, d) for d in range(3)])
-        f4 = np.tile(plan["R"][0].fingertips[3], (len(t), 1))
-        wl, r = wrist_frames(loc, rot, "R")
-        return in_workspace(model, 3, to_hand(f4, wl, r, "R"), 1.5 * C.HELD_REACH_TOL, slack=0.0)
-
-    # while F4 is down its contact point is in reach; until 0.5 s it would not be
+    # while F4 is down its contact point is (nearly) in the ring finger's reach; until
+    # 0.5 s it would not be
     t = np.linspace(0.0, 0.5, 101)
     down = np.array([at(moved.keys[65], tt) for tt in t]) > 0.0
-    assert in_reach(moved, t)[down].all() and not in_reach(moved, t).all()
+    f4_in_reach = reaches(moved, 4, plan["R"][0].fingertips[3], t, 1.5 * C.HELD_REACH_TOL)
+    assert f4_in_reach[down].all() and not f4_in_reach.all()
 
 
 def test_an_idle_hand_moves_aside_for_the_other_and_is_back_for_its_next_chord(monkeypatch):
@@ -275,11 +282,8 @@ def test_a_key_held_into_a_thumb_under_stays_down_to_its_end_and_the_wrist_moves
     F4 both in reach, and covers the rest while F4 sounds: to F4's pose where the hold
     has time for it (0.4 s notes), straight on to G4's where not (0.25 s). Without that
     (every arrival at its pose) E4 rises as soon as the wrist sets off."""
-    from piano_anim.assets.hand_size import hand_size
     from piano_anim.fingering.planner import plan_performance
     from piano_anim.motion import build as motion_build
-    from piano_anim.motion.finger_reach import in_workspace
-    from piano_anim.posing.kinematics import hand_model, to_hand, wrist_frames
     from piano_anim.posing.plan import pose_performance
 
     notes = [(p, step * i, step * (i + 1), 80, "R") for i, p in enumerate([60, 62, 64, 65, 67, 69, 71, 72])]
@@ -291,28 +295,25 @@ def test_a_key_held_into_a_thumb_under_stays_down_to_its_end_and_the_wrist_moves
     motion = build_motion(perf, plan, fps=30.0)
     assert motion.report["notes_released_early"] == 0
     assert motion.keys[64].times[2] == pytest.approx(3 * step)  # E4 starts rising as F4 is down
-    model = hand_model(hand_size("M"))
 
     def wrist(t, of=motion):
         hand = of.hands["R"]
         return (np.array([[at(hand.wrist_location, t, d) for d in range(3)]]),
                 np.array([[at(hand.wrist_rotation, t, d) for d in range(3)]]))
 
-    def reaches(finger, kp, t, tol):
-        wl, r = wrist_frames(*wrist(t), "R")
-        return in_workspace(model, finger - 1, to_hand(np.array([kp.fingertips[finger - 1]]), wl, r, "R"), tol,
-                            slack=0.0)[0]
+    e_tip, f_tip = poses[2].fingertips[2], poses[3].fingertips[0]  # the middle finger's E4, the thumb's F4
 
     f_pose, e_pose = np.array(poses[3].wrist.position), np.array(poses[2].wrist.position)
     onset = 3 * step
     assert np.linalg.norm(wrist(onset)[0][0] - e_pose) < 0.5 * np.linalg.norm(f_pose - e_pose)
-    assert reaches(3, poses[2], onset, C.HELD_REACH_TOL) and reaches(1, poses[3], onset, C.NEW_REACH_TOL)
+    assert reaches(motion, 3, e_tip, onset, C.HELD_REACH_TOL)[0]
+    assert reaches(motion, 1, f_tip, onset, C.NEW_REACH_TOL)[0]
     # then on while F4 sounds (compared across the keys and along them: compensation
     # moves the wrist up and down meanwhile), the thumb on F4 all the while
     during = np.linspace(onset, onset + step, 401)
     to_f = min(np.linalg.norm(wrist(t)[0][0, :2] - f_pose[:2]) for t in during)
     assert (to_f < 1e-3) == (step == 0.4)
-    assert all(reaches(1, poses[3], t, C.HELD_REACH_TOL) for t in during[:-20])
+    assert reaches(motion, 1, f_tip, during[:-20], C.HELD_REACH_TOL).all()
 
     monkeypatch.setattr(motion_build, "_legato_arrivals", lambda hp, strokes, size: (hp.location[1:], hp.rotation[1:]))
     plain = build_motion(perf, plan, fps=30.0)
@@ -327,11 +328,8 @@ def test_where_no_wrist_on_the_way_keeps_a_held_key_a_shifted_or_turned_one_does
     thumb's C4 into the index's E4, with the wrist lower): fewer keys rise early than
     with the way alone, and at every onset a held key reaches, both it and the new key
     are in reach of their fingers from the wrist as it is then."""
-    from piano_anim.assets.hand_size import hand_size
     from piano_anim.fingering.planner import plan_performance
     from piano_anim.motion import build as motion_build
-    from piano_anim.motion.finger_reach import in_workspace
-    from piano_anim.posing.kinematics import hand_model, to_hand, wrist_frames
     from piano_anim.posing.plan import pose_performance
 
     step = 0.25
@@ -345,14 +343,6 @@ def test_where_no_wrist_on_the_way_keeps_a_held_key_a_shifted_or_turned_one_does
     on_the_way = build_motion(perf, plan, fps=30.0)
     assert motion.report["notes_released_early"] < on_the_way.report["notes_released_early"]
 
-    model, hand = hand_model(hand_size("M")), motion.hands["R"]
-
-    def reaches(finger, tip, t, tol):
-        loc = np.array([[at(hand.wrist_location, t, d) for d in range(3)]])
-        rot = np.array([[at(hand.wrist_rotation, t, d) for d in range(3)]])
-        wl, r = wrist_frames(loc, rot, "R")
-        return in_workspace(model, finger - 1, to_hand(np.array([tip]), wl, r, "R"), tol, slack=0.0)[0]
-
     kept = 0
     for before, after in zip(poses[:-1], poses[1:]):
         pitch, onset = before.source.chord.pitches[0], after.source.chord.notes[0].start
@@ -361,6 +351,6 @@ def test_where_no_wrist_on_the_way_keeps_a_held_key_a_shifted_or_turned_one_does
             continue
         kept += 1
         f_held, f_new = before.source.fingers[0], after.source.fingers[0]
-        assert reaches(f_held, before.fingertips[f_held - 1], onset, C.HELD_REACH_TOL)
-        assert reaches(f_new, after.fingertips[f_new - 1], onset, C.NEW_REACH_TOL)
+        assert reaches(motion, f_held, before.fingertips[f_held - 1], onset, C.HELD_REACH_TOL)[0]
+        assert reaches(motion, f_new, after.fingertips[f_new - 1], onset, C.NEW_REACH_TOL)[0]
     assert kept == len(poses) - 1 - motion.report["notes_released_early"]
