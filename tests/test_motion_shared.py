@@ -82,6 +82,27 @@ def test_same_rules_hold_with_the_real_fingering_and_posing_stages(shared_data, 
     assert deepest_below_keys(motion) <= 1e-6
 
 
+
+def test_scales_pass_the_thumb_under_and_the_fingers_over_it_legato(shared_data):
+    """In the white-key major scales (two octaves, both hands, thumb under 3 and 4, 3 and
+    4 over the thumb) the crossed finger holds its key until the next one is down: with
+    the thumb's opposition (assets.hand_geometry, CMC adduction to 45 deg) at most 10 of
+    their 870 keys rise before their note's end (4 measured). With the adduction stopping
+    at 25 deg, the thumb could not reach its key beyond the held finger's: 53 rose
+    early, 16 in C major, at its crossings by finger 4."""
+    from piano_anim.fingering.planner import plan_performance
+    from piano_anim.posing.plan import pose_performance
+
+    early = notes = 0
+    for key in ("c", "d", "f", "g", "a"):
+        perf = load_performance(shared_data / f"beringer/midi/scales_{key}_major.mid")
+        poses = pose_performance(perf, plan_performance(perf), "M")
+        motion = build_motion(perf, poses, fps=FPS)
+        plan = {side: hp.optimised for side, hp in poses.hands.items()}
+        early += len(early_releases(motion, perf, plan))
+        notes += len(perf.notes)
+    assert notes == 870 and early <= 10
+
 def test_key_curves_only_go_down_with_a_note_and_come_up_between_strikes(played):
     for name, perf, plan, motion in played:
         by_pitch = {}

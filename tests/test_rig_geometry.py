@@ -69,3 +69,22 @@ def test_clamp_and_limits():
     assert c[0] == {"x": 90.0, "z": -15.0}
     assert c[1] == {"x": 0.0}
     assert not hg.within_limits(f, [{"y": 5}, {}, {}])  # y is locked on the MCP
+
+
+def test_the_thumb_opposes_to_the_little_fingers_base():
+    """Kapandji's opposition test (score 9-10 for a normal thumb): the thumb's pad reaches
+    the palm at the little finger's base. Sampled over the thumb's joint ranges, the pad
+    comes within 12 mm of the palm's skin under the little finger's knuckle (about 18 mm
+    palmar of its centre); with the CMC's adduction stopping at 25 deg it stayed 26 mm
+    away, too short to pass the thumb under finger 3 or 4 in a scale."""
+    g = hg.hand_geometry("M", "R")
+    thumb = g.finger(1)
+    cmc, mcp, ip = (j.limits for j in thumb.joints)
+    grid = lambda lim, n: np.linspace(*lim, n)  # noqa: E731
+    palm = np.asarray(g.finger(5).base) + (0.0, 0.0, -0.018)
+    closest = min(
+        np.linalg.norm(hg.forward_kinematics(thumb, [{"x": x, "y": y, "z": z}, {"x": m}, {"x": i}])[-1] - palm)
+        for x in grid(cmc["x"], 9) for y in grid(cmc["y"], 3) for z in grid(cmc["z"], 9)
+        for m in grid(mcp["x"], 5) for i in grid(ip["x"], 5)
+    )
+    assert closest < 0.012
