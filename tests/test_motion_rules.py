@@ -321,6 +321,26 @@ def test_a_key_held_into_a_thumb_under_stays_down_to_its_end_and_the_wrist_moves
     np.testing.assert_allclose(wrist(onset, plain)[0][0], f_pose, atol=1e-9)
 
 
+
+def test_a_hand_arriving_short_of_its_pose_sets_off_for_a_leap_when_its_keys_rise():
+    """A legato arrival short of the pose catches up in the chord's hold, lengthened for it
+    if need be, but not before a leap: a hand that must leap on (30 cm in 0.5 s) sets off
+    when its keys rise, as from its pose, and from where it arrived. Lengthening the hold
+    for the catch-up set it off late: in B-flat melodic minor, at the leap after a finger
+    went over the thumb, the left hand, leaving on time, overtook the right one."""
+    from piano_anim.motion.wrist_arc import wrist_path
+
+    onset = np.array([0.0, 0.5, 1.0])
+    release = onset + 0.05  # a short hold, then the leap
+    location = np.array([[0.0, 0.0, 0.06], [0.02, 0.0, 0.06], [0.32, 0.0, 0.06]])
+    rotation = np.zeros((3, 3))
+    short_of_pose = (location[1:] - [[0.03, 0.0, 0.0], [0.0, 0.0, 0.0]], rotation[1:])
+    args = (onset, onset, release, np.full(3, 0.05), np.full(3, 64.0), location, rotation, 30.0)
+    at_pose, short = wrist_path(*args), wrist_path(*args, arrive=short_of_pose)
+    assert short.leave[1] == at_pose.leave[1] == pytest.approx(release[1])
+    hold = (short.times >= onset[1]) & (short.times <= short.leave[1])
+    np.testing.assert_allclose(short.location[hold, 0], short_of_pose[0][0, 0], atol=1e-12)
+
 def test_where_no_wrist_on_the_way_keeps_a_held_key_a_shifted_or_turned_one_does(monkeypatch):
     """C major arpeggio, two octaves up and down, legato (1 2 3 1 2 3 5 3 2 1 3 2 1):
     where the wrist on the way between two poses cannot keep the held key and reach the
