@@ -4,18 +4,17 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from ..assets import keyboard as kb
 from ..assets.hand_size import hand_size as _hand_size
-from ..posing.kinematics import hand_model, mirror_points, to_hand, wrist_frames
+from ..posing.kinematics import hand_model, mirror_points
 from . import constants as C
-from .finger_reach import into_workspace
 from .fingertips import hand_fingertips, legato_limits
 from .keys import key_curves, pedal_curves
+from .legato import in_reach, last_chord, legato_arrivals
 from .model import LINEAR, Curve, HandMotion, PerformanceMotion, interp_rows
 from .posing_input import PoseArrays, hand_poses, stroke_lookup
 from .reaching import minimum_jerk
 from .timing import key_timing, release_by
-from .wrist_arc import pose_distance, wrist_path
+from .wrist_arc import wrist_path
 
 
 def _hand_key_poses(pose_plan) -> Mapping[str, Sequence]:
@@ -31,20 +30,14 @@ def _wrist(hp: PoseArrays, strokes, fps, size):
     if hp.side == "L":
         away = mirror_points(away)
     return wrist_path(hp.onset, hp.last_onset, hp.release, approach, hp.velocity, hp.location,
-                      hp.rotation, fps, idle_away=away, arrive=_legato_arrivals(hp, strokes, size))
-
-
-def _last_chord(hp: PoseArrays, strokes):
-    """Per played note of the hand: the last of its chords the note still sounds in."""
-    hold = strokes.hold_end[hp.note_stroke]
-    return np.maximum(np.searchsorted(hp.onset, hold, side="left") - 1, hp.note_chord)
+                      hp.rotation, fps, idle_away=away, arrive=legato_arrivals(hp, strokes, size))
 
 
 def _leap_releases(hp: PoseArrays, wrist, strokes):
     """(rows, latest key-up time): a note still down as its hand moves on is back up
     (its finger off the key) once the wrist is HOLD_REACH (as far as a held finger can
     follow) along its way to the next chord."""
-    rows, chord = hp.note_stroke, _last_chord(hp, strokes)
+    rows, chord = hp.note_stroke, last_chord(hp, strokes)
     # as far as the wrist goes before the next onset (a legato arrival stops short)
     step = np.append(np.linalg.norm(wrist.arrive_location - hp.location[:-1], axis=1), 0.0)
     leap = step[chord] > C.HOLD_REACH
@@ -57,126 +50,6 @@ def _leap_releases(hp: PoseArrays, wrist, strokes):
     return rows, leave + at * (hp.onset[chord + 1] - leave)
 
 
-def _key_targets(hp: PoseArrays, notes):
-    """(len(notes), 3): where the pads of these played notes (indices into hp's note
-    arrays) meet their keys, pressed."""
-    pitch, xy = hp.note_pitch[notes], hp.note_xy[notes]
-    return np.column_stack([xy, kb.key_top_z(pitch, xy[:, 1], kb.KEY_PRESS_ANGLE)])
-
-
-def _workspace_gap(model, finger, h):
-    """(n,): how far (m) hand-frame pad targets ``h`` (n, 3) of fingers ``finger`` (n,)
-    are out of their workspace (posing's model, no REACH_SLACK)."""
-    out = np.zeros(len(h))
-    for f in range(1, 6):
-        sel = finger == f
-        out[sel] = np.linalg.norm(into_workspace(model, f - 1, h[sel], slack=0.0) - h[sel], axis=1)
-    return out
-
-
-def _reach_gap(model, hp: PoseArrays, notes, loc, rot):
-    """(len(notes),): how far (m) the keys of these notes are out of their fingers'
-    workspace from the wrist at ``loc`` / ``rot`` (one per note)."""
-    wl, wr = wrist_frames(loc, rot, hp.side)
-    return _workspace_gap(model, hp.note_finger[notes], to_hand(_key_targets(hp, notes), wl, wr, hp.side))
-
-
-def _in_reach(model, hp: PoseArrays, notes, loc, rot, tol):
-    """(len(notes),) bool: the keys of these notes within ``tol`` (metres, one or one
-    per note) of their fingers' workspace from the wrist at ``loc`` / ``rot``."""
-    return _reach_gap(model, hp, notes, loc, rot) < tol
-
-
-def _legato_arrivals(hp: PoseArrays, strokes, size):
-    """Where the wrist is at each chord's onset from the second on: (location, rotation),
-    (n - 1, 3) each. At its pose unless a key of the chord it leaves is held into that
-    onset (legato) and its finger cannot reach it from the pose: then the place nearest
-    the pose (by ``pose_distance``) from which the held keys stay in reach
-    (HELD_REACH_TOL) and the next chord's keys are in reach too. Looked for on the way
-    between the two poses (LEGATO_SHARES) and, where no place on it will do, on the way
-    with the hand shifted, raised or lowered, turned and rolled (LEGATO_TURNS), as a
-    pianist turns the hand to pass the thumb under or a finger over it. The wrist covers
-    the rest in that chord's hold (wrist_arc.wrist_path). The paper's crossover does the
-    same (4.2): the wrist moves on to the next pose after the crossed finger lets go and
-    the thumb is down."""
-    n = len(hp.onset)
-    loc, rot = hp.location[1:].copy(), hp.rotation[1:].copy()
-    last = _last_chord(hp, strokes)
-    hold = strokes.hold_end[hp.note_stroke]
-    held = np.flatnonzero((last < n - 1) & (hold >= hp.onset[np.minimum(last + 1, n - 1)] - C.LEGATO_OVERLAP))
-    if not len(held):
-        return loc, rot
-    model = hand_model(_hand_size(size))
-    chord = last[held]
-    # the held keys from the next pose: those out of reach say which transitions to look at
-    out = ~_in_reach(model, hp, held, hp.location[chord + 1], hp.rotation[chord + 1], C.HELD_REACH_TOL)
-    moves = np.unique(chord[out])
-    if not len(moves):
-        return loc, rot
-    found, at_loc, at_rot, short = _legato_places(model, hp, moves, chord, held, np.zeros((1, 6)))
-    loc[moves[found]], rot[moves[found]] = at_loc[found], at_rot[found]
-    # turns reach only keys the way misses by little
-    moves = moves[~found & (short < C.LEGATO_TURN_REACH)]
-    if len(moves):
-        found, at_loc, at_rot, _ = _legato_places(model, hp, moves, chord, held, _LEGATO_TURNS)
-        loc[moves[found]], rot[moves[found]] = at_loc[found], at_rot[found]
-    return loc, rot
-
-
-# LEGATO_TURNS as (n, 6) offsets of the wrist: location (m), rotation (radians)
-_LEGATO_TURNS = np.array([(dx, 0.0, dz, 0.0, roll, yaw) for dx in C.LEGATO_TURNS["shift"]
-                          for dz in C.LEGATO_TURNS["raise"] for yaw in np.radians(C.LEGATO_TURNS["yaw"])
-                          for roll in np.radians(C.LEGATO_TURNS["roll"])])
-
-
-_CANDIDATES = 100_000  # wrist places looked at in one go (memory: a few arrays of them per key)
-
-
-def _legato_places(model, hp: PoseArrays, moves, chord, held, turns):
-    """``_places_on_the_way`` for transitions ``moves`` (k,), in blocks of them."""
-    block = max(1, _CANDIDATES // (len(turns) * len(C.LEGATO_SHARES)))
-    parts = [_places_on_the_way(model, hp, moves[i:i + block], chord, held, turns)
-             for i in range(0, len(moves), block)]
-    return tuple(np.concatenate(p) for p in zip(*parts))
-
-
-def _places_on_the_way(model, hp: PoseArrays, moves, chord, held, turns):
-    """For transitions ``moves`` (indices of the chords they leave): whether some wrist on
-    the way (LEGATO_SHARES of it, each with every offset of ``turns``) reaches their held
-    keys (``held`` notes, left in ``chord``) and the next chord's keys, and the one
-    nearest the next pose: (found (k,) bool, location (k, 3), rotation (k, 3), and how
-    far (m) beyond its tolerance the farthest key is from the wrist nearest to
-    reaching them all (k,))."""
-    looked_at = np.isin(chord, moves)
-    hold_t, hold_n = chord[looked_at], held[looked_at]
-    new = np.flatnonzero(np.isin(hp.note_chord - 1, moves))
-    t = np.concatenate([hold_t, hp.note_chord[new] - 1])
-    notes = np.concatenate([hold_n, new])
-    tol = np.concatenate([np.full(len(hold_n), C.HELD_REACH_TOL), np.full(len(new), C.NEW_REACH_TOL)])
-    s = np.asarray(C.LEGATO_SHARES)
-    # candidates per transition: every share with every offset
-    cs, co = np.repeat(s, len(turns)), np.tile(turns, (len(s), 1))
-    m = len(cs)
-    a, b = hp.location[moves], hp.location[moves + 1]
-    ra, rb = hp.rotation[moves], hp.rotation[moves + 1]
-    side = -1.0 if hp.side == "L" else 1.0  # offsets mirror with the hand (a shift: outwards)
-    cand_loc = a[:, None] + cs[None, :, None] * (b - a)[:, None] + co[None, :, :3] * (side, 1.0, 1.0)
-    cand_rot = ra[:, None] + cs[None, :, None] * (rb - ra)[:, None] + co[None, :, 3:] * (1.0, side, side)
-    row = np.searchsorted(moves, t)
-    # every key from every candidate of its transition (the frames once per candidate)
-    wl, wr = wrist_frames(cand_loc.reshape(-1, 3), cand_rot.reshape(-1, 3), hp.side)
-    frame = (row[:, None] * m + np.arange(m)).ravel()
-    pads = to_hand(np.repeat(_key_targets(hp, notes), m, axis=0), wl[frame], wr[frame], hp.side)
-    gap = _workspace_gap(model, np.repeat(hp.note_finger[notes], m), pads).reshape(len(t), m)
-    worst = np.full((len(moves), m), -np.inf)  # per candidate: its farthest key, beyond its tolerance
-    np.maximum.at(worst, row, gap - tol[:, None])
-    all_fine = worst < 0
-    cost = np.where(all_fine, pose_distance(cand_loc, cand_rot, b[:, None], rb[:, None]), np.inf)
-    best = np.argmin(cost, axis=1)
-    k = np.arange(len(moves))
-    return all_fine[k, best], cand_loc[k, best], cand_rot[k, best], worst.min(1)
-
-
 def _reach_releases(hp: PoseArrays, wrist, strokes, size):
     """(rows, latest key-up time): a key still held as its hand sets off for a chord it
     is not part of is back up by the last moment the wrist, on its way, leaves it in
@@ -187,7 +60,7 @@ def _reach_releases(hp: PoseArrays, wrist, strokes, size):
     model = hand_model(_hand_size(size))
     rows, onset, hold = hp.note_stroke, strokes.onset[hp.note_stroke], strokes.hold_end[hp.note_stroke]
     # the wrist leaves the last chord the key sounds in (it is instructed in that pose)
-    start = np.maximum(onset, wrist.leave[_last_chord(hp, strokes)])
+    start = np.maximum(onset, wrist.leave[last_chord(hp, strokes)])
     moving = np.flatnonzero(start < hold)
     rows, onset, hold, start = rows[moving], onset[moving], hold[moving], start[moving]
     # samples per key: its onset (is it in reach at all), when the wrist sets off, the
@@ -201,7 +74,7 @@ def _reach_releases(hp: PoseArrays, wrist, strokes, size):
     t = wrist.times[np.clip(lo[note] + k - 2, 0, len(wrist.times) - 1)]
     t = np.select([k == 0, k == 1, k == count[note] - 1], [onset[note], start[note], hold[note]], t)
     loc, r = interp_rows(t, wrist.times, wrist.location), interp_rows(t, wrist.times, wrist.rotation)
-    out = ~_in_reach(model, hp, moving[note], loc, r, C.HELD_REACH_TOL)
+    out = ~in_reach(model, hp, moving[note], loc, r, C.HELD_REACH_TOL)
     never = np.iinfo(np.int64).max
     first_out = np.minimum.reduceat(np.where(out & (k > 0), k, never), first) if len(first) else first
     i = np.flatnonzero(~out[first] & (first_out != never))

@@ -71,7 +71,7 @@ HELD_REACH_TOL = 0.008
 # A key held into the next chord's onset (its note ends within LEGATO_OVERLAP of it) that
 # the next pose cannot reach: the wrist arrives only part of the way there, the farthest
 # of LEGATO_SHARES from which the held key stays in reach and the next chord's keys are
-# within NEW_REACH_TOL of theirs (build._legato_arrivals); it covers the rest after the
+# within NEW_REACH_TOL of theirs (legato.legato_arrivals); it covers the rest after the
 # onset, in the next chord's hold (up to CATCH_UP_MAX), as the paper's crossover moves on
 # after the thumb is down (4.2).
 LEGATO_OVERLAP = 0.05
@@ -88,6 +88,15 @@ LEGATO_TURNS = {"shift": (0.0, 0.015), "raise": (-0.01, 0.0, 0.01),
 # Looked for only where the way misses the keys by less than this (m): on the shared
 # files no key the way missed by more than 15 mm was kept by a turn.
 LEGATO_TURN_REACH = 0.02
+# ... and where the grid misses too, a place near the next pose within these bounds
+# (shift outwards, along the keys, raise (m); pitch, roll, yaw (degrees)), found
+# continuously in LEGATO_REFINE_STEPS steps: the grid's magnitudes, and along the keys,
+# which the grid leaves out. It keeps 204 more transitions on the shared files. With
+# the hand pitched by up to 10 deg as well it kept 300 (aiming at its tolerances' edge),
+# but in the A major scales a thumb it kept down came within 5.6 mm of the other hand's,
+# which the free thumbs' passing over had kept 8 mm away.
+LEGATO_REFINE = ((0.0, 0.02), (-0.015, 0.015), (-0.015, 0.015), (0.0, 0.0), (-10.0, 10.0), (-10.0, 10.0))
+LEGATO_REFINE_STEPS = 10
 NEW_REACH_TOL = 0.001
 CATCH_UP_MAX = 0.25
 # How far the pads are from the wrist, for how far a turn of the hand swings them

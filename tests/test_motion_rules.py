@@ -28,20 +28,20 @@ def at(curve, t, col=None):
     return np.interp(t, curve.times, v)
 
 
-def reaches(motion, finger, tip, t, tol):
-    """(len(t),) bool: is ``tip`` (3,) within ``tol`` (m) of the right hand's ``finger``'s
-    workspace (posing's model of the medium hand, no REACH_SLACK) from the wrist of
-    ``motion`` at times ``t``?"""
+def reaches(motion, finger, tip, t, tol, side="R"):
+    """(len(t),) bool: is ``tip`` (3,) within ``tol`` (m) of the ``side`` hand's
+    ``finger``'s workspace (posing's model of the medium hand, no REACH_SLACK) from the
+    wrist of ``motion`` at times ``t``?"""
     from piano_anim.assets.hand_size import hand_size
     from piano_anim.motion.finger_reach import in_workspace
     from piano_anim.posing.kinematics import hand_model, to_hand, wrist_frames
 
     t = np.atleast_1d(t)
-    hand = motion.hands["R"]
+    hand = motion.hands[side]
     loc = np.column_stack([at(hand.wrist_location, t, d) for d in range(3)])
     rot = np.column_stack([at(hand.wrist_rotation, t, d) for d in range(3)])
-    wl, r = wrist_frames(loc, rot, "R")
-    return in_workspace(hand_model(hand_size("M")), finger - 1, to_hand(np.tile(tip, (len(t), 1)), wl, r, "R"),
+    wl, r = wrist_frames(loc, rot, side)
+    return in_workspace(hand_model(hand_size("M")), finger - 1, to_hand(np.tile(tip, (len(t), 1)), wl, r, side),
                         tol, slack=0.0)
 
 
@@ -315,7 +315,7 @@ def test_a_key_held_into_a_thumb_under_stays_down_to_its_end_and_the_wrist_moves
     assert (to_f < 1e-3) == (step == 0.4)
     assert reaches(motion, 1, f_tip, during[:-20], C.HELD_REACH_TOL).all()
 
-    monkeypatch.setattr(motion_build, "_legato_arrivals", lambda hp, strokes, size: (hp.location[1:], hp.rotation[1:]))
+    monkeypatch.setattr(motion_build, "legato_arrivals", lambda hp, strokes, size: (hp.location[1:], hp.rotation[1:]))
     plain = build_motion(perf, plan, fps=30.0)
     assert plain.report["notes_released_early"] >= 1 and plain.keys[64].times[2] < onset - 0.1
     np.testing.assert_allclose(wrist(onset, plain)[0][0], f_pose, atol=1e-9)
@@ -349,7 +349,7 @@ def test_where_no_wrist_on_the_way_keeps_a_held_key_a_shifted_or_turned_one_does
     with the way alone, and at every onset a held key reaches, both it and the new key
     are in reach of their fingers from the wrist as it is then."""
     from piano_anim.fingering.planner import plan_performance
-    from piano_anim.motion import build as motion_build
+    from piano_anim.motion import legato
     from piano_anim.posing.plan import pose_performance
 
     step = 0.25
@@ -359,7 +359,8 @@ def test_where_no_wrist_on_the_way_keeps_a_held_key_a_shifted_or_turned_one_does
     poses = plan.hands["R"].optimised
     assert [kp.source.fingers[0] for kp in poses] == [1, 2, 3, 1, 2, 3, 5, 3, 2, 1, 3, 2, 1]
     motion = build_motion(perf, plan, fps=30.0)
-    monkeypatch.setattr(motion_build, "_LEGATO_TURNS", np.zeros((1, 6)))
+    monkeypatch.setattr(legato, "_LEGATO_TURNS", np.zeros((1, 6)))
+    monkeypatch.setattr(legato, "_refined", _found_nowhere)
     on_the_way = build_motion(perf, plan, fps=30.0)
     assert motion.report["notes_released_early"] < on_the_way.report["notes_released_early"]
 
@@ -373,4 +374,40 @@ def test_where_no_wrist_on_the_way_keeps_a_held_key_a_shifted_or_turned_one_does
         f_held, f_new = before.source.fingers[0], after.source.fingers[0]
         assert reaches(motion, f_held, before.fingertips[f_held - 1], onset, C.HELD_REACH_TOL)[0]
         assert reaches(motion, f_new, after.fingertips[f_new - 1], onset, C.NEW_REACH_TOL)[0]
+    assert kept == len(poses) - 1 - motion.report["notes_released_early"]
+
+
+def _found_nowhere(model, hp, moves, chord, held):
+    return np.zeros(len(moves), bool), np.zeros((len(moves), 3)), np.zeros((len(moves), 3))
+
+
+def test_where_no_turn_of_the_grid_keeps_a_held_key_a_place_near_the_next_pose_does(monkeypatch):
+    """C dominant seventh arpeggio, left hand, two octaves up and down, legato: where
+    neither the way nor the grid of turns keeps a held key and reaches the next chord's,
+    a place near the next pose in all six coordinates (legato._refined, within
+    LEGATO_REFINE) does: 3 keys rise early instead of 6. At every onset a held key
+    reaches, both it and the new key are in reach of their fingers from the wrist."""
+    from piano_anim.fingering.planner import plan_performance
+    from piano_anim.motion import legato
+    from piano_anim.posing.plan import pose_performance
+
+    step = 0.25
+    pitches = [48, 52, 55, 58, 60, 64, 67, 70, 72, 70, 67, 64, 60, 58, 55, 52, 48]
+    perf = performance_from([(p, step * i, step * (i + 1), 80, "L") for i, p in enumerate(pitches)])
+    plan = pose_performance(perf, plan_performance(perf))
+    poses = plan.hands["L"].optimised
+    motion = build_motion(perf, plan, fps=30.0)
+    monkeypatch.setattr(legato, "_refined", _found_nowhere)
+    without = build_motion(perf, plan, fps=30.0)
+    assert motion.report["notes_released_early"] < without.report["notes_released_early"]
+
+    kept = 0
+    for before, after in zip(poses[:-1], poses[1:]):
+        pitch, onset = before.source.chord.pitches[0], after.source.chord.notes[0].start
+        if at(motion.keys[pitch], onset - 1e-4) < A - 1e-9:  # up before the next onset: not kept
+            continue
+        kept += 1
+        f_held, f_new = before.source.fingers[0], after.source.fingers[0]
+        assert reaches(motion, f_held, before.fingertips[f_held - 1], onset, C.HELD_REACH_TOL, "L")[0]
+        assert reaches(motion, f_new, after.fingertips[f_new - 1], onset, C.NEW_REACH_TOL, "L")[0]
     assert kept == len(poses) - 1 - motion.report["notes_released_early"]
