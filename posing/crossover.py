@@ -27,23 +27,32 @@ from .model import FINGER_OVER, THUMB_UNDER
 _TURNS = np.radians(np.linspace(-30.0, 30.0, 241))
 
 
+def _released_before(chord, finger, onset):
+    """Whether ``finger`` lets its key in ``chord`` (a FingeredChord) go more than
+    CROSS_RELEASED before ``onset``."""
+    ends = [n.end for n, f in zip(chord.chord.notes, chord.fingers) if f == finger]
+    ends += [n.end for n, f in chord.held if f == finger]
+    return bool(ends) and max(ends) < onset - C.CROSS_RELEASED
+
+
 def crossings(chords, tips, instructed):
     """(departure index i, anchor finger, crossing finger, crossed finger j, technique)
     for every crossover: chord i + 1 carries the fingering's flag (and is not a jump nor
-    farther than CROSS_REACH from the anchor's key: there the hand lifts and moves,
-    nothing passes under or over)."""
+    farther than CROSS_REACH from the anchor's key, nor long after the anchor let it go:
+    there the hand lifts and moves, nothing passes under or over)."""
     out = []
     for i in range(len(chords) - 1):
         flags = chords[i + 1].flags
         if fm.JUMP in flags:
             continue
+        onset = chords[i + 1].chord.start
         if fm.THUMB_UNDER in flags and instructed[i + 1, 0]:
             x_new = tips[i + 1, 0, 0]
             # The thumb passes under to beyond the finger it crosses (to its little-finger side).
             cand = [f for f in (2, 3, 4) if instructed[i, f - 1] and tips[i, f - 1, 0] <= x_new]
             if cand:
                 a = max(cand, key=lambda f: tips[i, f - 1, 0])
-                if x_new - tips[i, a - 1, 0] <= C.CROSS_REACH:
+                if x_new - tips[i, a - 1, 0] <= C.CROSS_REACH and not _released_before(chords[i], a, onset):
                     out.append((i, a, 1, a, THUMB_UNDER))
         if fm.FINGER_OVER in flags and instructed[i, 0]:
             x_thumb = tips[i, 0, 0]
@@ -51,7 +60,7 @@ def crossings(chords, tips, instructed):
             cand = [f for f in (2, 3, 4) if instructed[i + 1, f - 1] and tips[i + 1, f - 1, 0] < x_thumb]
             if cand:
                 j = max(cand, key=lambda f: tips[i + 1, f - 1, 0])
-                if x_thumb - tips[i + 1, j - 1, 0] <= C.CROSS_REACH:
+                if x_thumb - tips[i + 1, j - 1, 0] <= C.CROSS_REACH and not _released_before(chords[i], 1, onset):
                     out.append((i, 1, j, j, FINGER_OVER))
     return out
 

@@ -178,6 +178,20 @@ def test_thumb_under_moves_and_turns_the_wrist_before_the_crossing():
     assert_reachable(crossing.initial)
 
 
+
+def test_a_thumb_under_flag_long_after_the_anchor_let_go_is_no_crossover():
+    """The same scale with F a second after E (E up 0.6 s before, more than
+    CROSS_RELEASED): nothing passes under a finger that has let its key go, the hand has
+    time to move; E's pose is E's own, not turned or shifted towards F (in Mozart's sonata
+    the left hand was turned 54 deg for such a flag, its palm 0.7 mm above the keys)."""
+    late = [fingered("R", c.chord.pitches, c.fingers, c.chord.start + (1.0 if i >= 3 else 0.0), flags=c.flags)
+            for i, c in enumerate(_scale_up())]
+    poses = pose_hand(HandPlan("R", tuple(late)), SIZE, optimise_poses=False)
+    plain = pose_hand(HandPlan("R", tuple(fingered("R", c.chord.pitches, c.fingers, c.chord.start) for c in late)),
+                      SIZE, optimise_poses=False)
+    assert poses.initial[2].technique == ""
+    assert poses.initial[2].wrist == plain.initial[2].wrist
+
 def test_finger_over_the_thumb_keeps_the_thumb_on_its_key():
     pitches, fingers = [67, 65, 64, 62, 60, 59], [5, 4, 3, 2, 1, 3]  # down: G F E D C, 3 over to B
     chords = [fingered("R", [p], [f], 0.25 * i, flags=(fm.FINGER_OVER,) if i == 5 else ())
