@@ -5,6 +5,7 @@ for the right hand; the left hand is its mirror image (see ``posing.kinematics``
 """
 
 from ..assets import keyboard
+from ..fingering.trellis import LIFT_AND_MOVE_S
 
 # --- 4.1.1 contact points on the keys ------------------------------------------------
 # Where the thumb's pad touches a white key along it (y from the front edge; the other
@@ -96,10 +97,10 @@ CROSS_SHIFT = {2: 0.30, 3: 0.35, 4: 0.40}
 # the start of the next) is a shift of the hand, not a crossover.
 CROSS_REACH = 5 * keyboard.WHITE_KEY_WIDTH
 # Nor is it where the anchor finger lets its key go this long (s) before the next chord:
-# the hand has time to lift and move (the fingering's LIFT_AND_MOVE_S). In Mozart's
-# sonata at 142.6 s the left hand, its C4 and E4 up a second before G2 D3 F3, was posed
-# for a thumb passing under, turned 54 deg, its palm 0.7 mm above the keys.
-CROSS_RELEASED = 0.3
+# the hand has time to lift and move. In Mozart's sonata at 142.6 s the left hand, its
+# C4 and E4 up a second before G2 D3 F3, was posed for a thumb passing under, turned
+# 54 deg, its palm 0.7 mm above the keys.
+CROSS_RELEASED = LIFT_AND_MOVE_S
 
 # --- 5 optimisation ------------------------------------------------------------------
 # Eq. 12 weight between cm of translation and degrees of rotation (the paper's default 1).
