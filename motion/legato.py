@@ -130,32 +130,37 @@ def _refined(model, hp: PoseArrays, moves, chord, held):
     # one unit of each coordinate in metres of pad travel (HAND_REACH per radian)
     unit = np.array([1.0, 1.0, 1.0, C.HAND_REACH, C.HAND_REACH, C.HAND_REACH])
 
-    def shortfalls(offset):  # (j, k, 6) -> residuals (j, k, keys), the farthest key beyond its tolerance (j, k)
-        j = len(offset)
-        at = (pose + _mirrored(hp, offset))[:, row]  # (j, keys, 6)
-        wl, wr = wrist_frames(at[..., :3].reshape(-1, 3), at[..., 3:].reshape(-1, 3), hp.side)
-        gap = workspace_gap(model, np.tile(fingers, j), to_hand(np.tile(targets, (j, 1)), wl, wr, hp.side))
-        gap = gap.reshape(j, -1)
-        res = np.zeros((j, k, count.max()))
-        res[:, row, slot] = np.maximum(gap - aim, 0.0)
-        worst = np.full((j, k), -np.inf)
-        np.maximum.at(worst, (slice(None), row), gap - tol)
-        return res, worst
-
     aim = np.where(tol == C.NEW_REACH_TOL, 0.0, tol / 2)  # the new chord's keys inside, the held within half
+
+    def gaps(offset):  # offsets (j, k, 6) -> how far each key is out of reach (j, keys)
+        at = (pose + _mirrored(hp, offset))[:, row]
+        wl, wr = wrist_frames(at[..., :3].reshape(-1, 3), at[..., 3:].reshape(-1, 3), hp.side)
+        h = to_hand(np.tile(targets, (len(offset), 1)), wl, wr, hp.side)
+        return workspace_gap(model, np.tile(fingers, len(offset)), h).reshape(len(offset), -1)
+
+    def residuals(gap):  # (j, keys) -> (j, k, most keys of a transition)
+        res = np.zeros((len(gap), k, count.max()))
+        res[:, row, slot] = np.maximum(gap - aim, 0.0)
+        return res
+
     offset, damping = np.zeros((k, 6)), np.full(k, 1e-3)
-    res, worst = (v[0] for v in shortfalls(offset[None]))
+    gap = gaps(offset[None])[0]
+    res = residuals(gap[None])[0]
     step = 1e-4 / unit
     for _ in range(C.LEGATO_REFINE_STEPS):
         # the six forward differences in one go
-        nudged = shortfalls(offset[None] + (step[:, None] * np.eye(6))[:, None, :])[0]
+        nudged = residuals(gaps(offset[None] + (step[:, None] * np.eye(6))[:, None, :]))
         jac = np.moveaxis((nudged - res) / step[:, None, None], 0, -1)
         lhs = np.einsum("kri,krj->kij", jac, jac) + damping[:, None, None] * np.diag(unit**2)
         trial = np.clip(offset - np.linalg.solve(lhs, np.einsum("kri,kr->ki", jac, res)[..., None])[..., 0], lo, hi)
-        res_t, worst_t = (v[0] for v in shortfalls(trial[None]))
+        gap_t = gaps(trial[None])[0]
+        res_t = residuals(gap_t[None])[0]
         better = (res_t**2).sum(1) < (res**2).sum(1)
-        offset[better], res[better], worst[better] = trial[better], res_t[better], worst_t[better]
+        offset[better], res[better] = trial[better], res_t[better]
+        gap = np.where(better[row], gap_t, gap)
         damping = np.where(better, damping / 3, damping * 4)
+    worst = np.full(k, -np.inf)  # the farthest key of each transition, beyond its tolerance
+    np.maximum.at(worst, row, gap - tol)
     at = pose + _mirrored(hp, offset)
     return worst < 0, at[:, :3], at[:, 3:]
 

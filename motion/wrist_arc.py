@@ -11,7 +11,7 @@ velocity, D linear in the time the transition has, H the basic height, inversely
 proportional to the wrist translation (constants.LIFT_*).
 
 Where a key is held into chord i's onset and pose i cannot reach it, the wrist arrives
-only part of the way, or turned (``arrive``, from motion.build), and catches up after the
+only part of the way, or turned (``arrive``, from motion.legato), and catches up after the
 onset, as the paper's crossover does (4.2); compensation is added on top of the path.
 """
 

@@ -341,6 +341,24 @@ def test_a_hand_arriving_short_of_its_pose_sets_off_for_a_leap_when_its_keys_ris
     hold = (short.times >= onset[1]) & (short.times <= short.leave[1])
     np.testing.assert_allclose(short.location[hold, 0], short_of_pose[0][0, 0], atol=1e-12)
 
+
+def _assert_kept_keys_in_reach(motion, poses, side):
+    """Over a legato line of single notes (``poses``, the ``side`` hand's key poses): at
+    every onset where the key before is still down, both it and the new key are in reach
+    of their fingers from the wrist as it is then; the others are the keys motion reports
+    rising early."""
+    kept = 0
+    for before, after in zip(poses[:-1], poses[1:]):
+        pitch, onset = before.source.chord.pitches[0], after.source.chord.notes[0].start
+        if at(motion.keys[pitch], onset - 1e-4) < A - 1e-9:  # up before the next onset: not kept
+            continue
+        kept += 1
+        f_held, f_new = before.source.fingers[0], after.source.fingers[0]
+        assert reaches(motion, f_held, before.fingertips[f_held - 1], onset, C.HELD_REACH_TOL, side)[0]
+        assert reaches(motion, f_new, after.fingertips[f_new - 1], onset, C.NEW_REACH_TOL, side)[0]
+    assert kept == len(poses) - 1 - motion.report["notes_released_early"]
+
+
 def test_where_no_wrist_on_the_way_keeps_a_held_key_a_shifted_or_turned_one_does(monkeypatch):
     """C major arpeggio, two octaves up and down, legato (1 2 3 1 2 3 5 3 2 1 3 2 1):
     where the wrist on the way between two poses cannot keep the held key and reach the
@@ -364,17 +382,7 @@ def test_where_no_wrist_on_the_way_keeps_a_held_key_a_shifted_or_turned_one_does
     on_the_way = build_motion(perf, plan, fps=30.0)
     assert motion.report["notes_released_early"] < on_the_way.report["notes_released_early"]
 
-    kept = 0
-    for before, after in zip(poses[:-1], poses[1:]):
-        pitch, onset = before.source.chord.pitches[0], after.source.chord.notes[0].start
-        key = motion.keys[pitch]
-        if at(key, onset - 1e-4) < A - 1e-9:  # up before the next onset: not kept
-            continue
-        kept += 1
-        f_held, f_new = before.source.fingers[0], after.source.fingers[0]
-        assert reaches(motion, f_held, before.fingertips[f_held - 1], onset, C.HELD_REACH_TOL)[0]
-        assert reaches(motion, f_new, after.fingertips[f_new - 1], onset, C.NEW_REACH_TOL)[0]
-    assert kept == len(poses) - 1 - motion.report["notes_released_early"]
+    _assert_kept_keys_in_reach(motion, poses, "R")
 
 
 def _found_nowhere(model, hp, moves, chord, held):
@@ -401,13 +409,4 @@ def test_where_no_turn_of_the_grid_keeps_a_held_key_a_place_near_the_next_pose_d
     without = build_motion(perf, plan, fps=30.0)
     assert motion.report["notes_released_early"] < without.report["notes_released_early"]
 
-    kept = 0
-    for before, after in zip(poses[:-1], poses[1:]):
-        pitch, onset = before.source.chord.pitches[0], after.source.chord.notes[0].start
-        if at(motion.keys[pitch], onset - 1e-4) < A - 1e-9:  # up before the next onset: not kept
-            continue
-        kept += 1
-        f_held, f_new = before.source.fingers[0], after.source.fingers[0]
-        assert reaches(motion, f_held, before.fingertips[f_held - 1], onset, C.HELD_REACH_TOL, "L")[0]
-        assert reaches(motion, f_new, after.fingertips[f_new - 1], onset, C.NEW_REACH_TOL, "L")[0]
-    assert kept == len(poses) - 1 - motion.report["notes_released_early"]
+    _assert_kept_keys_in_reach(motion, poses, "L")
