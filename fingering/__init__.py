@@ -4,8 +4,10 @@ fingers wait.
 ``plan_performance(performance, size)`` (or ``plan_fingering(chords_per_hand, size)``)
 returns a :class:`FingeringPlan`: per hand a :class:`HandPlan` of
 :class:`FingeredChord`, one per chord event, with the finger of every note and the x of
-all five fingertips. Notes one hand cannot play are moved to the other hand or left out,
-and listed in ``FingeringPlan.reassigned``.
+all five fingertips. Notes one hand cannot play are moved to the other hand, rolled (a
+chord beyond reach: its upper notes struck a little later) or left out (more than five
+notes), and listed in ``FingeringPlan.reassigned``; ``FingeringPlan.played(performance)``
+is the performance as the plan plays it.
 """
 
 from .model import FingeredChord, FingeringPlan, HandPlan, Reassignment

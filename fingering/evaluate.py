@@ -42,6 +42,7 @@ class Playability:
     unfingered: int = 0  # notes of the input neither fingered nor reported as left out
     left_out: int = 0  # notes reported as left out
     moved: int = 0  # notes reported as moved to the other hand
+    rolled: int = 0  # notes reported as struck a little after the rest of their chord
     beyond_reach: int = 0  # two fingers of a chord further apart than the hand
     no_time_to_move: int = 0  # a finger on two different keys in a row without time
     # The same chord (two notes or more) or single note struck again right after with
@@ -149,12 +150,13 @@ def playability(plan: FingeringPlan, notes) -> Playability:
                     ):
                         no_time += 1
             previous = pairs
-    fingered = Counter((n.pitch, n.start, n.end) for n in plan.finger_of())
+    written = {r.played: r.note for r in plan.reassigned if r.played is not None}  # rolled: struck later
+    fingered = Counter((n.pitch, n.start, n.end) for n in (written.get(n, n) for n in plan.finger_of()))
     left = [r for r in plan.reassigned if r.action == "left_out"]
     fingered.update((r.note.pitch, r.note.start, r.note.end) for r in left)
     wanted = Counter((n.pitch, n.start, n.end) for n in notes)
     unfingered = sum((wanted - fingered).values())
-    moved = len(plan.reassigned) - len(left)
+    moved = sum(r.action == "moved" for r in plan.reassigned)
     refingered = repeated_refingered(plan)
     chords = sum(len(r.after.fingers) > 1 for r in refingered)
     return Playability(
@@ -162,6 +164,7 @@ def playability(plan: FingeringPlan, notes) -> Playability:
         unfingered,
         len(left),
         moved,
+        len(written),
         beyond,
         no_time,
         chords,

@@ -1,8 +1,8 @@
 """What the fingering planner hands to the posing stage."""
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
-from ..score.model import Chord, Note
+from ..score.model import Chord, Note, Performance
 
 # Flags a FingeredChord can carry, for posing and for reports.
 THUMB_UNDER = "thumb_under"  # the thumb passes under a finger to reach this chord
@@ -51,9 +51,12 @@ class Reassignment:
     """A note the planner could not give its hand as written."""
 
     note: Note  # as written in the performance
-    action: str  # "moved" (to the other hand, see new_hand) or "left_out"
+    # "moved" (to the other hand, see new_hand), "rolled" (struck a little after the rest
+    # of its chord, see played) or "left_out"
+    action: str
     reason: str
     new_hand: str = ""
+    played: Note | None = None  # the note as the plan plays it (moved or rolled)
 
 
 @dataclass(frozen=True)
@@ -71,6 +74,16 @@ class FingeringPlan:
             for fc in plan.chords
             for note, finger in zip(fc.chord.notes, fc.fingers)
         }
+
+    def played(self, performance: Performance) -> Performance:
+        """``performance`` as this plan plays it: its notes moved to the other hand or
+        rolled replaced by the plan's (what the posing and motion stages play)."""
+        new = {r.note: r.played for r in self.reassigned if r.played is not None}
+        if not new:
+            return performance
+        notes = sorted((new.get(n, n) for n in performance.notes), key=lambda n: (n.start, n.pitch))
+        chords = {hand: tuple(fc.chord for fc in plan.chords) for hand, plan in self.hands.items()}
+        return replace(performance, notes=tuple(notes), chords=chords)
 
     def to_dict(self) -> dict:
         """The whole plan as plain data (the JSON of ``piano-anim finger --format json``)."""
@@ -96,7 +109,8 @@ class FingeringPlan:
             },
             "reassigned": [
                 {"pitch": r.note.pitch, "start": r.note.start, "hand": r.note.hand,
-                 "action": r.action, "new_hand": r.new_hand, "reason": r.reason}
+                 "action": r.action, "new_hand": r.new_hand, "reason": r.reason,
+                 "played_start": r.played.start if r.played is not None else None}
                 for r in self.reassigned
             ],
             "notices": list(self.notices),

@@ -17,7 +17,8 @@ from .model import FingeredChord, FingeringPlan, HandPlan, Reassignment
 from .pair_cost import UNPLAYABLE
 from .runs import keep_fingers_in_runs, run_costs, runs
 from .solver import solve_dijkstra, solve_dp
-from .trellis import HOLD_MARGIN_S, Trellis, build_trellis, playable, playable_each, transition_costs
+from .trellis import (HOLD_MARGIN_S, Trellis, build_trellis, one_hand_shape, playable, playable_each,
+                      transition_costs)
 
 SOLVERS = {"dp": solve_dp, "dijkstra": solve_dijkstra}
 
@@ -39,9 +40,34 @@ def _take_over_slot(chords: list[Chord], chord: Chord):
     return None, i
 
 
+# A chord beyond the hand's reach that the other hand cannot take is rolled upwards, as
+# pianists with smaller hands roll a tenth: its upper notes are struck this long after
+# the others (our estimate: a quick roll, within score.chords.ROLL_TOLERANCE; the hand
+# shifts a few centimetres between the two), at most half the time to the hand's next
+# chord and half the shortest of those notes.
+ROLL_DELAY = 0.12
+
+
+def _rolled(chords: list[Chord], idx: int, spans: FingerSpans):
+    """``chords[idx]`` as a roll: (lower part, upper part struck later, (written, played)
+    notes of the upper part), or None where no split gives two playable parts."""
+    chord, hand = chords[idx], chords[idx].hand
+    notes = chord.notes  # pitch order: the roll goes up
+    k = next((k for k in range(len(notes) - 1, 0, -1) if one_hand_shape((notes[:k], notes[k:]), hand, spans)), None)
+    if k is None:
+        return None
+    upper = notes[k:]
+    room = chords[idx + 1].start - chord.start if idx + 1 < len(chords) else np.inf
+    delay = min(ROLL_DELAY, room / 2, min(n.duration for n in upper) / 2)
+    played = tuple(replace(n, start=n.start + delay) for n in upper)
+    return (Chord(hand, notes[:k], chord.roll), Chord(hand, played, continues=True), tuple(zip(upper, played)))
+
+
 def resolve_overflow(chords: dict, spans: FingerSpans):
     """Chords a hand cannot play (more than five notes, or beyond its reach) give their
-    notes nearest the other hand to that hand when it is free, else leave them out.
+    notes nearest the other hand to that hand when it is free; else a chord beyond reach
+    is rolled (its upper notes struck a little later, see ROLL_DELAY) and more than five
+    notes leave the extra ones out.
 
     Returns (chords per hand, reassignments).
     """
@@ -50,6 +76,7 @@ def resolve_overflow(chords: dict, spans: FingerSpans):
     for hand in HANDS:
         other = _other(hand)
         fits = playable_each([c.notes for c in hands[hand]], hand, spans)
+        rolls = []
         for idx in np.flatnonzero(~fits):
             chord = hands[hand][idx]
             notes = chord.notes if hand == "R" else chord.notes[::-1]  # nearest the other first
@@ -67,14 +94,30 @@ def resolve_overflow(chords: dict, spans: FingerSpans):
                     hands[other][merge] = new
                 else:
                     hands[other].insert(insert, new)
-                reassigned += [Reassignment(n, "moved", reason, other) for n in give]
+                reassigned += [Reassignment(n, "moved", reason, other, m) for n, m in zip(give, moved)]
                 break
             else:
+                rolled = _rolled(hands[hand], idx, spans) if len(notes) <= 5 else None
+                if rolled is not None:
+                    hands[hand][idx], upper, pairs = rolled
+                    rolls.append((idx + 1, upper))
+                    reassigned += [Reassignment(n, "rolled", reason, played=p) for n, p in pairs]
+                    continue
                 k = next(k for k in range(1, len(notes)) if playable(notes[k:], hand, spans))
                 give, keep = notes[:k], notes[k:]
                 reassigned += [Reassignment(n, "left_out", reason) for n in give]
             hands[hand][idx] = Chord(hand, tuple(sorted(keep, key=lambda n: n.pitch)), chord.roll)
+        for idx, upper in reversed(rolls):
+            hands[hand].insert(idx, upper)
     return {h: tuple(c) for h, c in hands.items()}, tuple(reassigned)
+
+
+def _notice(r: Reassignment) -> str:
+    if r.action == "rolled":
+        what = f"rolled, struck {r.played.start - r.note.start:.3f} s after the chord's lower notes"
+    else:
+        what = f"moved to the {r.new_hand} hand" if r.action == "moved" else "left out"
+    return f"{r.note.hand} {keyboard.pitch_name(r.note.pitch)} at {r.note.start:.3f} s: {what} ({r.reason})"
 
 
 def _flags(trellis: Trellis, path, spans) -> list[frozenset]:
@@ -143,13 +186,7 @@ def plan_fingering(chords: dict, size="M", solver="dp") -> FingeringPlan:
     spans = finger_spans(size)
     chords, reassigned = resolve_overflow(chords, spans)
     hands = {hand: plan_hand(chords[hand], hand, spans, solver) for hand in HANDS}
-    notices = tuple(
-        f"{r.note.hand} {keyboard.pitch_name(r.note.pitch)} at {r.note.start:.3f} s: "
-        + (f"moved to the {r.new_hand} hand" if r.action == "moved" else "left out")
-        + f" ({r.reason})"
-        for r in reassigned
-    )
-    return FingeringPlan(hands, size.span_cm, reassigned, notices)
+    return FingeringPlan(hands, size.span_cm, reassigned, tuple(_notice(r) for r in reassigned))
 
 
 def plan_performance(performance: Performance, size="M", solver="dp") -> FingeringPlan:

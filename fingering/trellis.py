@@ -117,6 +117,10 @@ class Layer:
     onset: float
     released: bool  # notes still sounding were let go early: more than the hand can hold
 
+    @property
+    def continues(self) -> bool:  # the upper part of a rolled chord (Chord.continues)
+        return self.chord.continues
+
 
 @dataclass(frozen=True)
 class Trellis:
@@ -184,10 +188,12 @@ def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tu
     for chord in chords:
         onset = chord.start
         struck = set(chord.pitches)
-        held = [n for n in sounding if n.end > onset + HOLD_MARGIN_S and n.pitch not in struck]
-        released = bool(held) and not playable(held + list(chord.notes), hand, spans)
-        if released:
-            held = []
+        sounding = [n for n in sounding if n.end > onset + HOLD_MARGIN_S and n.pitch not in struck]
+        if chord.continues:
+            held = _still_held(sounding, chord.notes, hand, spans)
+        else:
+            held = sounding if not sounding or playable(sounding + list(chord.notes), hand, spans) else []
+        released = len(held) < len(sounding)
         notes = in_hand_order(held + list(chord.notes), hand)
         held_ids = {id(n) for n in held}
         layers.append(
@@ -202,6 +208,42 @@ def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tu
         )
         sounding = notes
     return tuple(layers)
+
+
+def _spanned(notes, fingers, hand, spans: FingerSpans) -> bool:
+    """Can the hand hold ``notes`` (in hand order) with ``fingers`` (increasing)?"""
+    if len(notes) < 2:
+        return True
+    pitches = np.array([[n.pitch for n in notes]])
+    choice = np.flatnonzero((COMBOS[len(notes)] == fingers).all(axis=1))[0]
+    return bool(node_costs(hand_units(pitches, hand), _BLACK[pitches], spans)[0, choice] < UNPLAYABLE)
+
+
+def one_hand_shape(parts, hand, spans: FingerSpans) -> bool:
+    """Does one order of the fingers over all the notes of ``parts`` (sequences of
+    notes, which may share notes; at most five in all) span each part? So a rolled
+    chord is played: one hand shape, no finger striking twice."""
+    everything = in_hand_order({id(n): n for part in parts for n in part}.values(), hand)
+    if len(everything) > 5:
+        return False
+    slot = {id(n): i for i, n in enumerate(everything)}
+
+    def spanned(part, combo):
+        part = sorted(part, key=lambda n: slot[id(n)])
+        return _spanned(part, np.array([combo[slot[id(n)]] for n in part]), hand, spans)
+
+    return any(all(spanned(part, c) for part in parts) for c in COMBOS[len(everything)])
+
+
+def _still_held(sounding, notes, hand, spans: FingerSpans) -> list[Note]:
+    """Of the notes ``sounding`` (a rolled chord's lower part), those the hand holds on
+    while it strikes ``notes`` (the upper part): nearest those first, as many as one
+    hand shape spans with the lower part as it was struck."""
+    held = []
+    for n in sorted(sounding, key=lambda h: min(abs(h.pitch - m.pitch) for m in notes)):
+        if one_hand_shape((sounding, held + [n] + list(notes)), hand, spans):
+            held.append(n)
+    return held
 
 
 def _finger_state(layers, shape):
@@ -393,6 +435,14 @@ def breath_ease(onsets) -> np.ndarray:
     return ease
 
 
+def _breaks_roll(parts: dict) -> np.ndarray:
+    """Transitions (of transition_costs' components) that no roll plays: a rolled chord
+    is one hand shape, its upper part struck by fingers the lower part left free, in
+    order (no finger reused or changed on a held key, no passage)."""
+    return ((parts["reuse"] > 0) | (parts["substitution"] > 0) | parts["thumb_under"] | parts["finger_over"]
+            | parts["jump"])
+
+
 def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> Trellis:
     layers = build_layers(chords, hand, spans)
     L = len(layers)
@@ -410,6 +460,7 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         valid[idx, :m] = True
         fingers[idx, :m, :n] = COMBOS[n]
     state = _finger_state(layers, valid.shape)
+    continues = np.array([layer.continues for layer in layers])
     edge = np.full((max(L - 1, 0), MAX_CHOICES, MAX_CHOICES), np.inf)
     if L > 1:
         # Transitions grouped by the number of choices on each side, so that single
@@ -425,4 +476,5 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
                     nxt = {key: v[idx + 1, :k] for key, v in state.items()}
                     parts = transition_costs(prev, nxt, gap[idx], spans)
                     edge[idx, :m, :k] = edge_total(parts, ease[idx][:, None, None])
+                    edge[idx, :m, :k] += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
     return Trellis(hand, layers, fingers, valid, node, edge, state)

@@ -28,11 +28,14 @@ class Chord:
 
     ``notes`` are in pitch order. A rolled chord (onsets spread up to the roll tolerance,
     in pitch order) has ``roll`` = +1 (upwards) or -1 (downwards); 0 means struck at once.
+    ``continues``: the upper part of a chord the fingering rolls because the hand cannot
+    span it, struck just after the hand's previous chord (its lower part), as part of it.
     """
 
     hand: Hand
     notes: tuple[Note, ...]
     roll: int = 0
+    continues: bool = False
 
     @property
     def start(self) -> float:

@@ -20,6 +20,7 @@ from piano_anim.fingering.evaluate import (
 from piano_anim.fingering.free_fingers import OCCUPIED, place_free_fingers
 from piano_anim.fingering.pair_cost import UNPLAYABLE, pair_cost
 from piano_anim.fingering.pig import HEADER, parse_pitch, plan_to_pig, read_pig
+from piano_anim.fingering import planner as planner_module
 from piano_anim.fingering.planner import plan_fingering
 from piano_anim.fingering.runs import scale_groups
 from piano_anim.fingering.solver import path_cost, solve_dijkstra, solve_dp
@@ -36,7 +37,7 @@ from piano_anim.fingering.trellis import (
     transition_costs,
 )
 from piano_anim.score import ImportOptions, load_performance
-from piano_anim.score.model import Note
+from piano_anim.score.model import Note, Performance
 
 C4 = 60
 
@@ -348,6 +349,33 @@ def test_overflow_is_left_out_and_reported_when_the_other_hand_is_busy():
     assert len(left_out) == 2 and plan.notices
     counters = playability(plan, right + left)
     assert counters.left_out == 2 and counters.problems == 0
+
+
+def test_a_tenth_the_other_hand_cannot_take_is_rolled_with_one_hand_shape():
+    # Pachelbel's last left-hand chord D2 A2 F#3 (a tenth, beyond the medium hand) under
+    # a full right-hand chord: it used to leave F#3 out. Rolled, F#3 comes a little later
+    # with a finger the lower notes left free, in order: not the index again after a leap
+    # (a leap is exempt from the reuse haste), and A2 held on.
+    right = [note(p, 1.0, 2.0) for p in (62, 66, 69, 74)]
+    left = [note(50, 0.5, 1.0, "L"), note(57, 0.75, 1.0, "L")] + [note(p, 1.0, 2.0, "L") for p in (38, 45, 54)]
+    plan = plan_fingering(chords_of(right + left))
+    (rolled,) = plan.reassigned
+    assert (rolled.action, rolled.note.pitch) == ("rolled", 54)
+    assert rolled.played.start == pytest.approx(1.0 + planner_module.ROLL_DELAY) and rolled.played.end == 2.0
+    assert plan.notices == (f"L F#3 at 1.000 s: rolled, struck {planner_module.ROLL_DELAY:.3f} s after the "
+                            "chord's lower notes (span beyond the hand's reach)",)
+    lower, upper = plan.hands["L"].chords[-2:]
+    assert lower.chord.pitches == (38, 45) and upper.chord.pitches == (54,) and upper.chord.continues
+    assert upper.chord.start == rolled.played.start
+    by_pitch = dict(zip(lower.chord.pitches, lower.fingers)) | dict(zip(upper.chord.pitches, upper.fingers))
+    assert by_pitch[38] > by_pitch[45] > by_pitch[54]  # one hand shape, thumb on top
+    assert [(n.pitch, f) for n, f in upper.held] == [(45, by_pitch[45])]
+    counters = playability(plan, right + left)
+    assert counters.rolled == 1 and counters.left_out == 0 and counters.problems == 0
+    # the plan plays the performance with F#3 struck when it says
+    notes = tuple(sorted(right + left, key=lambda n: (n.start, n.pitch)))
+    played = plan.played(Performance(notes, chords_of(notes), (), (), ()))
+    assert sorted(n.start for n in played.notes if n.pitch == 54) == [rolled.played.start]
 
 
 # --- idle fingers (paper 3.2) -----------------------------------------------------

@@ -165,3 +165,28 @@ def test_the_check_sees_a_joint_beyond_its_limits(ev, animated, monkeypatch):
     assert over.limit_worst.startswith(bone)
     monkeypatch.undo()
     assert ev.evaluate_loaded(result, record, grid_step=10).limit_samples == 0
+
+
+def test_a_tenth_beyond_the_hand_is_rolled_and_every_note_played(ev, tmp_path):
+    """The left hand's D2 A2 F#3 (a tenth: beyond the medium hand) under a full right-hand
+    chord: F#3 is struck a little after the others (the fingering rolls the chord; it
+    used to leave F#3 out), by its planned finger on its key, with no key down without a
+    note and no pad in a key."""
+    import bpy
+
+    from midi_builder import notes, track, write
+    from piano_anim.blender import performance
+    from piano_anim.fingering.planner import ROLL_DELAY
+
+    right = track(notes([(69, 0, 480), (74, 480, 960)] + [(p, 960, 1920) for p in (62, 66, 69, 74)]), "Right")
+    left = track(notes([(50, 0, 480), (57, 480, 960)] + [(p, 960, 1920) for p in (38, 45, 54)]), "Left")
+    path = write(tmp_path / "tenth.mid", [right, left])  # 120 bpm: 480 ticks a half second
+    bpy.ops.wm.read_homefile(use_empty=True)
+    result = performance.load(bpy.context, str(path), verbose=False)
+    record = json.loads(bpy.data.texts[performance.TEXT_JSON].as_string())
+    f_sharp = [n for n in record["notes"] if n["pitch"] == 54]
+    assert [(n["start_s"], n["end_s"], n["finger"]) for n in f_sharp] == [(1.0 + ROLL_DELAY, 2.0, 1)]
+    assert any("F#3 at 1.000 s: rolled" in w for w in result.warnings)
+    report = ev.evaluate_loaded(result, record)
+    assert report.notes == 11 and report.correct == 11, (report.failures, report.failed_notes)
+    assert report.keys_without_note == 0 and report.sink_samples == 0 and report.limit_samples == 0

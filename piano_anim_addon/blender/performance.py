@@ -351,6 +351,7 @@ def load(context, filepath, *, hand_size="M", frame_rate=30, tempo_scale=1.0, st
         from ..fingering.pig import plan_to_pig
 
         plan = plan_performance(perf, size)
+        perf = plan.played(perf)  # rolled notes struck when the plan strikes them
         warnings += list(plan.notices)
         motion = _motion(perf, plan, size, frame_rate, progress, optimise_poses)
 
