@@ -73,12 +73,13 @@ def pose_distance(loc, rot, to_loc, to_rot):
     return np.linalg.norm(to_loc - loc, axis=-1) + C.HAND_REACH * np.abs(to_rot - rot).sum(-1)
 
 
-def _arrivals(onset, location, rotation, arrive_loc, arrive_rot, free_until, latest, fps):
+def _arrivals(onset, location, rotation, arrive_loc, arrive_rot, free_until, latest, fps, aside):
     """Where the wrist is at each chord's onset (``arrive_loc`` / ``arrive_rot`` (n - 1, 3)
     from the second on, see ``wrist_path``) and where it sets off from for the next: its
     pose, after catching up in the chord's hold, in up to CATCH_UP_MAX but no quicker than a
-    transition of that size, by ``latest`` (n - 1,) (see ``wrist_path``); elsewhere from
-    where it arrived (the pose is not reached).
+    transition of that size, by ``latest`` (n,) (see ``wrist_path``); elsewhere from where
+    it arrived (the pose is not reached), except into a chord the hand moves aside after
+    (``aside``, (n,) bool): that move starts from the pose, so the wrist arrives there.
     Returns (arrive loc, rot (n, 3); depart loc, rot (n - 1, 3); the catch-ups' keys
     (times, loc, rot); per chord the time its hold must last to (-inf: as it was))."""
     n = len(onset)
@@ -86,7 +87,10 @@ def _arrivals(onset, location, rotation, arrive_loc, arrive_rot, free_until, lat
     short = (arrive_loc != location).any(1) | (arrive_rot != rotation).any(1)
     rest = pose_distance(arrive_loc, arrive_rot, location, rotation)
     catch = np.maximum(np.minimum(free_until - onset, C.CATCH_UP_MAX), C.MIN_TRANSITION_TIME + rest / C.LEAP_SPEED)
-    room = onset + catch <= np.append(latest, np.inf)
+    room = onset + catch <= latest
+    at_pose = short & ~room & aside
+    arrive_loc[at_pose], arrive_rot[at_pose] = location[at_pose], rotation[at_pose]
+    short &= ~at_pose
     c = np.flatnonzero(short & room)
     held_until = np.full(n, -np.inf)
     held_until[c] = onset[c] + catch[c]
@@ -146,16 +150,17 @@ def wrist_path(onset, last_onset, release, approach, velocity, location, rotatio
     free_until = np.append(leave, np.inf)
     free_until[aside] = go
     at_loc, at_rot = (location[1:], rotation[1:]) if arrive is None else map(np.asarray, arrive)
-    aside_before = np.isin(np.arange(1, n), aside)[:, None]  # not where it moves aside after
-    at_loc, at_rot = np.where(aside_before, location[1:], at_loc), np.where(aside_before, rotation[1:], at_rot)
     # A catch-up may lengthen a hold up to the shortest transition into the next chord,
     # but not before a leap (a step beyond what the hand covers in that time): there it
     # would set the hand off late, and the other hand, leaving on time, overtook it
-    # (B-flat melodic minor, both hands leaping two octaves up after a crossing).
+    # (B-flat melodic minor, both hands leaping two octaves up after a crossing); nor
+    # past the move aside after a chord (which sets off from the pose).
     leap = np.linalg.norm(step, axis=1) > C.MIN_TRANSITION_TIME * C.LEAP_SPEED
-    latest = np.where(leap, free_until[:-1], nxt - C.MIN_TRANSITION_TIME)
+    goes_aside = np.isin(np.arange(n), aside)
+    latest = np.append(np.where(leap, free_until[:-1], nxt - C.MIN_TRANSITION_TIME), np.inf)
+    latest[goes_aside] = free_until[goes_aside]
     arrive_loc, arrive_rot, depart_loc, depart_rot, catch, held_until = _arrivals(
-        onset, location, rotation, at_loc, at_rot, free_until, latest, fps)
+        onset, location, rotation, at_loc, at_rot, free_until, latest, fps, goes_aside)
     free_until = np.maximum(free_until, held_until)
     leave = np.minimum(np.maximum(leave, held_until[:-1]), nxt - C.MIN_KEY_STEP)
     move = arrive_loc[1:] - depart_loc

@@ -210,12 +210,20 @@ def test_legato_keys_are_held_to_their_end_unless_the_hand_must_leap():
     assert not holds_off(far, plan)
 
 
-def test_a_held_key_is_let_go_before_the_moving_wrist_takes_its_finger_out_of_reach():
+def _arrive_at_poses(hp, strokes, size):  # in place of motion.legato.legato_arrivals
+    return hp.location[1:], hp.rotation[1:]
+
+
+def test_a_held_key_is_let_go_before_the_moving_wrist_takes_its_finger_out_of_reach(monkeypatch):
     """C4 + F4 (fingers 1 and 4) held to 0.5 s, D4 (finger 2) from 0.5 s. With the wrist
     of D4 shifted towards the thumb by less than HOLD_REACH but far enough that the ring
     finger cannot stay on F4 on the way there, F4 rises before the wrist would drag its
-    fingertip off; C4, in reach all along, and F4 without the shift are held to their end."""
+    fingertip off; C4, in reach all along, and F4 without the shift are held to their end.
+    (Where the wrist arrives short of D4's pose, motion.legato, F4 stays down: that is
+    left out here, as for a chord F4 is not part of.)"""
     from dataclasses import replace
+
+    from piano_anim.motion import build as motion_build
 
     from piano_anim.fingering.planner import plan_performance
     from piano_anim.posing.model import WristPose
@@ -230,6 +238,8 @@ def test_a_held_key_is_let_go_before_the_moving_wrist_takes_its_finger_out_of_re
     second = plan["R"][1]
     (x, y, z), rot = second.wrist.position, second.wrist.rotation
     plan["R"][1] = replace(second, wrist=WristPose((x - 0.8 * C.HOLD_REACH, y, z), rot))
+    assert build_motion(perf, plan, fps=30.0).report["notes_released_early"] == 0  # arriving short
+    monkeypatch.setattr(motion_build, "legato_arrivals", _arrive_at_poses)
     moved = build_motion(perf, plan, fps=30.0)
     assert moved.report["notes_released_early"] == 1
     assert moved.keys[60].times[2] == 0.5  # the thumb's key, in reach, is held
@@ -315,7 +325,7 @@ def test_a_key_held_into_a_thumb_under_stays_down_to_its_end_and_the_wrist_moves
     assert (to_f < 1e-3) == (step == 0.4)
     assert reaches(motion, 1, f_tip, during[:-20], C.HELD_REACH_TOL).all()
 
-    monkeypatch.setattr(motion_build, "legato_arrivals", lambda hp, strokes, size: (hp.location[1:], hp.rotation[1:]))
+    monkeypatch.setattr(motion_build, "legato_arrivals", _arrive_at_poses)
     plain = build_motion(perf, plan, fps=30.0)
     assert plain.report["notes_released_early"] >= 1 and plain.keys[64].times[2] < onset - 0.1
     np.testing.assert_allclose(wrist(onset, plain)[0][0], f_pose, atol=1e-9)
@@ -340,6 +350,34 @@ def test_a_hand_arriving_short_of_its_pose_sets_off_for_a_leap_when_its_keys_ris
     assert short.leave[1] == at_pose.leave[1] == pytest.approx(release[1])
     hold = (short.times >= onset[1]) & (short.times <= short.leave[1])
     np.testing.assert_allclose(short.location[hold, 0], short_of_pose[0][0, 0], atol=1e-12)
+
+
+def test_a_hand_arriving_short_before_a_rest_catches_up_before_it_moves_aside():
+    """Into the last chord of a phrase (the hand moves aside after it) the wrist arrives
+    short of the pose where a held key needs it, as into any other chord, and catches up
+    in the chord's hold, before the move aside, which sets off from the pose; it used to
+    arrive at the pose there, letting the held key go (the end of every section of the
+    Beringer exercises). Where the catch-up would run into the move aside, it arrives at
+    the pose."""
+    from piano_anim.motion.wrist_arc import wrist_path
+
+    onset = np.array([0.0, 0.5])
+    location = np.array([[0.0, 0.0, 0.06], [0.2, 0.0, 0.06]])
+    rotation = np.zeros((2, 3))
+
+    def x_at_onset(hold, short_by):
+        arrive = (location[1:] - [short_by, 0.0, 0.0], rotation[1:])
+        p = wrist_path(onset, onset, onset + hold, np.full(2, 0.05), np.full(2, 64.0), location, rotation, 30.0,
+                       idle_away=C.IDLE_AWAY, arrive=arrive)
+        at, before_aside = np.interp([onset[1], onset[1] + hold + C.IDLE_SETTLE], p.times, p.location[:, 0])
+        assert before_aside == pytest.approx(0.2, abs=1e-9)  # at the pose when the move aside sets off
+        return at
+
+    assert x_at_onset(0.4, 0.01) == pytest.approx(0.19, abs=1e-9)
+    # 15 cm short: the catch-up (MIN_TRANSITION_TIME + 0.15 s at LEAP_SPEED) does not fit
+    # in the 0.2 s before the move aside
+    assert x_at_onset(0.0, 0.15) == pytest.approx(0.2, abs=1e-9)
+    assert x_at_onset(0.4, 0.15) == pytest.approx(0.05, abs=1e-9)
 
 
 def _assert_kept_keys_in_reach(motion, poses, side):
