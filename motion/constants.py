@@ -96,7 +96,13 @@ LEGATO_TURN_REACH = 0.02
 # but in the A major scales a thumb it kept down came within 5.6 mm of the other hand's,
 # which the free thumbs' passing over had kept 8 mm away.
 LEGATO_REFINE = ((0.0, 0.02), (-0.015, 0.015), (-0.015, 0.015), (0.0, 0.0), (-10.0, 10.0), (-10.0, 10.0))
-LEGATO_REFINE_STEPS = 10
+# ... and where no such place will do, one near the pose the hand leaves, within these
+# bounds (either way across the keys: the hand stays while the new finger reaches, then
+# follows). Keys rising early on the shared files' poses: 1,664 without it, 1,552 with it
+# (1,589 with 20 mm across, 1,550 with 40 mm), 1,493 with LEGATO_REFINE_STEPS 20 (10
+# before; 20 steps without it: 1,648).
+LEGATO_REFINE_LEAVING = ((-0.03, 0.03), (-0.02, 0.02), (-0.015, 0.015), (0.0, 0.0), (-10.0, 10.0), (-10.0, 10.0))
+LEGATO_REFINE_STEPS = 20
 NEW_REACH_TOL = 0.001
 CATCH_UP_MAX = 0.25
 # How far the pads are from the wrist, for how far a turn of the hand swings them

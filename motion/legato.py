@@ -60,8 +60,9 @@ def legato_arrivals(hp: PoseArrays, strokes, size):
     between the two poses (LEGATO_SHARES); where no place on it will do, on the way with
     the hand shifted, raised or lowered, turned and rolled (LEGATO_TURNS), as a pianist
     turns the hand to pass the thumb under or a finger over it; where none of those will
-    do either, near the next pose in all six coordinates (``_refined``). The wrist covers
-    the rest in that chord's hold (wrist_arc.wrist_path). The paper's crossover does the
+    do either, near the next pose in all six coordinates (``_refined``), then near the
+    pose it leaves (the hand stays while the new finger reaches, then follows). The
+    wrist covers the rest in that chord's hold (wrist_arc.wrist_path). The paper's crossover does the
     same (4.2): the wrist moves on to the next pose after the crossed finger lets go and
     the thumb is down."""
     n = len(hp.onset)
@@ -86,9 +87,13 @@ def legato_arrivals(hp: PoseArrays, strokes, size):
         found, at_loc, at_rot, _ = _legato_places(model, hp, moves, chord, held, _LEGATO_TURNS)
         loc[moves[found]], rot[moves[found]] = at_loc[found], at_rot[found]
         moves = moves[~found]
-    if len(moves):
-        found, at_loc, at_rot = _refined(model, hp, moves, chord, held)
-        loc[moves[found]], rot[moves[found]] = at_loc[found], at_rot[found]
+    # then near the next pose, and near the pose it leaves (the hand stays, the new
+    # finger reaches for its key)
+    for start, bounds in ((1, C.LEGATO_REFINE), (0, C.LEGATO_REFINE_LEAVING)):
+        if len(moves):
+            found, at_loc, at_rot = _refined(model, hp, moves, chord, held, start, bounds)
+            loc[moves[found]], rot[moves[found]] = at_loc[found], at_rot[found]
+            moves = moves[~found]
     return loc, rot
 
 
@@ -109,10 +114,11 @@ def _mirrored(hp: PoseArrays, offsets):
     return offsets * (side, 1.0, 1.0, 1.0, side, side)
 
 
-def _refined(model, hp: PoseArrays, moves, chord, held):
+def _refined(model, hp: PoseArrays, moves, chord, held, start, bounds):
     """For transitions ``moves`` that neither the way nor the grid of turns serves: a
-    wrist within LEGATO_REFINE of the next pose that reaches every key, by
-    Levenberg-Marquardt on its six coordinates from that pose (residuals: how far each
+    wrist within ``bounds`` (as LEGATO_REFINE) of the next pose (``start`` 1) or of the
+    one it leaves (0) that reaches every key, by Levenberg-Marquardt on its six
+    coordinates from that pose (residuals: how far each
     key is out of its finger's workspace beyond its aim, the new chord's keys inside it,
     as one reached at the edge of its tolerance left a pad 1 mm above its key;
     LEGATO_REFINE_STEPS steps, all transitions at once): (found (k,) bool, location
@@ -124,9 +130,9 @@ def _refined(model, hp: PoseArrays, moves, chord, held):
     count = np.bincount(row, minlength=k)
     slot = np.empty(len(row), np.int64)
     slot[order] = np.arange(len(row)) - np.repeat(np.cumsum(count) - count, count)
-    lo, hi = np.array(C.LEGATO_REFINE).T
+    lo, hi = np.array(bounds).T
     lo, hi = np.concatenate([lo[:3], np.radians(lo[3:])]), np.concatenate([hi[:3], np.radians(hi[3:])])
-    pose = np.hstack([hp.location[moves + 1], hp.rotation[moves + 1]])
+    pose = np.hstack([hp.location[moves + start], hp.rotation[moves + start]])
     # one unit of each coordinate in metres of pad travel (HAND_REACH per radian)
     unit = np.array([1.0, 1.0, 1.0, C.HAND_REACH, C.HAND_REACH, C.HAND_REACH])
 
@@ -158,7 +164,9 @@ def _refined(model, hp: PoseArrays, moves, chord, held):
         better = (res_t**2).sum(1) < (res**2).sum(1)
         offset[better], res[better] = trial[better], res_t[better]
         gap = np.where(better[row], gap_t, gap)
-        damping = np.where(better, damping / 3, damping * 4)
+        # (floored: lost against J^T J after many good steps, it left the equations of a
+        # rank-deficient Jacobian singular)
+        damping = np.where(better, np.maximum(damping / 3, 1e-9), damping * 4)
     worst = np.full(k, -np.inf)  # the farthest key of each transition, beyond its tolerance
     np.maximum.at(worst, row, gap - tol)
     at = pose + _mirrored(hp, offset)

@@ -385,16 +385,19 @@ def _assert_kept_keys_in_reach(motion, poses, side):
     every onset where the key before is still down, both it and the new key are in reach
     of their fingers from the wrist as it is then; the others are the keys motion reports
     rising early."""
-    kept = 0
+    kept = again = 0
     for before, after in zip(poses[:-1], poses[1:]):
         pitch, onset = before.source.chord.pitches[0], after.source.chord.notes[0].start
+        if after.source.chord.pitches[0] == pitch:  # struck again: it rises in between
+            again += 1
+            continue
         if at(motion.keys[pitch], onset - 1e-4) < A - 1e-9:  # up before the next onset: not kept
             continue
         kept += 1
         f_held, f_new = before.source.fingers[0], after.source.fingers[0]
         assert reaches(motion, f_held, before.fingertips[f_held - 1], onset, C.HELD_REACH_TOL, side)[0]
         assert reaches(motion, f_new, after.fingertips[f_new - 1], onset, C.NEW_REACH_TOL, side)[0]
-    assert kept == len(poses) - 1 - motion.report["notes_released_early"]
+    assert kept == len(poses) - 1 - again - motion.report["notes_released_early"]
 
 
 def test_where_no_wrist_on_the_way_keeps_a_held_key_a_shifted_or_turned_one_does(monkeypatch):
@@ -423,7 +426,7 @@ def test_where_no_wrist_on_the_way_keeps_a_held_key_a_shifted_or_turned_one_does
     _assert_kept_keys_in_reach(motion, poses, "R")
 
 
-def _found_nowhere(model, hp, moves, chord, held):
+def _found_nowhere(model, hp, moves, chord, held, start, bounds):
     return np.zeros(len(moves), bool), np.zeros((len(moves), 3)), np.zeros((len(moves), 3))
 
 
@@ -448,3 +451,35 @@ def test_where_no_turn_of_the_grid_keeps_a_held_key_a_place_near_the_next_pose_d
     assert motion.report["notes_released_early"] < without.report["notes_released_early"]
 
     _assert_kept_keys_in_reach(motion, poses, "L")
+
+
+
+@pytest.mark.parametrize("name", ["broken_chords_a_major", "broken_chords_e_major"])
+def test_where_nothing_near_the_next_pose_keeps_a_held_key_a_place_near_the_pose_left_does(
+        monkeypatch, shared_data, name):
+    """Beringer's broken chords, each hand alone: the index holds its key while the thumb
+    takes one a third away (A3 then C#4 in the left hand of A major), whose pose is set
+    for the notes after it (section 3.2), the held key 5 cm out of reach from there. A
+    place near the pose the hand leaves (LEGATO_REFINE_LEAVING: it stays, the thumb
+    reaches, then it follows) keeps the key down: 3 keys of A major's two lines rise early
+    with it, 7 without (E major: 2 and 6). At every onset a held key reaches, both it and
+    the new key are in reach of their fingers from the wrist."""
+    from piano_anim.fingering.planner import plan_performance
+    from piano_anim.posing.plan import pose_performance
+    from piano_anim.score import load_performance
+
+    full = load_performance(shared_data / "beringer" / "midi" / f"{name}.mid")
+    early = {}
+    for side in "LR":
+        line = [n for n in full.notes if n.hand == side]
+        # legato to the next onset (the file lets each key up a millisecond before it)
+        ends = [b.start if b.start - a.end < C.LEGATO_OVERLAP else a.end for a, b in zip(line, line[1:])]
+        perf = performance_from([(n.pitch, n.start, e, n.velocity, side) for n, e in zip(line, ends + [line[-1].end])])
+        plan = pose_performance(perf, plan_performance(perf))
+        motion = build_motion(perf, plan, fps=30.0)
+        _assert_kept_keys_in_reach(motion, plan.hands[side].optimised, side)
+        with monkeypatch.context() as m:
+            m.setattr(C, "LEGATO_REFINE_LEAVING", ((0.0, 0.0),) * 6)
+            without = build_motion(perf, plan, fps=30.0)
+        early[side] = (motion.report["notes_released_early"], without.report["notes_released_early"])
+    assert sum(a for a, _ in early.values()) < sum(b for _, b in early.values()) - 2, early

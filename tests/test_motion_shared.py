@@ -313,7 +313,10 @@ def test_free_thumbs_of_both_hands_between_them_pass_one_over_the_other(shared_d
     keys, each would leave its finger's reach, so (hands_apart.over) the right thumb
     goes over the left: 8.4-8.9 mm apart (pad centres), 4.5-5.2 mm without. (Posing
     differs in the last bits from one process to the next, and SLSQP carries that into
-    tenths of a millimetre here: hence margins, and the rule's gain compared.)"""
+    tenths of a millimetre here: hence margins, and the rule's gain compared.) The
+    thumbs wait there as the legato arrivals leave them without a place near the pose a
+    hand leaves (LEGATO_REFINE_LEAVING): with it, a held key keeps them apart (12-13 mm
+    with or without the rule)."""
     from piano_anim.fingering.planner import plan_performance
     from piano_anim.motion import fingertips
     from piano_anim.motion.hands_apart import over
@@ -322,6 +325,7 @@ def test_free_thumbs_of_both_hands_between_them_pass_one_over_the_other(shared_d
 
     perf = load_performance(shared_data / "beringer/midi/scales_a_major.mid")
     poses = pose_performance(perf, plan_performance(perf), "M")
+    monkeypatch.setattr(C, "LEGATO_REFINE_LEAVING", ((0.0, 0.0),) * 6)
     with_over = _closest_between_hands(build_motion(perf, poses, fps=FPS))
     monkeypatch.setattr(fingertips, "over", lambda t, pos, other, side: pos)
     without = _closest_between_hands(build_motion(perf, poses, fps=FPS))
