@@ -150,7 +150,7 @@ def playability(plan: FingeringPlan, notes) -> Playability:
                     ):
                         no_time += 1
             previous = pairs
-    written = {r.played: r.note for r in plan.reassigned if r.played is not None}  # rolled: struck later
+    written = {r.played: r.note for r in plan.reassigned if r.played is not None}  # moved or rolled
     fingered = Counter((n.pitch, n.start, n.end) for n in (written.get(n, n) for n in plan.finger_of()))
     left = [r for r in plan.reassigned if r.action == "left_out"]
     fingered.update((r.note.pitch, r.note.start, r.note.end) for r in left)
@@ -164,7 +164,7 @@ def playability(plan: FingeringPlan, notes) -> Playability:
         unfingered,
         len(left),
         moved,
-        len(written),
+        sum(r.action == "rolled" for r in plan.reassigned),
         beyond,
         no_time,
         chords,

@@ -190,3 +190,26 @@ def test_a_tenth_beyond_the_hand_is_rolled_and_every_note_played(ev, tmp_path):
     report = ev.evaluate_loaded(result, record)
     assert report.notes == 11 and report.correct == 11, (report.failures, report.failed_notes)
     assert report.keys_without_note == 0 and report.sink_samples == 0 and report.limit_samples == 0
+
+
+def test_notes_moved_to_the_other_hand_are_played_by_it(ev, tmp_path):
+    """Seven notes in the right hand at once, the left hand free: the lowest go to the
+    left hand, and the .blend's plan gives them that hand and its finger (it gave them
+    the right hand and no finger), played correctly in the evaluated scene."""
+    import bpy
+
+    from midi_builder import notes, track, write
+    from piano_anim.blender import performance
+
+    right = track(notes([(p, 0, 960) for p in (55, 59, 62, 65, 67, 71, 74)]), "Right")
+    left = track(notes([(36, 1440, 1920)]), "Left")
+    path = write(tmp_path / "seven.mid", [right, left])
+    bpy.ops.wm.read_homefile(use_empty=True)
+    result = performance.load(bpy.context, str(path), verbose=False)
+    record = json.loads(bpy.data.texts[performance.TEXT_JSON].as_string())
+    hands = {n["pitch"]: (n["hand"], n["finger"]) for n in record["notes"] if n["start_s"] == 0.0}
+    moved = {p for p, (hand, _) in hands.items() if hand == "L"}
+    assert moved and moved <= {55, 59, 62} and all(f > 0 for _, f in hands.values()), hands
+    assert any("moved to the L hand" in w for w in result.warnings)
+    report = ev.evaluate_loaded(result, record)
+    assert report.correct == report.notes == 8, (report.failures, report.failed_notes)
