@@ -271,7 +271,9 @@ def _keep_apart(paths, poses: PoseArrays):
     holds its key while the others go on), so a moving or waiting fingertip that comes
     closer than MIN_FINGERTIP_GAP across x to a neighbour, as it is at that moment,
     passes (or waits) over it, CROSS_CLEARANCE above. The thumb may pass its neighbour
-    while the hand crosses over or under, and the thumb and the index wait side by side."""
+    while the hand crosses over or under, and the thumb and the index wait side by side,
+    but an index in the thumb's place (within MIN_FINGERTIP_GAP across and along the
+    keys) rises over it: the thumb lifts off to strike its key again beneath it."""
     sign = 1.0 if poses.side == "R" else -1.0
     for f in range(1, 6):
         p = paths[f]
@@ -284,9 +286,13 @@ def _keep_apart(paths, poses: PoseArrays):
             if not 1 <= q_f <= 5:
                 continue
             q = paths[q_f]
-            close = side * (u - sign * np.interp(t, q.times, q.pos[:, 0])) < C.MIN_FINGERTIP_GAP
+            dx = u - sign * np.interp(t, q.times, q.pos[:, 0])
+            close = side * dx < C.MIN_FINGERTIP_GAP
             if {f, q_f} == {1, 2}:  # the thumb waits under or beside the index, as it plays
                 close &= ~thumb_free & ~waiting
+                if f == 2:  # ... but not in its place: the index over it rises over it
+                    dy = p.pos[free, 1] - np.interp(t, q.times, q.pos[:, 1])
+                    close |= np.hypot(dx, dy) < C.MIN_FINGERTIP_GAP
             over = np.interp(t, q.times, q.pos[:, 2]) + C.CROSS_CLEARANCE
             z = np.where(close, np.maximum(z, over), z)
         lift = np.zeros(len(p.times))

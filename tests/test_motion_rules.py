@@ -483,3 +483,35 @@ def test_where_nothing_near_the_next_pose_keeps_a_held_key_a_place_near_the_pose
             without = build_motion(perf, plan, fps=30.0)
         early[side] = (motion.report["notes_released_early"], without.report["notes_released_early"])
     assert sum(a for a, _ in early.values()) < sum(b for _, b in early.values()) - 2, early
+
+
+def test_an_index_waiting_in_the_thumbs_place_rises_over_it_as_the_thumb_strikes_again():
+    """The thumb lets its key up and strikes it again while the index waits over that key
+    (Pachelbel at 196.0 s: the index over D5 for a finger-over, the hand's pose a
+    crossover, where the thumb and the index may pass): the index rises over the thumb,
+    CROSS_CLEARANCE above it; the two pads came within 3.3 mm. Beside the thumb (across
+    the keys) it waits as it was."""
+    from types import SimpleNamespace
+
+    from piano_anim.motion import fingertips as ft
+    from piano_anim.motion.model import Curve
+
+    t = np.linspace(0.0, 0.4, 9)
+    lift = 0.010 * np.sin(np.pi * t / 0.4)  # off the key and back
+    thumb = np.column_stack([np.full(9, 0.129), np.full(9, 0.047), -0.008 + lift])
+    kinds = np.array([ft.CONTACT] + [ft.HOVER] * 7 + [ft.CONTACT])
+    poses = SimpleNamespace(side="R", onset=np.array([0.0, 0.4]), crossing=np.array([True, True]))
+
+    def index_z(x):
+        def path(pos, kind):
+            return ft.FingerPath(t, pos.copy(), kind, Curve(t[:1], np.ones((1, 1))), 0)
+        waiting = np.column_stack([np.full(9, x), np.full(9, 0.047), np.full(9, 0.010)])
+        far = [np.column_stack([np.full(9, 0.2 + 0.03 * k), np.full(9, 0.04), np.zeros(9)]) for k in range(3)]
+        paths = {1: path(thumb, kinds), 2: path(waiting, np.full(9, ft.WAIT))}
+        paths.update({f: path(p, np.full(9, ft.WAIT)) for f, p in zip((3, 4, 5), far)})
+        ft._keep_apart(paths, poses)
+        return paths[2].pos[:, 2]
+
+    over = index_z(0.129)
+    assert np.all(over[1:-1] >= thumb[1:-1, 2] + C.CROSS_CLEARANCE - 1e-3)
+    np.testing.assert_allclose(index_z(0.129 + 2 * C.MIN_FINGERTIP_GAP), 0.010)
