@@ -290,7 +290,7 @@ def _keep_apart(paths, poses: PoseArrays):
             close = side * dx < C.MIN_FINGERTIP_GAP
             if {f, q_f} == {1, 2}:  # the thumb waits under or beside the index, as it plays
                 close &= ~thumb_free & ~waiting
-                if f == 2:  # ... but not in its place: the index over it rises over it
+                if f == 2:  # ... except an index right over the thumb: it rises over it
                     dy = p.pos[free, 1] - np.interp(t, q.times, q.pos[:, 1])
                     close |= np.hypot(dx, dy) < C.MIN_FINGERTIP_GAP
             over = np.interp(t, q.times, q.pos[:, 2]) + C.CROSS_CLEARANCE

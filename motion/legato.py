@@ -62,9 +62,9 @@ def legato_arrivals(hp: PoseArrays, strokes, size):
     turns the hand to pass the thumb under or a finger over it; where none of those will
     do either, near the next pose in all six coordinates (``_refined``), then near the
     pose it leaves (the hand stays while the new finger reaches, then follows). The
-    wrist covers the rest in that chord's hold (wrist_arc.wrist_path). The paper's crossover does the
-    same (4.2): the wrist moves on to the next pose after the crossed finger lets go and
-    the thumb is down."""
+    wrist covers the rest in that chord's hold (wrist_arc.wrist_path). The paper's
+    crossover does the same (4.2): the wrist moves on to the next pose after the crossed
+    finger lets go and the thumb is down."""
     n = len(hp.onset)
     loc, rot = hp.location[1:].copy(), hp.rotation[1:].copy()
     last = last_chord(hp, strokes)
