@@ -210,15 +210,6 @@ def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tu
     return tuple(layers)
 
 
-def _spanned(notes, fingers, hand, spans: FingerSpans) -> bool:
-    """Can the hand hold ``notes`` (in hand order) with ``fingers`` (increasing)?"""
-    if len(notes) < 2:
-        return True
-    pitches = np.array([[n.pitch for n in notes]])
-    choice = np.flatnonzero((COMBOS[len(notes)] == fingers).all(axis=1))[0]
-    return bool(node_costs(hand_units(pitches, hand), _BLACK[pitches], spans)[0, choice] < UNPLAYABLE)
-
-
 def one_hand_shape(parts, hand, spans: FingerSpans) -> bool:
     """Does one order of the fingers over all the notes of ``parts`` (sequences of
     notes, which may share notes; at most five in all) span each part? So a rolled
@@ -227,12 +218,18 @@ def one_hand_shape(parts, hand, spans: FingerSpans) -> bool:
     if len(everything) > 5:
         return False
     slot = {id(n): i for i, n in enumerate(everything)}
-
-    def spanned(part, combo):
-        part = sorted(part, key=lambda n: slot[id(n)])
-        return _spanned(part, np.array([combo[slot[id(n)]] for n in part]), hand, spans)
-
-    return any(all(spanned(part, c) for part in parts) for c in COMBOS[len(everything)])
+    combos = COMBOS[len(everything)]
+    fits = np.ones(len(combos), bool)
+    for part in parts:
+        cols = sorted({slot[id(n)] for n in part})
+        if len(cols) < 2:
+            continue
+        pitches = np.array([[everything[c].pitch for c in cols]])
+        cost = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans)[0]  # per COMBOS[len(cols)]
+        # each order of all the notes gives this part one of its own orders
+        choice = (combos[:, None, cols] == COMBOS[len(cols)][None]).all(axis=2).argmax(axis=1)
+        fits &= cost[choice] < UNPLAYABLE
+    return bool(fits.any())
 
 
 def _still_held(sounding, notes, hand, spans: FingerSpans) -> list[Note]:

@@ -476,18 +476,23 @@ def evaluate_loaded(result, record, grid_step=1, keep_notes=20) -> FileReport:
     return rep
 
 
-def evaluate_file(path, hand_size="M", fps=30, grid_step=1, optimise_poses=True) -> FileReport:
-    """Animate ``path`` in an empty scene and check it."""
+def animate_file(path, hand_size="M", fps=30, optimise_poses=True):
+    """Animate ``path`` in an empty scene: (load result, its piano_performance.json record)."""
     import bpy
 
     from piano_anim.blender import performance
 
     bpy.ops.wm.read_homefile(use_empty=True)
-    t0 = time.perf_counter()
-    result = performance.load(bpy.context, path, hand_size=hand_size, frame_rate=fps,
+    result = performance.load(bpy.context, str(path), hand_size=hand_size, frame_rate=fps,
                               optimise_poses=optimise_poses, verbose=False)
+    return result, json.loads(bpy.data.texts[performance.TEXT_JSON].as_string())
+
+
+def evaluate_file(path, hand_size="M", fps=30, grid_step=1, optimise_poses=True) -> FileReport:
+    """Animate ``path`` in an empty scene and check it."""
+    t0 = time.perf_counter()
+    result, record = animate_file(path, hand_size, fps, optimise_poses)
     load_s = time.perf_counter() - t0
-    record = json.loads(bpy.data.texts[performance.TEXT_JSON].as_string())
     rep = evaluate_loaded(result, record, grid_step=grid_step)
     rep.seconds = {"animate": load_s, **rep.seconds}
     return rep

@@ -5,7 +5,6 @@ shared file); see its docstring for what is read and the tolerances."""
 
 import copy
 import importlib.util
-import json
 from pathlib import Path
 
 import pytest
@@ -78,18 +77,12 @@ def test_the_palms_stay_above_the_keys(report):
 
 
 @pytest.fixture
-def animated(shared_data):
+def animated(ev, shared_data):
     """(load result, piano_performance.json record) of the first file, in a new scene."""
-    import bpy
-
-    from piano_anim.blender import performance
-
     path = shared_data / FILES[0]
     if not path.exists():
         pytest.skip(f"{path} not found")
-    bpy.ops.wm.read_homefile(use_empty=True)
-    result = performance.load(bpy.context, str(path), verbose=False)
-    return result, json.loads(bpy.data.texts[performance.TEXT_JSON].as_string())
+    return ev.animate_file(path)
 
 
 def test_the_check_sees_a_wrong_finger_and_a_missing_key(ev, animated):
@@ -172,18 +165,12 @@ def test_a_tenth_beyond_the_hand_is_rolled_and_every_note_played(ev, tmp_path):
     chord: F#3 is struck a little after the others (the fingering rolls the chord; it
     used to leave F#3 out), by its planned finger on its key, with no key down without a
     note and no pad in a key."""
-    import bpy
-
     from midi_builder import notes, track, write
-    from piano_anim.blender import performance
     from piano_anim.fingering.planner import ROLL_DELAY
 
     right = track(notes([(69, 0, 480), (74, 480, 960)] + [(p, 960, 1920) for p in (62, 66, 69, 74)]), "Right")
     left = track(notes([(50, 0, 480), (57, 480, 960)] + [(p, 960, 1920) for p in (38, 45, 54)]), "Left")
-    path = write(tmp_path / "tenth.mid", [right, left])  # 120 bpm: 480 ticks a half second
-    bpy.ops.wm.read_homefile(use_empty=True)
-    result = performance.load(bpy.context, str(path), verbose=False)
-    record = json.loads(bpy.data.texts[performance.TEXT_JSON].as_string())
+    result, record = ev.animate_file(write(tmp_path / "tenth.mid", [right, left]))  # 120 bpm: 480 ticks a half second
     f_sharp = [n for n in record["notes"] if n["pitch"] == 54]
     assert [(n["start_s"], n["end_s"], n["finger"]) for n in f_sharp] == [(1.0 + ROLL_DELAY, 2.0, 1)]
     assert any("F#3 at 1.000 s: rolled" in w for w in result.warnings)
@@ -196,17 +183,11 @@ def test_notes_moved_to_the_other_hand_are_played_by_it(ev, tmp_path):
     """Seven notes in the right hand at once, the left hand free: the lowest go to the
     left hand, and the .blend's plan gives them that hand and its finger (it gave them
     the right hand and no finger), played correctly in the evaluated scene."""
-    import bpy
-
     from midi_builder import notes, track, write
-    from piano_anim.blender import performance
 
     right = track(notes([(p, 0, 960) for p in (55, 59, 62, 65, 67, 71, 74)]), "Right")
     left = track(notes([(36, 1440, 1920)]), "Left")
-    path = write(tmp_path / "seven.mid", [right, left])
-    bpy.ops.wm.read_homefile(use_empty=True)
-    result = performance.load(bpy.context, str(path), verbose=False)
-    record = json.loads(bpy.data.texts[performance.TEXT_JSON].as_string())
+    result, record = ev.animate_file(write(tmp_path / "seven.mid", [right, left]))
     hands = {n["pitch"]: (n["hand"], n["finger"]) for n in record["notes"] if n["start_s"] == 0.0}
     moved = {p for p, (hand, _) in hands.items() if hand == "L"}
     assert moved and moved <= {55, 59, 62} and all(f > 0 for _, f in hands.values()), hands
