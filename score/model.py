@@ -19,6 +19,7 @@ class Note:
     hand: Hand
     track: int  # index of the source track in the file
     channel: int  # 0-based MIDI channel
+    finger: int = 0  # written in the score or fixed by the user (1 thumb .. 5 little); 0: the planner chooses
 
     @property
     def duration(self) -> float:
