@@ -14,14 +14,16 @@ Once a performance is in the file: ``PIANO_OT_set_view`` (``piano.set_view``, Vi
 Cameras > Piano View and the panel's view buttons) re-frames the Piano Camera from another
 view (``blender.views``) and makes it the scene camera; ``PIANO_OT_finger_numbers``
 (``piano.finger_numbers``, the panel's checkbox and Object > Animation) shows or hides the
-finger numbers (``blender.finger_numbers``).
+finger numbers (``blender.finger_numbers``); ``PIANO_OT_export_performance``
+(``piano.export_performance``, File > Export > Piano Performance (.glb/.gltf/.fbx) and the
+panel's Export button) writes it to glTF or FBX (``blender.export``).
 """
 
 import logging
 
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
-from bpy_extras.io_utils import ImportHelper
+from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..assets.hand_size import MAX_SPAN_CM, MIN_SPAN_CM, PRESETS, REFERENCE_SPAN_CM
 from .view_presets import DEFAULT_VIEW, VIEWS
@@ -241,6 +243,7 @@ class PIANO_PT_animate_from_midi(bpy.types.Panel):
             sound = strips[0].sound if strips and getattr(strips[0], "sound", None) else None
             col.label(text=f"Sound: {bpy.path.basename(sound.filepath)}" if sound else "Sound: none", icon="SPEAKER")
             _draw_view_and_numbers(layout, coll)
+            layout.operator(PIANO_OT_export_performance.bl_idname, text="Export...", icon="EXPORT")
 
 
 def _draw_view_and_numbers(layout, coll):
@@ -327,6 +330,73 @@ class PIANO_OT_finger_numbers(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class PIANO_OT_export_performance(bpy.types.Operator, ExportHelper):
+    """Export the piano performance (hands, arms, keys and pedals, one animation) to glTF 2.0 or FBX"""
+
+    bl_idname = "piano.export_performance"
+    bl_label = "Export Piano Performance"
+    bl_options = {"REGISTER"}
+
+    filename_ext = ".glb"
+    filter_glob: StringProperty(default="*.glb;*.gltf;*.fbx", options={"HIDDEN"})
+    file_format: EnumProperty(
+        name="Format",
+        items=(
+            (".glb", "glTF Binary (.glb)", "One file, for game engines and the web"),
+            (".gltf", "glTF Separate (.gltf + .bin)", "JSON with the data in a .bin beside it"),
+            (".fbx", "FBX (.fbx)", "For other 3D packages"),
+        ),
+        default=".glb",
+        description="File format (the file's extension follows it)",
+    )
+    samples_per_frame: IntProperty(
+        name="Samples per Frame",
+        default=1,
+        min=1,
+        max=8,
+        description="How often a frame the animation is sampled (more: keys and pads closer between frames, "
+        "a larger file)",
+    )
+    scenery: BoolProperty(name="Piano Case and Bench", default=True, description="Also the piano's case and the bench")
+
+    def check(self, context):
+        """The file name's extension follows the chosen format (glTF's exporter does the same)."""
+        self.filename_ext = self.file_format
+        return ExportHelper.check(self, context)
+
+    def invoke(self, context, event):
+        if bpy.app.background:  # no file browser without a UI: run (an empty path is an error)
+            return self.execute(context)
+        from . import export
+
+        self.filename_ext = self.file_format
+        if not self.filepath:  # named after the piece (ExportHelper would name it after the .blend)
+            try:
+                self.filepath = export.piece_name(export.performance_objects(context.scene)) + self.file_format
+            except export.ExportError:
+                pass
+        return ExportHelper.invoke(self, context, event)
+
+    def execute(self, context):
+        from . import export
+
+        if not self.filepath:
+            self.report({"ERROR"}, "Export Piano Performance: no file given")
+            return {"CANCELLED"}
+        try:
+            result = export.export_performance(
+                context, self.filepath, samples_per_frame=self.samples_per_frame, scenery=self.scenery
+            )
+        except export.ExportError as exc:
+            self.report({"ERROR"}, f"Export Piano Performance: {exc}")
+            return {"CANCELLED"}
+        except OSError as exc:
+            self.report({"ERROR"}, f"Export Piano Performance: cannot write {self.filepath}: {exc}")
+            return {"CANCELLED"}
+        self.report({"INFO"}, result.summary())
+        return {"FINISHED"}
+
+
 class PIANO_FH_midi(bpy.types.FileHandler):
     bl_idname = "PIANO_FH_midi"
     bl_label = "Animate from MIDI"
@@ -340,6 +410,10 @@ class PIANO_FH_midi(bpy.types.FileHandler):
 
 def menu_func_import(self, context):
     self.layout.operator(PIANO_OT_animate_from_midi.bl_idname, text="Piano Performance from MIDI (.mid)")
+
+
+def menu_func_export(self, context):
+    self.layout.operator(PIANO_OT_export_performance.bl_idname, text="Piano Performance (.glb/.gltf/.fbx)")
 
 
 def menu_func_animation(self, context):
@@ -357,11 +431,13 @@ CLASSES = (
     PIANO_OT_animate_from_midi,
     PIANO_OT_set_view,
     PIANO_OT_finger_numbers,
+    PIANO_OT_export_performance,
     PIANO_PT_animate_from_midi,
     PIANO_FH_midi,
 )
 MENUS = (
     ("TOPBAR_MT_file_import", menu_func_import),
+    ("TOPBAR_MT_file_export", menu_func_export),
     ("VIEW3D_MT_object_animation", menu_func_animation),
     ("VIEW3D_MT_view_cameras", menu_func_view),
 )
