@@ -16,6 +16,7 @@ from .score import PianoAnimError
 
 # extension -> (Blender's exporter, its format option)
 FORMATS = {".glb": ("gltf", "GLB"), ".gltf": ("gltf", "GLTF_SEPARATE"), ".fbx": ("fbx", None)}
+MAX_SAMPLES_PER_FRAME = 8
 
 GLB_MAGIC = b"glTF"
 CHUNK_JSON = 0x4E4F534A
@@ -37,6 +38,13 @@ def export_format(filepath) -> tuple:
     if ext not in FORMATS:
         raise ExportError(f"cannot export to {ext or 'a file without extension'!r}: use one of {', '.join(FORMATS)}")
     return FORMATS[ext]
+
+
+def check_samples_per_frame(samples) -> int:
+    """How often a frame the animation is sampled: 1 to MAX_SAMPLES_PER_FRAME."""
+    if not (isinstance(samples, int) and 1 <= samples <= MAX_SAMPLES_PER_FRAME):
+        raise ExportError(f"samples a frame must be 1 to {MAX_SAMPLES_PER_FRAME}, not {samples!r}")
+    return samples
 
 
 def _split_glb(data: bytes):

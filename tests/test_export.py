@@ -145,10 +145,14 @@ def test_glb_is_one_clip_named_after_the_piece_without_redundant_channels(origin
     assert {"Hand.R.Mesh", "Hand.L.Mesh"} <= {names[i] for i in range(len(names)) if "skin" in doc["nodes"][i]}
 
 
+@pytest.mark.smoke
 def test_glb_round_trip_matches_the_scene(original, addon):
     bpy = addon
     imported = _import(bpy, original, "glb")
-    assert len(bpy.data.actions) == 1  # one clip: one action (a slot per object)
+    # one clip: one action with a slot per object (Blender 4.4+), or one action per object of it
+    assert all(a.name.startswith("quarters") for a in bpy.data.actions)
+    if "slots" in bpy.types.Action.bl_rna.properties:
+        assert len(bpy.data.actions) == 1
     tips, angle = _check(bpy, original, imported, "frames")
     print(f"glb, every frame: pads {tips * 1000:.4f} mm, keys {angle:.5f} deg")
     assert tips < TIP_TOLERANCE and angle < KEY_TOLERANCE
@@ -183,3 +187,156 @@ def test_fbx_round_trip_has_the_armatures_and_an_action_and_matches(original, ad
     tips, angle = _check(bpy, original, imported, "frames")
     print(f"fbx, every frame: pads {tips * 1000:.4f} mm, keys {angle:.5f} deg")
     assert tips < TIP_TOLERANCE and angle < KEY_TOLERANCE
+
+
+def _scene_state(bpy):
+    layer = bpy.context.view_layer
+    sc = bpy.context.scene
+    r = sc.render
+    body = bpy.data.objects.get("Pianist.Body")
+    return {
+        "selected": sorted(o.name for o in layer.objects if o.select_get()),
+        "active": layer.objects.active.name if layer.objects.active else None,
+        "frames": (sc.frame_current, sc.frame_start, sc.frame_end),
+        "time": (r.fps, r.fps_base, r.frame_map_old, r.frame_map_new),
+        "scene": sc.name,
+        "body": [m.object.name for m in body.modifiers if m.type == "ARMATURE"] if body else None,
+        "objects": sorted(o.name for o in bpy.data.objects),
+        "actions": sorted(a.name for a in bpy.data.actions),
+    }
+
+
+@pytest.fixture
+def performed(addon, small):
+    """The small piece animated, with a cube of the user's selected and active."""
+    bpy = addon
+    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.piano.animate_from_midi(filepath=str(small), sound=False)
+    cube = bpy.data.objects.new("UserCube", bpy.data.meshes.new("UserMesh"))
+    bpy.context.scene.collection.objects.link(cube)
+    cube.select_set(True)
+    bpy.context.view_layer.objects.active = cube
+    bpy.context.scene.frame_set(7)
+    return bpy
+
+
+def test_export_leaves_the_scene_as_it_was(performed, tmp_path):
+    bpy = performed
+    before = _scene_state(bpy)
+    assert before["body"] == ["Hand.R", "Hand.L"]  # the body leans with both shoulders (exported at rest)
+    for name, samples in (("x.glb", 3), ("x.gltf", 1), ("x.fbx", 2)):
+        assert bpy.ops.piano.export_performance(filepath=str(tmp_path / name), samples_per_frame=samples) == {
+            "FINISHED"
+        }
+        assert _scene_state(bpy) == before, name
+    assert (tmp_path / "x.bin").is_file()  # .gltf: its buffer beside it
+    from piano_anim.export_files import read_json
+
+    assert [a["name"] for a in read_json(tmp_path / "x.gltf")["animations"]] == ["small"]
+
+
+def test_objects_not_shown_are_a_clear_error_and_the_scene_stays(performed, tmp_path):
+    bpy = performed
+    bpy.data.objects["Hand.L"].hide_set(True)
+    before = _scene_state(bpy)
+    with pytest.raises(RuntimeError, match="show these objects.*Hand.L"):
+        bpy.ops.piano.export_performance(filepath=str(tmp_path / "x.glb"))
+    assert _scene_state(bpy) == before
+    assert not (tmp_path / "x.glb").exists()
+
+
+def test_unknown_extension_and_nothing_to_export_are_clear_errors(addon, tmp_path):
+    bpy = addon
+    bpy.ops.wm.read_homefile(use_empty=True)
+    with pytest.raises(RuntimeError, match=r"cannot export to '\.obj': use one of \.glb, \.gltf, \.fbx"):
+        bpy.ops.piano.export_performance(filepath=str(tmp_path / "x.obj"))
+    with pytest.raises(RuntimeError, match="no piano performance in this file"):
+        bpy.ops.piano.export_performance(filepath=str(tmp_path / "x.glb"))
+    from piano_anim.blender import scene
+
+    scene.build_scene("M")  # the piano and hands, never animated: still nothing to export
+    with pytest.raises(RuntimeError, match="no piano performance in this file"):
+        bpy.ops.piano.export_performance(filepath=str(tmp_path / "x.fbx"))
+    assert not list(tmp_path.iterdir())
+
+
+def test_export_is_in_the_file_menu_and_the_panel(addon):
+    from piano_anim.blender import addon as ui
+
+    bpy = addon
+    assert hasattr(bpy.types, "PIANO_OT_export_performance")
+    assert ("TOPBAR_MT_file_export", ui.menu_func_export) in ui.MENUS
+    assert ui.PIANO_OT_export_performance.bl_options == {"REGISTER"}
+
+
+def test_command_line_export(small, tmp_path):
+    import subprocess
+    import sys
+
+    from piano_anim.export_files import read_json
+
+    out = tmp_path / "small.glb"
+    argv = ["animate", str(small), "-o", str(tmp_path / "small.blend"), "--no-audio", "--no-optimise"]
+    proc = subprocess.run(
+        [sys.executable, "-m", "piano_anim.cli", *argv, "--export", str(out)], capture_output=True, text=True
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "Exported small.glb" in proc.stdout
+    assert [a["name"] for a in read_json(out)["animations"]] == ["small"]
+    for bad, message in (("x.obj", "cannot export to '.obj'"), ("x.fbx --export-samples 0", "samples a frame")):
+        proc = subprocess.run(
+            [sys.executable, "-m", "piano_anim.cli", *argv, "--export", *bad.split()], capture_output=True, text=True
+        )
+        assert proc.returncode == 2 and message in proc.stderr, proc.stderr
+        assert proc.stderr.count("\n") == 1
+
+
+def test_a_missing_exporter_is_enabled_or_a_clear_error(performed, tmp_path, monkeypatch):
+    import addon_utils
+
+    from piano_anim.blender import export
+
+    bpy = performed
+    addon_utils.disable("io_scene_gltf2", default_set=False)
+    try:
+        assert not hasattr(bpy.types, "EXPORT_SCENE_OT_gltf")
+        export.export_performance(bpy.context, tmp_path / "x.glb")  # the add-on enabled again
+        assert (tmp_path / "x.glb").is_file()
+    finally:
+        addon_utils.enable("io_scene_gltf2", default_set=False)
+    monkeypatch.setitem(export.EXPORTERS, "fbx", ("EXPORT_SCENE_OT_nothing", "io_no_such_addon", "FBX format"))
+    with pytest.raises(export.ExportError, match="FBX format exporter is missing: enable the add-on"):
+        export.export_performance(bpy.context, tmp_path / "x.fbx")
+
+
+def test_another_armature_performs_in_place_of_the_hands(performed, tmp_path):
+    """The slot of a character's armature: it and the mesh it deforms go, with the keys."""
+    from piano_anim.blender import export
+    from piano_anim.export_files import read_json
+
+    bpy = performed
+    arm = bpy.data.objects.new("Character", bpy.data.armatures.new("Character"))
+    bpy.context.scene.collection.objects.link(arm)
+    bpy.context.view_layer.objects.active = arm
+    bpy.ops.object.mode_set(mode="EDIT")
+    bone = arm.data.edit_bones.new("spine")
+    bone.head, bone.tail = (0, -0.4, 0.5), (0, -0.4, 0.9)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    pb = arm.pose.bones["spine"]
+    for frame, angle in ((1, 0.0), (20, 0.3)):
+        pb.rotation_quaternion = (1, angle, 0, 0)
+        pb.keyframe_insert("rotation_quaternion", frame=frame)
+    body = bpy.data.objects.new("CharacterBody", bpy.data.meshes.new("CharacterBody"))
+    body.data.from_pydata([(0, -0.4, 0.5), (0, -0.4, 0.9), (0.1, -0.4, 0.7)], [], [(0, 1, 2)])
+    body.vertex_groups.new(name="spine").add([0, 1, 2], 1.0, "REPLACE")
+    body.modifiers.new("Armature", "ARMATURE").object = arm
+    body.parent = arm
+    bpy.context.scene.collection.objects.link(body)
+    result = export.export_performance(bpy.context, tmp_path / "c.glb", armatures=[arm], scenery=False)
+    doc = read_json(result.filepath)
+    names = [n.get("name", "") for n in doc["nodes"]]
+    assert {"Character", "CharacterBody", "spine", "Key.060"} <= set(names)
+    assert not {"Hand.R", "Hand.L", "Hand.R.Mesh", "Piano.Case"} & set(names)
+    assert len(doc["animations"]) == 1
+    animated = {names[c["target"]["node"]] for c in doc["animations"][0]["channels"]}
+    assert "spine" in animated and "Key.060" in animated

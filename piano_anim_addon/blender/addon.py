@@ -26,6 +26,7 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, St
 from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..assets.hand_size import MAX_SPAN_CM, MIN_SPAN_CM, PRESETS, REFERENCE_SPAN_CM
+from ..export_files import MAX_SAMPLES_PER_FRAME
 from .view_presets import DEFAULT_VIEW, VIEWS
 
 log = logging.getLogger(__name__)
@@ -353,7 +354,7 @@ class PIANO_OT_export_performance(bpy.types.Operator, ExportHelper):
         name="Samples per Frame",
         default=1,
         min=1,
-        max=8,
+        max=MAX_SAMPLES_PER_FRAME,
         description="How often a frame the animation is sampled (more: keys and pads closer between frames, "
         "a larger file)",
     )

@@ -24,6 +24,18 @@ def add_animation_arguments(parser, output_help):
     parser.add_argument(
         "--soundfont", metavar="FILE.sf2", help="play the notes on this SoundFont 2 file (default: the bundled piano)"
     )
+    parser.add_argument(
+        "--export",
+        metavar="OUT.glb|OUT.fbx",
+        help="also export the performance (hands, arms, keys, pedals: one animation) to glTF (.glb, .gltf) or FBX",
+    )
+    parser.add_argument(
+        "--export-samples",
+        type=int,
+        default=1,
+        metavar="N",
+        help="samples a frame of the exported animation (default 1; more: closer between frames, larger)",
+    )
 
 
 def add_arguments(parser):
@@ -35,6 +47,26 @@ def check_sound_font(args):
 
     if args.soundfont and not os.path.isfile(args.soundfont):
         raise OptionsError(f"no such sound font: {args.soundfont}")
+
+
+def check_export(args):
+    """An --export the exporter cannot write fails before the work."""
+    if args.export:
+        from ..export_files import check_samples_per_frame, export_format
+
+        export_format(args.export)
+        check_samples_per_frame(args.export_samples)
+
+
+def export(args):
+    """The animated scene exported to --export, if given (blender.export)."""
+    if args.export:
+        import bpy
+
+        from ..blender.export import export_performance
+
+        result = export_performance(bpy.context, args.export, samples_per_frame=args.export_samples)
+        print(result.summary())
 
 
 def animate(args, sound_file):
@@ -76,6 +108,7 @@ def run(args) -> int:
     if not args.output.lower().endswith(".blend"):
         raise OptionsError(f"the output must be a .blend file, not {args.output!r}")
     check_sound_font(args)
+    check_export(args)
     out = os.path.abspath(args.output)
     result = animate(args, os.path.splitext(out)[0] + ".piano.wav")  # beside the .blend, found when it is opened
     import bpy
@@ -85,4 +118,5 @@ def run(args) -> int:
     print(f"{result.summary()}")
     log_notices(result.warnings, "in the .blend's piano_performance.json (notices)")
     print(f"saved {out}" + (f" and its sound {result.audio.path}" if result.audio is not None else ""))
+    export(args)
     return 0

@@ -4,7 +4,8 @@ Starts from an empty file, animates with ``blender.performance.load`` (the perfo
 sound synthesised into a sound strip unless ``--no-audio``), renders with
 ``blender.render`` and shows one progress line (frames done, frames per second, time
 left) instead of Blender's line a frame. scripts/render_midi.py runs the same from
-``blender -b --python``.
+``blender -b --python``. ``--export OUT.glb|OUT.fbx`` also writes the whole performance to
+glTF or FBX (``blender.export``), whatever ``--frames`` renders.
 """
 
 import argparse
@@ -13,7 +14,7 @@ import sys
 import tempfile
 import time
 
-from .animate import add_animation_arguments, animate, check_sound_font
+from .animate import add_animation_arguments, animate, check_export, check_sound_font, export
 
 HELP = "animate a MIDI file and render it to an MP4 video (H.264, with the performance's sound)"
 ENGINES = ("workbench", "cycles", "eevee")
@@ -105,6 +106,7 @@ def run(args) -> int:
     if args.blend and not args.blend.lower().endswith(".blend"):
         raise OptionsError(f"--blend must name a .blend file, not {args.blend!r}")
     check_sound_font(args)
+    check_export(args)
 
     size = args.resolution or (PREVIEW_SIZE if args.preview else FULL_SIZE)
     aa = args.aa or ("FXAA" if args.preview else "8")
@@ -122,6 +124,7 @@ def run(args) -> int:
         from ..blender import render
 
         scene = bpy.context.scene
+        export(args)  # the whole performance, whatever --frames renders
         if args.frames:
             scene.frame_end = min(scene.frame_end, scene.frame_start + args.frames - 1)
         render.setup_video(scene, size, engine, samples=args.samples, aa=aa, audio=result.audio is not None)
