@@ -184,6 +184,8 @@ def test_fbx_round_trip_has_the_armatures_and_an_action_and_matches(original, ad
     arms = imported[0]
     assert set(arms) == {"R", "L"}
     assert all(a.animation_data is not None and a.animation_data.action is not None for a in arms.values())
+    assert original["files"]["fbx"].clip == "quarters"
+    assert all(a.animation_data.action.name.endswith("|quarters") for a in arms.values())  # the take's name
     tips, angle = _check(bpy, original, imported, "frames")
     print(f"fbx, every frame: pads {tips * 1000:.4f} mm, keys {angle:.5f} deg")
     assert tips < TIP_TOLERANCE and angle < KEY_TOLERANCE

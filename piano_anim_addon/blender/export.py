@@ -13,8 +13,9 @@ every armature and key in one clip), not split by object; deform bones only (the
 targets, poles and spread bones are baked into them); constant channels dropped; the
 clip renamed afterwards (``export_files``), as the exporter names it after the scene; its
 time 0 is the scene's first frame, the music's time 0. FBX: one take, the scene's frame
-range baked the same way (named after the scene; its times are the frames' own, frame 1
-at 1/fps, and Blender's FBX importer adds its ``anim_offset`` of 1 frame).
+range baked the same way, named after the piece too (the scene renamed while it is
+written); its times are the frames' own, frame 1 at 1/fps (Blender's FBX importer adds
+its ``anim_offset`` of 1 frame).
 
 Sampling: once a frame by default. A key goes down in about a frame, so between samples
 a game engine interpolates; ``samples_per_frame`` > 1 samples finer: glTF through the
@@ -163,6 +164,18 @@ def _detached(modifiers):
 
 
 @contextmanager
+def _renamed(scene, name):
+    """The scene named ``name`` while the block runs (FBX names its take after the scene);
+    yields the name it got (Blender adds a number if another scene has it)."""
+    saved = scene.name
+    try:
+        scene.name = name
+        yield scene.name
+    finally:
+        scene.name = saved
+
+
+@contextmanager
 def _time_stretched(scene, factor):
     """``factor`` scene frames a frame of the performance (1: as it is)."""
     r = scene.render
@@ -254,15 +267,14 @@ def export_performance(
             if kind == "gltf":
                 _export_gltf(operator, filepath, file_format, samples, scene)
             else:
-                _export_fbx(operator, filepath, samples)
+                with _renamed(scene, clip) as clip:
+                    _export_fbx(operator, filepath, samples)
     except RuntimeError as exc:  # the exporter reported an error
         raise ExportError(f"Blender's exporter failed: {exc}") from None
     finally:
         scene.frame_set(frame)
     if kind == "gltf":
         rename_animations(filepath, clip)
-    else:
-        clip = scene.name
     result = ExportResult(
         filepath,
         kind,
