@@ -1,4 +1,4 @@
-"""MIDI file -> everything the Blender layer writes, without Blender: the one place the
+"""MIDI file or MusicXML score -> everything the Blender layer writes, without Blender: the one place the
 pure stages run, in order.
 
     score (load_performance, then the tempo scale) -> fingering (plan_performance)
@@ -41,8 +41,8 @@ STAGES = ("MIDI", "fingering", "poses", "motion")
 class Options:
     """How to animate a file. ``hand_size``: S, M, L, a span in cm or a HandSize (a
     HandSize once made); ``fps``: the frame rate the motion is sampled for;
-    ``tempo_scale``: 2 plays twice as fast; ``hands`` / ``tracks`` / ``chord_tolerance``:
-    as ``score.importer.parse_import_options`` reads them; ``optimise_poses`` False skips
+    ``tempo_scale``: 2 plays twice as fast; ``hands`` / ``tracks`` / ``chord_tolerance`` /
+    ``fingers`` (fixed fingers): as ``score.importer.parse_import_options`` reads them; ``optimise_poses`` False skips
     the key-pose optimisation (paper section 5): faster, for previews."""
 
     hand_size: HandSize | str | float = "M"
@@ -52,6 +52,7 @@ class Options:
     tracks: str = ""
     chord_tolerance: float = CHORD_TOLERANCE
     optimise_poses: bool = True
+    fingers: str = ""
     import_options: ImportOptions = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -63,7 +64,9 @@ class Options:
             )
         # frozen: the resolved values are set once, here
         object.__setattr__(self, "hand_size", hand_size(self.hand_size))
-        object.__setattr__(self, "import_options", parse_import_options(self.hands, self.tracks, self.chord_tolerance))
+        object.__setattr__(
+            self, "import_options", parse_import_options(self.hands, self.tracks, self.chord_tolerance, self.fingers)
+        )
 
 
 @dataclass(frozen=True)
@@ -126,9 +129,10 @@ def _stage(name, timings, progress):
 def run(
     path, options: Options | None = None, progress: Callable[[str], object] | None = None, until: str = "motion"
 ) -> PipelineResult:
-    """Every pure stage for the MIDI file ``path``, up to and including ``until`` (one of
+    """Every pure stage for the MIDI file or MusicXML score ``path``, up to and including ``until`` (one of
     STAGES; the results of later stages are None). ``progress(stage)`` is called as each
-    stage begins. Raises score.MidiImportError for a file that cannot be played."""
+    stage begins. Raises score.MidiImportError (score.ScoreImportError for a score) for a
+    file that cannot be played."""
     options = options or Options()
     timings: dict[str, float] = {}
     with _stage("MIDI", timings, progress):

@@ -31,3 +31,39 @@ HOME_PULL = 0.02  # per semitone from home: a weak pull, a tie-breaker
 # No real performance strikes this many keys in one tick or holds this many notes in all.
 MAX_ONSETS_PER_TICK = 1000
 MAX_NOTES = 2_000_000
+
+# --- MusicXML (musicxml, musicxml_import) -------------------------------------------------
+# A score's notes carry no velocity: mf until a dynamic says otherwise (MuseScore plays mf at 80).
+DEFAULT_VELOCITY = 80
+# Velocity of each dynamic mark: MuseScore's playback values (ppp 16 .. fff 126); marks
+# beyond those clamp to 1 and 127. The accents (sf, fz...) sound on their own beat only.
+DYNAMICS_VELOCITY = {
+    "pppppp": 1, "ppppp": 5, "pppp": 10, "ppp": 16, "pp": 33, "p": 49, "mp": 64,
+    "mf": 80, "f": 96, "ff": 112, "fff": 126, "ffff": 127, "fffff": 127, "ffffff": 127,
+    "n": 1, "pf": 49,
+}  # fmt: skip
+ACCENT_VELOCITY = {"sf": 112, "sfz": 112, "sffz": 126, "fz": 112, "rf": 96, "rfz": 96, "sfzp": 112}
+# An accent then a level: fp sounds f on its beat, then p.
+ACCENT_THEN = {"fp": ("f", "p"), "sfp": ("sf", "p"), "sfpp": ("sf", "pp")}
+# MusicXML's <sound dynamics="..."> is a percentage of forte, which is velocity 90 (MusicXML spec).
+FORTE_VELOCITY = 90
+# Grace notes: each lasts this long (a quick acciaccatura, estimate) and never less than
+# GRACE_MIN (a key needs about 40 ms to go down and up; estimate, as the motion's key timing);
+# one on the beat (no slash) takes at most half its principal.
+GRACE_SECONDS = 0.070
+GRACE_MIN = 0.040
+# An <arpeggiate/> chord is rolled with onsets this far apart (a quick arpeggiando, estimate
+# within 30-50 ms), bottom-up unless marked down; at most ROLL_TOLERANCE * 0.9 from its
+# first note to its last, so that score.chords still sees one rolled chord.
+ARPEGGIO_STEP = 0.035
+# A <pedal type="change"/>: the pedal rises at the mark and goes down again this much later
+# (legato pedalling: down again once the new notes sound; estimate).
+PEDAL_CHANGE_GAP = 0.080
+# Guards: no score is this big (uncompressed), and a .mxl member may expand at most this much.
+MAX_SCORE_BYTES = 256 * 1024 * 1024
+MAX_REPEAT_EXPANSION = 50  # measures played at most this many times the measures written
+
+# --- Fixed fingers (fixes) ----------------------------------------------------------------
+# A fixed finger's time finds the note of its pitch struck this close to it (s): PIG and
+# inspect print onsets to the microsecond, a user reading a piano roll is near enough.
+FIX_TOLERANCE = 0.05

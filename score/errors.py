@@ -15,3 +15,7 @@ class OptionsError(PianoAnimError, ValueError):
     """An option with a value piano-anim cannot use (hand size, frame rate, tempo scale,
     hands or tracks, an output file's extension). A ValueError too, for callers that
     catch those."""
+
+
+class ScoreImportError(PianoAnimError):
+    """A MusicXML score that cannot be turned into a piano performance; the message says why."""

@@ -1,4 +1,5 @@
-"""MIDI file -> Performance: filter to piano notes, assign hands, group chords."""
+"""MIDI file (or MusicXML score, through musicxml_import) -> Performance: filter to piano
+notes, assign hands, group chords, apply the user's fixed fingers."""
 
 import re
 from bisect import bisect_left, bisect_right
@@ -12,8 +13,9 @@ from ..assets.keyboard import HIGHEST_PITCH, LOWEST_PITCH, MIDDLE_C, pitch_name
 from .chords import group_chords
 from .constants import CHORD_TOLERANCE, ROLL_TOLERANCE, UNISON_CONTEXT
 from .errors import MidiImportError, OptionsError
+from .fixes import FingerFix, apply_fixes
 from .hand_split import split_hands
-from .model import HANDS, Chord, Note, Notice, Pedal, PedalInterval, Performance, TrackInfo
+from .model import HANDS, Chord, Hand, Note, Notice, Pedal, PedalInterval, Performance, TrackInfo
 from .smf import DRUM_CHANNEL, PIANO_PROGRAMS, read_smf
 
 _RIGHT_NAME = re.compile(r"(^|[^a-z])(right|rh|r\.?h\.?|treble|piano\s*r|rechts|droite|upper)([^a-z]|$)", re.I)
@@ -25,13 +27,16 @@ class ImportOptions:
     """How to read a file. ``hands`` overrides the file: ((kind, number, hand), ...) with
     kind "track" or "channel" (numbers as ``inspect`` prints them: tracks from 0, channels
     from 1); ``split_pitch`` sends notes at or above it to the right hand; ``tracks``
-    keeps only these tracks and admits their notes whatever their program."""
+    keeps only these tracks and admits their notes whatever their program; ``fingers``
+    fixes the finger (and hand) of single notes (see parse_fixes). For a MusicXML score
+    a track is a part (from 1) and a channel a staff (counting every part's staves from 1)."""
 
     hands: tuple[tuple[str, int, str], ...] = ()
     split_pitch: int | None = None
     tracks: tuple[int, ...] | None = None
     chord_tolerance: float = CHORD_TOLERANCE
     roll_tolerance: float = ROLL_TOLERANCE
+    fingers: tuple[FingerFix, ...] = ()
 
 
 def parse_hands(spec: str) -> dict:
@@ -50,10 +55,29 @@ def parse_hands(spec: str) -> dict:
     return {"hands": tuple(items)}
 
 
-def parse_import_options(hands="", tracks="", chord_tolerance=CHORD_TOLERANCE) -> ImportOptions:
+_FIX = re.compile(r"(?:([RLrl]):)?([^@=]+)@([0-9.]+)=([1-5])")
+
+
+def parse_fixes(spec: str) -> tuple[FingerFix, ...]:
+    """'R:C4@0.5=1,L:48@1.5=5' (hand optional, pitch a MIDI number or a name, the onset in
+    seconds as the file plays it before any tempo scale, the finger 1 thumb .. 5 little)."""
+    fixes = []
+    for part in filter(None, (p.strip() for p in spec.split(","))):
+        m = _FIX.fullmatch(part.replace(" ", ""))
+        if not m:
+            raise OptionsError(f"bad fixed finger {part!r}: expected [R:|L:]PITCH@SECONDS=FINGER, such as R:C4@1.5=1")
+        hand: Hand | None = "R" if m[1] in ("R", "r") else "L" if m[1] else None
+        fixes.append(FingerFix(hand, parse_pitch(m[2]), float(m[3]), int(m[4]), part))
+    return tuple(fixes)
+
+
+def parse_import_options(hands="", tracks="", chord_tolerance=CHORD_TOLERANCE, fingers="") -> ImportOptions:
     """ImportOptions from the text of the options: ``hands`` (see parse_hands),
-    ``tracks`` ('1,2'; spaces allowed) and ``chord_tolerance`` (s). Empty text: not given."""
+    ``tracks`` ('1,2'; spaces allowed), ``chord_tolerance`` (s) and ``fingers`` (see
+    parse_fixes). Empty text: not given."""
     fields = parse_hands(hands) if hands and hands.strip() else {}
+    if fingers and fingers.strip():
+        fields["fingers"] = parse_fixes(fingers)
     if tracks and tracks.strip():
         try:
             fields["tracks"] = tuple(int(t) for t in tracks.split(",") if t.strip())
@@ -170,6 +194,7 @@ def merge_unisons(notes, tolerance) -> tuple[list[Note], int]:
                 hand,
                 keep.track,
                 keep.channel,
+                keep.finger or (n.finger if keep is first else first.finger),
             )
             merged += 1
             continue
@@ -188,11 +213,25 @@ def _merge_intervals(intervals):
     return merged
 
 
-def load_performance(path, options: ImportOptions = ImportOptions()) -> Performance:
-    """Read a type 0 or 1 MIDI file into a hand-assigned Performance.
+def out_of_range_notice(out_of_range: Counter) -> Notice:
+    names = ", ".join(f"{pitch_name(p)} (MIDI {p}) x{c}" for p, c in sorted(out_of_range.items()))
+    count = sum(out_of_range.values())
+    return Notice("out_of_range", f"{count} notes outside A0-C8 skipped: {names}", count)
 
-    Raises MidiImportError with a message for the user when the file cannot give one.
+
+def load_performance(path, options: ImportOptions = ImportOptions()) -> Performance:
+    """Read a type 0 or 1 MIDI file, or a MusicXML score (.musicxml, .xml, .mxl: by the
+    file's content, musicxml.is_musicxml), into a hand-assigned Performance.
+
+    Raises MidiImportError (musicxml.ScoreImportError for a score) with a message for the
+    user when the file cannot give one.
     """
+    from .musicxml import is_musicxml
+
+    if is_musicxml(path):
+        from .musicxml_import import load_score
+
+        return load_score(path, options).performance
     raw = read_smf(path)
     notices: list[Notice] = []
     program_at = _program_lookup(raw.programs)
@@ -244,14 +283,7 @@ def load_performance(path, options: ImportOptions = ImportOptions()) -> Performa
             name = raw.track_names[track] or "unnamed"
             notices.append(Notice("ignored", f"track {track} ({name}): {count} notes ignored: {reason}", count))
     if out_of_range:
-        names = ", ".join(f"{pitch_name(p)} (MIDI {p}) x{c}" for p, c in sorted(out_of_range.items()))
-        notices.append(
-            Notice(
-                "out_of_range",
-                f"{sum(out_of_range.values())} notes outside A0-C8 skipped: {names}",
-                sum(out_of_range.values()),
-            )
-        )
+        notices.append(out_of_range_notice(out_of_range))
     if not kept:
         why = "; ".join(n.message for n in notices) or "the file has no notes"
         raise MidiImportError(f"{path} has no piano notes to play ({why})")
@@ -277,6 +309,32 @@ def load_performance(path, options: ImportOptions = ImportOptions()) -> Performa
         ),
         key=lambda n: (n.start, n.pitch, n.hand),
     )
+    # Pedals count on the channels that play piano notes, from whichever track sends them.
+    piano_channels = {n.channel for n in kept}
+    played = [p for p in raw.pedals if p.channel in piano_channels]
+    seconds = raw.to_seconds([t for p in played for t in (p.start_tick, p.end_tick)])
+    pedal_spans: dict[Pedal, list] = {}
+    for i, p in enumerate(played):
+        pedal_spans.setdefault(p.pedal, []).append((float(seconds[2 * i]), float(seconds[2 * i + 1])))
+    return finish_performance(
+        notes,
+        pedal_spans,
+        {t: (raw.track_names[t], "; ".join(ignored[t])) for t in range(n_tracks)},
+        notices,
+        options,
+        tempo_map=raw.tempo_map,
+        hand_source=hand_source,
+        source=str(path),
+        ticks_per_beat=raw.ticks_per_beat,
+        smf_type=raw.smf_type,
+    )
+
+
+def finish_performance(notes, pedal_spans, tracks, notices, options, **fields) -> Performance:
+    """The Performance of hand-assigned ``notes`` (sorted by onset): unisons merged, the
+    fixed fingers applied, chords grouped. ``pedal_spans``: pedal -> [(start, end) s];
+    ``tracks``: index -> (name, why its notes were ignored); ``fields``: the rest of the
+    Performance's."""
     notes, doubled = merge_unisons(notes, options.chord_tolerance)
     if doubled:
         notices.append(
@@ -287,32 +345,28 @@ def load_performance(path, options: ImportOptions = ImportOptions()) -> Performa
                 doubled,
             )
         )
-
-    # Pedals count on the channels that play piano notes, from whichever track sends them.
-    piano_channels = {n.channel for n in kept}
-    pedal_spans: dict[Pedal, list] = {}
-    for p in raw.pedals:
-        if p.channel in piano_channels:
-            pedal_spans.setdefault(p.pedal, []).append((p.start_tick, p.end_tick))
-    pedals = []
-    for pedal, spans in pedal_spans.items():
-        for start, end in _merge_intervals(spans):
-            s, e = raw.to_seconds([start, end])
-            pedals.append(PedalInterval(pedal, float(s), float(e)))
+    notes = apply_fixes(notes, options.fingers)
+    pedals = [
+        PedalInterval(pedal, start, end)
+        for pedal, spans in pedal_spans.items()
+        for start, end in _merge_intervals(spans)
+    ]
     pedals.sort(key=lambda p: (p.start, p.pedal))
 
     track_hands: dict[int, set] = {}
+    counts: Counter[int] = Counter()
     for n in notes:
         track_hands.setdefault(n.track, set()).add(n.hand)
-    tracks = tuple(
+        counts[n.track] += 1
+    track_info = tuple(
         TrackInfo(
             t,
-            raw.track_names[t],
-            sum(1 for n in notes if n.track == t),
+            name,
+            counts[t],
             "+".join(sorted(track_hands[t], reverse=True)) if t in track_hands else "-",
-            "; ".join(ignored[t]) if t not in track_hands else "",
+            ignored if t not in track_hands else "",
         )
-        for t in range(n_tracks)
+        for t, (name, ignored) in tracks.items()
     )
     chords: dict[str, tuple[Chord, ...]] = {
         h: group_chords(notes, h, options.chord_tolerance, options.roll_tolerance) for h in HANDS
@@ -321,12 +375,8 @@ def load_performance(path, options: ImportOptions = ImportOptions()) -> Performa
         notes=tuple(notes),
         chords=chords,
         pedals=tuple(pedals),
-        tempo_map=raw.tempo_map,
-        tracks=tracks,
+        tracks=track_info,
         notices=tuple(notices),
-        hand_source=hand_source,
-        source=str(path),
-        ticks_per_beat=raw.ticks_per_beat,
-        smf_type=raw.smf_type,
         chord_tolerance=options.chord_tolerance,
+        **fields,
     )

@@ -14,12 +14,12 @@ import numpy as np
 from .constants import MAX_NOTES, MAX_ONSETS_PER_TICK
 from .errors import MidiImportError
 from .model import Pedal, TempoChange
+from .tempo import tempo_map
 
 DRUM_CHANNEL = 9  # General MIDI channel 10
 PIANO_PROGRAMS = range(0, 8)  # GM 1-8: the piano family (acoustic, electric, harpsichord, clavinet)
 PEDAL_CONTROLLERS: dict[int, Pedal] = {64: "sustain", 66: "sostenuto", 67: "soft"}
 PEDAL_DOWN = 64  # CC value >= 64 is "on" (MIDI 1.0 spec, switch controllers)
-DEFAULT_TEMPO = 500_000  # us per beat, 120 bpm when a file sets none
 
 
 @dataclass(frozen=True, slots=True)
@@ -87,27 +87,6 @@ def _smpte_seconds_per_tick(division: int):
         raise MidiImportError(f"invalid SMPTE time division ({fps} fps, {ticks_per_frame} ticks per frame)")
     frame_rate = 30000 / 1001 if fps == 29 else float(fps)  # 29 means 29.97 drop-frame
     return 1.0 / (frame_rate * ticks_per_frame)
-
-
-def _tempo_map(tempo_events, ticks_per_beat):
-    """Tempo segments (tick, seconds at tick, tempo) and a tick -> seconds converter."""
-    by_tick = {}
-    for tick, tempo in sorted(tempo_events, key=lambda e: e[0]):
-        by_tick[tick] = tempo  # several at one tick: the last one read wins
-    if 0 not in by_tick:
-        by_tick[0] = DEFAULT_TEMPO
-    ticks = np.array(sorted(by_tick), dtype=np.int64)
-    tempos = np.array([by_tick[t] for t in ticks], dtype=np.float64)
-    sec_per_tick = tempos / (1e6 * ticks_per_beat)
-    seconds = np.concatenate([[0.0], np.cumsum(np.diff(ticks) * sec_per_tick[:-1])])
-    changes = tuple(TempoChange(int(t), float(s), int(q)) for t, s, q in zip(ticks, seconds, tempos))
-
-    def to_seconds(tick_array):
-        tick_array = np.asarray(tick_array, dtype=np.int64)
-        seg = np.searchsorted(ticks, tick_array, side="right") - 1
-        return seconds[seg] + (tick_array - ticks[seg]) * sec_per_tick[seg]
-
-    return changes, to_seconds
 
 
 def read_smf(path) -> RawFile:
@@ -179,14 +158,14 @@ def read_smf(path) -> RawFile:
 
     if division < 0:  # SMPTE: absolute time, tempo events do not apply
         spt = _smpte_seconds_per_tick(division)
-        tempo_map = ()
+        changes = ()
 
         def to_seconds(tick_array):
             return np.asarray(tick_array, dtype=np.float64) * spt
 
         tpb = 0
     else:
-        tempo_map, to_seconds = _tempo_map(tempo_events, division)
+        changes, to_seconds = tempo_map(tempo_events, division)
         tpb = division
     programs.sort(key=lambda p: p[0])
     return RawFile(
@@ -196,7 +175,7 @@ def read_smf(path) -> RawFile:
         notes=tuple(notes),
         pedals=tuple(pedals),
         programs=tuple(programs),
-        tempo_map=tempo_map,
+        tempo_map=changes,
         to_seconds=to_seconds,
         restruck=restruck,
         unterminated=unterminated,

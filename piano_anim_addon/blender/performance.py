@@ -329,6 +329,7 @@ def load(
     hands="",
     tracks="",
     chord_tolerance=CHORD_TOLERANCE,
+    fingers="",
     optimise_poses=True,
     view=views.DEFAULT_VIEW,
     finger_numbers=False,
@@ -338,17 +339,18 @@ def load(
     scene=None,
     verbose=None,
 ) -> LoadResult:
-    """Animate the MIDI file ``filepath`` in ``scene`` (default: the context's). Raises one
+    """Animate the MIDI file or MusicXML score ``filepath`` in ``scene`` (default: the context's). Raises one
     of USER_ERRORS for bad input; the file is then left as it was. ``optimise_poses``
     False skips the key-pose optimisation (paper section 5): faster, for previews. ``view``
     is one of ``view_presets.VIEWS``; ``finger_numbers`` shows each note's finger above the
-    fingertip (``blender.finger_numbers``). ``sound`` puts the played notes on
+    fingertip (``blender.finger_numbers``); ``fingers`` fixes single notes' fingers
+    (score.importer.parse_fixes). ``sound`` puts the played notes on
     ``soundfont`` (.sf2; default the bundled piano) in the scene as a sound strip, its WAV
     at ``sound_file`` (default next to the .blend): blender.sound_strip."""
     scene = scene or context.scene
     verbose = bpy.app.background if verbose is None else verbose
     if not filepath:
-        raise PerformanceError("no MIDI file given")
+        raise PerformanceError("no MIDI file or MusicXML score given")
     options = pipeline.Options(
         hand_size=hand_size,
         fps=frame_rate,
@@ -356,6 +358,7 @@ def load(
         hands=hands,
         tracks=tracks,
         chord_tolerance=chord_tolerance,
+        fingers=fingers,
         optimise_poses=optimise_poses,
     )
     views.view(view)  # an unknown view fails here, before any work

@@ -5,7 +5,7 @@ import os
 from .midi_options import add_hand_size_argument, add_midi_arguments, add_view_arguments
 
 HELP = (
-    "animate a MIDI file (hands, keys, pedals, camera, its sound as OUT.piano.wav) and save the scene "
+    "animate a MIDI file or MusicXML score (hands, keys, pedals, camera, its sound as OUT.piano.wav) and save the scene "
     "as a .blend, without rendering"
 )
 
@@ -59,6 +59,7 @@ def animate(args, sound_file):
         hands=args.hands or "",
         tracks=args.tracks or "",
         chord_tolerance=args.chord_tolerance,
+        fingers=args.fix or "",
         optimise_poses=not args.no_optimise,
         view=args.view,
         finger_numbers=args.finger_numbers,

@@ -1,11 +1,11 @@
-"""piano-anim inspect: what the importer makes of a MIDI file."""
+"""piano-anim inspect: what the importer makes of a MIDI file or MusicXML score."""
 
 import json
 from collections import Counter
 
 from .midi_options import add_midi_arguments, import_options
 
-HELP = "show tracks, notes per hand, duration, tempo changes, pedals and skipped notes of a MIDI file"
+HELP = "show tracks, notes per hand, duration, tempo changes, pedals and skipped notes of a MIDI file or MusicXML score"
 
 
 def add_arguments(parser):

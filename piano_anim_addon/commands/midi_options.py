@@ -1,4 +1,5 @@
-"""Command-line options shared by every subcommand that reads a MIDI file (their text is
+"""Command-line options shared by every subcommand that reads a MIDI file or a MusicXML
+score (their text is
 parsed by score.importer.parse_import_options, which the add-on's ``blender.performance``
 uses too; bpy-free). Light to import: the parser is built without the stages."""
 
@@ -8,13 +9,25 @@ from ..score.constants import CHORD_TOLERANCE
 
 
 def add_midi_arguments(parser):
-    parser.add_argument("midi", metavar="FILE.mid", help="MIDI file (SMF type 0 or 1)")
+    parser.add_argument(
+        "midi", metavar="FILE", help="MIDI file (.mid, SMF type 0 or 1) or MusicXML score (.musicxml, .xml, .mxl)"
+    )
     parser.add_argument(
         "--hands",
         metavar="SPEC",
-        help="override the hand assignment: 'track:1=R,track:2=L', 'channel:1=R,channel:2=L' or 'split:C4'",
+        help="override the hand assignment: 'track:1=R,track:2=L', 'channel:1=R,channel:2=L' or 'split:C4' "
+        "(in a MusicXML score a track is a part, a channel a staff: by default staff 1 is R, staff 2 L)",
     )
-    parser.add_argument("--tracks", metavar="N,N", help="only these tracks (as inspect numbers them), any program")
+    parser.add_argument(
+        "--tracks", metavar="N,N", help="only these tracks (as inspect numbers them; MusicXML: parts), any instrument"
+    )
+    parser.add_argument(
+        "--fix",
+        metavar="FIXES",
+        help="fix the finger of single notes, which the fingering keeps: '[R:|L:]PITCH@SECONDS=FINGER,...' "
+        "such as 'R:C4@0.5=1,L:48@1.5=5' (the note of that pitch struck nearest that time, as the file "
+        "plays it; the hand, when given, plays it too; fingers 1 thumb .. 5 little)",
+    )
     parser.add_argument(
         "--chord-tolerance",
         type=float,
@@ -47,10 +60,10 @@ def add_hand_size_argument(parser):
 
 
 def import_options(args):
-    """The score.ImportOptions of ``args``' --hands, --tracks and --chord-tolerance."""
+    """The score.ImportOptions of ``args``' --hands, --tracks, --chord-tolerance and --fix."""
     from ..score.importer import parse_import_options
 
-    return parse_import_options(args.hands, args.tracks, args.chord_tolerance)
+    return parse_import_options(args.hands, args.tracks, args.chord_tolerance, args.fix)
 
 
 def add_view_arguments(parser):

@@ -22,7 +22,11 @@ def run(args) -> int:
     from ..notices import log_notices
 
     options = pipeline.Options(
-        hand_size=args.hand_size, hands=args.hands or "", tracks=args.tracks or "", chord_tolerance=args.chord_tolerance
+        hand_size=args.hand_size,
+        hands=args.hands or "",
+        tracks=args.tracks or "",
+        chord_tolerance=args.chord_tolerance,
+        fingers=args.fix or "",
     )
     result = pipeline.run(args.midi, options, until="poses")
     log_notices(result.notices)

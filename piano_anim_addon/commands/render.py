@@ -1,4 +1,4 @@
-"""piano-anim render: animate a MIDI file and render it to an H.264 MP4 with its sound.
+"""piano-anim render: animate a MIDI file (or MusicXML score) and render it to an H.264 MP4 with its sound.
 
 Starts from an empty file, animates with ``blender.performance.load`` (the performance's
 sound synthesised into a sound strip unless ``--no-audio``), renders with
@@ -15,7 +15,7 @@ import time
 
 from .animate import add_animation_arguments, animate, check_sound_font
 
-HELP = "animate a MIDI file and render it to an MP4 video (H.264, with the performance's sound)"
+HELP = "animate a MIDI file or MusicXML score and render it to an MP4 video (H.264, with the performance's sound)"
 ENGINES = ("workbench", "cycles", "eevee")
 FULL_SIZE = (1280, 720)
 PREVIEW_SIZE = (480, 270)  # --preview: a seventh of the pixels of FULL_SIZE, and FXAA for 8 samples

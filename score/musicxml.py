@@ -1,0 +1,874 @@
+"""Read a MusicXML score (.musicxml, .xml, or .mxl compressed) into notes in seconds, pedals
+and a tempo map: the only module that parses MusicXML. It knows nothing of hands or chords.
+
+Read with the standard library (xml.etree.ElementTree, zipfile): pure Python, in every
+Blender, loaded in milliseconds (music21 takes seconds to import; partitura needs lxml, a
+compiled wheel per platform). As careful as defusedxml: a DTD that declares entities is
+refused (no entity expansion), external entities are never fetched, and a file or .mxl
+member above MAX_SCORE_BYTES is refused before it is read.
+
+What a pianist plays from the page: ties merged into one note; grace notes short, before
+the beat when slashed (or ``steal-time-previous``), on it otherwise, at least GRACE_MIN;
+``<arpeggiate/>`` chords rolled; tempo from ``<sound tempo>`` and metronome marks; velocity
+from dynamics; repeats with voltas, D.C., D.S., Fine, To Coda and Coda (from the marks'
+``<sound>`` attributes) played out; pedal marks and ``<sound damper-pedal>`` (also soft and
+sostenuto). Not played: ornaments (trills, turns, tremolos: their written note only),
+jumps written only as words, and swing.
+"""
+
+import math
+import re
+import zipfile
+import zlib
+from bisect import bisect_left, bisect_right
+from dataclasses import dataclass, field
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+from .constants import (
+    ACCENT_THEN,
+    ACCENT_VELOCITY,
+    ARPEGGIO_STEP,
+    DEFAULT_VELOCITY,
+    DYNAMICS_VELOCITY,
+    FORTE_VELOCITY,
+    GRACE_MIN,
+    GRACE_SECONDS,
+    MAX_REPEAT_EXPANSION,
+    MAX_SCORE_BYTES,
+    PEDAL_CHANGE_GAP,
+    ROLL_TOLERANCE,
+)
+from .errors import ScoreImportError
+from .model import Notice, TempoChange
+from .tempo import tempo_map
+
+SUFFIXES = (".musicxml", ".xml", ".mxl")
+CONTAINER = "META-INF/container.xml"
+_STEP = {"C": 0, "D": 2, "E": 4, "F": 5, "G": 7, "A": 9, "B": 11}
+_TYPE_QUARTERS = {
+    "maxima": 32, "long": 16, "breve": 8, "whole": 4, "half": 2, "quarter": 1, "eighth": 0.5,
+    "16th": 0.25, "32nd": 0.125, "64th": 0.0625, "128th": 0.03125, "256th": 0.015625,
+}  # fmt: skip
+_PIANO_NAME = re.compile(r"piano|klavier|clavier|keyboard|harpsichord|cembalo|clavecin|fortepiano|fl[uü]gel", re.I)
+_PERCUSSION_SOUND = ("drum.", "metal.", "wood.", "effect.")
+_JUMP_WORDS = re.compile(r"\b(d\.\s?c\.|d\.\s?s\.|da capo|dal segno|to coda)", re.I)
+
+
+def is_musicxml(path) -> bool:
+    """Whether ``path`` is read as MusicXML (else as MIDI): by its content when it can be
+    read (a zip, or text that starts like XML), else by its extension."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(64)
+    except OSError:
+        return Path(path).suffix.lower() in SUFFIXES
+    if head.startswith(b"MThd"):
+        return False
+    if head.startswith(b"PK\x03\x04") or head.lstrip(b"\xef\xbb\xbf\xff\xfe\x00 \t\r\n").startswith(b"<"):
+        return True
+    return Path(path).suffix.lower() in SUFFIXES
+
+
+@dataclass(frozen=True)
+class Archive:
+    """Where a .mxl's score was: the zip and its rootfile's name in it."""
+
+    path: str
+    rootfile: str
+
+
+@dataclass(frozen=True)
+class PartInfo:
+    number: int  # from 1, in score order
+    id: str
+    name: str
+    kind: str  # "piano", "unknown" (nothing says), "other" (another instrument), "percussion"
+    staves: int
+    first_staff: int  # its first staff's number, counting every part's staves from 1
+    unpitched: int  # unpitched (percussion) notes, not read
+
+
+@dataclass(frozen=True, slots=True)
+class ScoreNote:
+    """One strike: a note (its ties merged) on one pass through the music."""
+
+    pitch: int
+    start: float
+    end: float
+    velocity: int
+    part: int
+    staff: int  # counting every part's staves from 1
+    finger: int  # written in the score for this pass (0: none)
+    element: ET.Element  # the <note> struck (the first of its tie)
+    pass_no: int  # how many times this <note> was played before (repeats)
+
+
+@dataclass
+class ScoreFile:
+    path: str
+    root: ET.Element
+    prolog: str  # the text before the root element (XML declaration, DOCTYPE), kept for writing
+    archive: Archive | None
+    parts: tuple[PartInfo, ...]
+    notes: list[ScoreNote]
+    pedals: list[tuple[str, float, float]]
+    tempo_map: tuple[TempoChange, ...]
+    ticks_per_beat: int
+    notices: list[Notice] = field(default_factory=list)
+
+
+# --- the file ---------------------------------------------------------------------------
+def _read_bytes(path) -> tuple[bytes, Archive | None]:
+    p = Path(path)
+    try:
+        size = p.stat().st_size
+        if p.is_dir():
+            raise ScoreImportError(f"{path} is a directory, not a MusicXML file")
+        if size > MAX_SCORE_BYTES:
+            raise ScoreImportError(f"{path} is {size / 1e6:.0f} MB; refusing a score above {MAX_SCORE_BYTES >> 20} MB")
+        with open(p, "rb") as fh:
+            data = fh.read()
+    except FileNotFoundError:
+        raise ScoreImportError(f"{path}: no such file") from None
+    except OSError as exc:
+        raise ScoreImportError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    if not data:
+        raise ScoreImportError(f"{path} is empty (0 bytes)")
+    if not data.startswith(b"PK\x03\x04"):
+        if p.suffix.lower() == ".mxl":
+            raise ScoreImportError(f"{path} is not a compressed MusicXML file (.mxl files are zip archives)")
+        return data, None
+    return _read_mxl(path)
+
+
+def _read_mxl(path) -> tuple[bytes, Archive]:
+    try:
+        with zipfile.ZipFile(path) as zf:
+            names = set(zf.namelist())
+            if CONTAINER not in names:
+                raise ScoreImportError(f"{path} is a zip without {CONTAINER}: not a compressed MusicXML file")
+            container = _parse(_member(zf, CONTAINER, path), f"{path}:{CONTAINER}")[0]
+            rootfile = next(
+                (
+                    r.get("full-path")
+                    for r in container.iter("rootfile")
+                    if r.get("full-path")
+                    and r.get("media-type", "application/vnd.recordare.musicxml+xml").endswith("xml")
+                ),
+                None,
+            )
+            if rootfile is None:
+                raise ScoreImportError(f"{path}: its {CONTAINER} names no rootfile (the score inside)")
+            if rootfile not in names:
+                raise ScoreImportError(f"{path}: its rootfile {rootfile!r} is not in the archive")
+            return _member(zf, rootfile, path), Archive(str(path), rootfile)
+    except zipfile.BadZipFile as exc:
+        raise ScoreImportError(f"{path} is a damaged zip archive ({exc})") from None
+
+
+def _member(zf: zipfile.ZipFile, name: str, path) -> bytes:
+    info = zf.getinfo(name)
+    if info.file_size > MAX_SCORE_BYTES:
+        raise ScoreImportError(f"{path}: {name} expands to {info.file_size / 1e6:.0f} MB; refusing it")
+    try:
+        with zf.open(info) as fh:
+            data = fh.read(MAX_SCORE_BYTES + 1)
+    except (zipfile.BadZipFile, zlib.error, EOFError, OSError, NotImplementedError) as exc:
+        raise ScoreImportError(f"{path}: cannot unpack {name} ({exc})") from None
+    if len(data) > MAX_SCORE_BYTES:
+        raise ScoreImportError(f"{path}: {name} expands beyond {MAX_SCORE_BYTES >> 20} MB; refusing it")
+    return data
+
+
+def _parse(data: bytes, path) -> tuple[ET.Element, str]:
+    """The root element and the prolog (the DOCTYPE and comments before the root, without
+    the XML declaration); refuses DTD entity declarations."""
+    text = data.decode("utf-16", errors="replace").encode() if data[:2] in (b"\xff\xfe", b"\xfe\xff") else data
+    if not text.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"<"):
+        raise ScoreImportError(f"{path} is not a MusicXML file (not XML)")
+    root_at = re.search(rb"<[A-Za-z_]", text)
+    head = text[: root_at.start()] if root_at else text
+    if b"<!ENTITY" in head:
+        raise ScoreImportError(f"{path} declares XML entities in its DTD; refused (they can expand without bound)")
+    parser = ET.XMLParser(target=ET.TreeBuilder(insert_comments=True, insert_pis=True))
+    try:
+        parser.feed(data)
+        root = parser.close()
+    except ET.ParseError as exc:
+        line, column = exc.position
+        if exc.code in (3, 5, 6) or line >= data.count(b"\n") + 1:  # no element, unclosed token, partial char
+            raise ScoreImportError(f"{path} ends before its score does (truncated? line {line})") from None
+        raise ScoreImportError(f"{path} is not well-formed XML (line {line}, column {column + 1})") from None
+    prolog = re.sub(r"^\ufeff?\s*<\?xml[^>]*\?>\s*", "", head.decode("utf-8", errors="replace"))
+    return root, prolog.strip()
+
+
+# --- one measure of one part -------------------------------------------------------------
+@dataclass(slots=True, eq=False)
+class _Grace:
+    before: bool  # before the beat (slash, or steal-time-previous)
+    steal: float | None  # the fraction of the neighbour's duration written in the file
+    slot: int  # its place in its group of grace notes
+    group: list["_NoteEvent"]  # the group's grace events, shared
+    principal: "_NoteEvent | None" = None  # None: after the notes it follows (no principal)
+
+
+@dataclass(slots=True, eq=False)
+class _NoteEvent:
+    tick: int
+    duration: int
+    pitch: int
+    staff: int  # in its part, from 1
+    voice: str
+    element: ET.Element
+    tie_start: bool
+    tie_stop: bool
+    grace: _Grace | None
+    arpeggio: tuple[str, bool] | None  # (number, downwards)
+    fingers: tuple[int, ...]  # by pass
+    velocity: int | None  # the note's own dynamics
+
+
+@dataclass(slots=True)
+class _Measure:
+    length: int = 0
+    notes: list[_NoteEvent] = field(default_factory=list)
+    tempos: list[tuple[int, float]] = field(default_factory=list)  # (tick, quarter notes per minute)
+    dynamics: list[tuple[int, int | None, int | None]] = field(default_factory=list)  # (tick, level, accent)
+    pedals: list[tuple[int, str, str]] = field(default_factory=list)  # (tick, pedal, "down"/"up"/"change")
+    unpitched: int = 0
+
+
+@dataclass(slots=True)
+class _Bar:
+    """What one measure says about the order of play (all parts together)."""
+
+    forward: bool = False
+    backward: int = 0  # times the section is played (0: no backward repeat)
+    ending: tuple[int, ...] | None = None  # an ending (volta) starts here, for these passes
+    ending_stop: bool = False
+    segno: set = field(default_factory=set)
+    coda: set = field(default_factory=set)
+    tocoda: str | None = None
+    dacapo: bool = False
+    dalsegno: str | None = None
+    fine: bool = False
+    jump_words: bool = False
+
+
+@dataclass(slots=True)
+class _PartState:
+    divisions: int = 1
+    transpose: int = 0
+    staves: int = 1
+
+
+def fingers_of(text: str) -> tuple[int, ...]:
+    """The fingers a <fingering> says, by pass: '3' (3,), '3-1' (3,: the first of a
+    substitution), '2, 4' (2, 4: the first pass 2, then 4); () when it names none."""
+    out = []
+    for piece in (text or "").split(","):
+        m = re.search(r"\d+", piece)
+        if m is None:
+            continue
+        out.append(int(m[0]) if 1 <= int(m[0]) <= 5 else 0)
+    return tuple(out) if any(out) else ()
+
+
+def _int(text, default=0) -> float:
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return default
+
+
+def _pitch(note: ET.Element, transpose: int) -> int | None:
+    p = note.find("pitch")
+    if p is None:
+        return None
+    step = (p.findtext("step") or "").strip().upper()
+    if step not in _STEP:
+        return None
+    alter = round(_int(p.findtext("alter")))
+    octave = int(_int(p.findtext("octave"), 4))
+    return 12 * (octave + 1) + _STEP[step] + alter + transpose
+
+
+def _type_duration(note: ET.Element, tpb: int) -> int:
+    quarters = _TYPE_QUARTERS.get((note.findtext("type") or "").strip(), 1)
+    dots = len(note.findall("dot"))
+    quarters *= 2 - 0.5**dots
+    tm = note.find("time-modification")
+    if tm is not None:
+        quarters *= _int(tm.findtext("normal-notes"), 1) / max(_int(tm.findtext("actual-notes"), 1), 1)
+    return round(quarters * tpb)
+
+
+def _ticks(text, state: _PartState, tpb: int) -> int:
+    return round(_int(text) * tpb / state.divisions)
+
+
+def _dynamics(direction: ET.Element) -> tuple[int | None, int | None]:
+    """(level from now on, accent on this beat) of a direction's <dynamics>."""
+    level = accent = None
+    for dyn in direction.iter("dynamics"):
+        for mark in dyn:
+            tag = mark.tag if mark.tag != "other-dynamics" else (mark.text or "").strip()
+            if tag in ACCENT_THEN:
+                first, then = ACCENT_THEN[tag]
+                accent = ACCENT_VELOCITY.get(first) or DYNAMICS_VELOCITY[first]
+                level = DYNAMICS_VELOCITY[then]
+            elif tag in ACCENT_VELOCITY:
+                accent = ACCENT_VELOCITY[tag]
+            elif tag in DYNAMICS_VELOCITY:
+                level = DYNAMICS_VELOCITY[tag]
+    return level, accent
+
+
+def _sound_velocity(value) -> int:
+    return max(1, min(127, round(_int(value) * FORTE_VELOCITY / 100)))
+
+
+def _metronome_bpm(metronome: ET.Element) -> float | None:
+    """Quarter notes per minute of a metronome mark (None: a metric modulation, or no number)."""
+    units = metronome.findall("beat-unit")
+    per_minute = metronome.findtext("per-minute")
+    m = re.search(r"\d+(\.\d+)?", per_minute or "")
+    if len(units) != 1 or m is None:
+        return None
+    quarters = _TYPE_QUARTERS.get((units[0].text or "").strip(), 1) * (
+        2 - 0.5 ** len(metronome.findall("beat-unit-dot"))
+    )
+    return float(m[0]) * quarters
+
+
+def _pedal_events(tick: int, pedal: ET.Element, events: list) -> None:
+    kind = pedal.get("type")
+    if kind in ("start", "resume"):
+        events.append((tick, "sustain", "down"))
+    elif kind in ("stop", "discontinue"):
+        events.append((tick, "sustain", "up"))
+    elif kind == "change":
+        events.append((tick, "sustain", "change"))
+    elif kind == "sostenuto":
+        events.append((tick, "sostenuto", "down"))
+
+
+def _sound(tick: int, sound: ET.Element, m: _Measure, bar: _Bar, with_pedal: bool, with_level: bool) -> None:
+    if sound.get("tempo") and _int(sound.get("tempo")) > 0:
+        m.tempos.append((tick, _int(sound.get("tempo"))))
+    if with_level and sound.get("dynamics"):
+        m.dynamics.append((tick, _sound_velocity(sound.get("dynamics")), None))
+    for attr, pedal in (("damper-pedal", "sustain"), ("soft-pedal", "soft"), ("sostenuto-pedal", "sostenuto")):
+        value = sound.get(attr)
+        if value is not None and (with_pedal or pedal != "sustain"):
+            down = value == "yes" or (value not in ("no",) and _int(value) > 0)
+            m.pedals.append((tick, pedal, "down" if down else "up"))
+    if sound.get("segno"):
+        bar.segno.add(sound.get("segno"))
+    if sound.get("coda"):
+        bar.coda.add(sound.get("coda"))
+    if sound.get("tocoda"):
+        bar.tocoda = sound.get("tocoda")
+    if sound.get("dacapo") == "yes":
+        bar.dacapo = True
+    if sound.get("dalsegno"):
+        bar.dalsegno = sound.get("dalsegno")
+    if sound.get("fine"):
+        bar.fine = True
+
+
+def _note_flags(note: ET.Element):
+    tie_start = tie_stop = False
+    for tie in note.findall("tie"):
+        tie_start |= tie.get("type") == "start"
+        tie_stop |= tie.get("type") == "stop"
+    arpeggio = None
+    fingers: tuple[int, ...] = ()
+    for notations in note.findall("notations"):
+        for tied in notations.findall("tied"):
+            tie_start |= tied.get("type") in ("start", "continue")
+            tie_stop |= tied.get("type") in ("stop", "continue")
+        arp = notations.find("arpeggiate")
+        if arp is not None:
+            arpeggio = (arp.get("number", "1"), arp.get("direction") == "down")
+        if not fingers:
+            for fingering in notations.iter("fingering"):
+                if fingering.get("substitution") != "yes" and fingering.get("alternate") != "yes":
+                    fingers = fingers_of(fingering.text or "")
+                    break
+    return tie_start, tie_stop, arpeggio, fingers
+
+
+def _read_measure(content: ET.Element, state: _PartState, tpb: int, bar: _Bar) -> _Measure:
+    m = _Measure()
+    cursor = 0
+    last_onset = 0
+    pending: dict[tuple[int, str], list[_Grace]] = {}  # grace notes waiting for their principal
+    for el in content:
+        tag = el.tag
+        if tag == "note":
+            chord = el.find("chord") is not None
+            grace_el = el.find("grace")
+            onset = last_onset if chord else cursor
+            if grace_el is None and not chord:
+                dur_text = el.findtext("duration")
+                dur = _ticks(dur_text, state, tpb) if dur_text is not None else _type_duration(el, tpb)
+                cursor += dur
+            elif grace_el is None:
+                dur_text = el.findtext("duration")
+                dur = _ticks(dur_text, state, tpb) if dur_text is not None else _type_duration(el, tpb)
+            else:
+                dur = 0
+            last_onset = onset
+            m.length = max(m.length, cursor)
+            if el.find("rest") is not None or el.find("cue") is not None:
+                continue
+            if el.find("unpitched") is not None:
+                m.unpitched += 1
+                continue
+            pitch = _pitch(el, state.transpose)
+            if pitch is None:
+                continue
+            staff = max(1, int(_int(el.findtext("staff"), 1)))
+            state.staves = max(state.staves, staff)
+            voice = (el.findtext("voice") or "1").strip()
+            key = (staff, voice)
+            tie_start, tie_stop, arpeggio, fingers = _note_flags(el)
+            velocity = _sound_velocity(el.get("dynamics")) if el.get("dynamics") else None
+            ev = _NoteEvent(onset, dur, pitch, staff, voice, el, tie_start, tie_stop, None, arpeggio, fingers, velocity)
+            if grace_el is not None:
+                graces = pending.setdefault(key, [])
+                slot = graces[-1].slot + (not chord) if graces else 0
+                group = graces[0].group if graces else []
+                steal_prev = grace_el.get("steal-time-previous")
+                steal_next = grace_el.get("steal-time-following")
+                before = grace_el.get("slash") == "yes" or steal_prev is not None
+                steal = _int(steal_prev if before else steal_next, -1) / 100 if (steal_prev or steal_next) else None
+                ev.grace = _Grace(before, steal if steal is None or steal > 0 else None, slot, group)
+                group.append(ev)
+                graces.append(ev.grace)
+            else:
+                for g in pending.pop(key, ()):
+                    g.principal = ev  # after the last note of their voice, they keep none
+            m.notes.append(ev)
+        elif tag == "backup":
+            cursor = max(0, cursor - _ticks(el.findtext("duration"), state, tpb))
+        elif tag == "forward":
+            cursor += _ticks(el.findtext("duration"), state, tpb)
+            m.length = max(m.length, cursor)
+        elif tag == "attributes":
+            if el.findtext("divisions"):
+                state.divisions = max(1, round(_int(el.findtext("divisions"), 1)))
+            if el.findtext("staves"):
+                state.staves = max(state.staves, int(_int(el.findtext("staves"), 1)))
+            tr = el.find("transpose")
+            if tr is not None:
+                state.transpose = round(_int(tr.findtext("chromatic"))) + 12 * round(_int(tr.findtext("octave-change")))
+        elif tag == "direction":
+            tick = cursor + (_ticks(el.findtext("offset"), state, tpb) if el.find("offset") is not None else 0)
+            tick = max(0, tick)
+            sound = el.find("sound")
+            has_pedal = False
+            for dt in el.findall("direction-type"):
+                for mark in dt:
+                    if mark.tag == "pedal":
+                        _pedal_events(tick, mark, m.pedals)
+                        has_pedal = True
+                    elif mark.tag == "metronome" and (sound is None or not sound.get("tempo")):
+                        bpm = _metronome_bpm(mark)
+                        if bpm:
+                            m.tempos.append((tick, bpm))
+                    elif mark.tag == "segno":
+                        bar.segno.add("")
+                    elif mark.tag == "words" and _JUMP_WORDS.search(mark.text or ""):
+                        bar.jump_words = True
+            level, accent = _dynamics(el)
+            if sound is not None and sound.get("dynamics"):
+                level = _sound_velocity(sound.get("dynamics"))
+            if level is not None or accent is not None:
+                m.dynamics.append((tick, level, accent))
+            if sound is not None:
+                _sound(tick, sound, m, bar, not has_pedal, False)
+        elif tag == "sound":
+            _sound(cursor, el, m, bar, True, True)
+        elif tag == "barline":
+            rep = el.find("repeat")
+            if rep is not None:
+                if rep.get("direction") == "forward":
+                    bar.forward = True
+                elif rep.get("direction") == "backward":
+                    bar.backward = max(bar.backward, int(_int(rep.get("times"), 2)) or 2)
+            ending = el.find("ending")
+            if ending is not None:
+                if ending.get("type") == "start":
+                    bar.ending = tuple(int(n) for n in re.findall(r"\d+", ending.get("number", ""))) or (1,)
+                elif ending.get("type") in ("stop", "discontinue"):
+                    bar.ending_stop = True
+            for sound in el.findall("sound"):
+                _sound(cursor, sound, m, bar, True, True)
+    return m
+
+
+# --- the order of play --------------------------------------------------------------------
+def play_order(bars: list[_Bar], path="") -> list[tuple[int, int]]:
+    """(measure index, pass) of every measure as played: repeats, voltas, D.C., D.S.,
+    Fine and Coda followed. After a jump (D.C., D.S.) repeats are not taken again and
+    only the last volta is played, as is the custom."""
+    n = len(bars)
+    ending_end: dict[int, int] = {}
+    ending_of = [-1] * n
+    for i, b in enumerate(bars):
+        if b.ending is not None:
+            j = next((k for k in range(i, n) if bars[k].ending_stop or (k > i and bars[k].ending is not None)), i)
+            if bars[j].ending is not None and j > i:
+                j -= 1
+            ending_end[i] = j
+            for k in range(i, j + 1):
+                ending_of[k] = i
+    final = {i: not any(bars[k].backward for k in range(i, j + 1)) for i, j in ending_end.items()}
+    segno = {name: i for i, b in enumerate(bars) for name in b.segno}
+    coda = {name: i for i, b in enumerate(bars) for name in b.coda}
+    order: list[tuple[int, int]] = []
+    plays = [0] * n
+    taken: dict[int, int] = {}
+    jumps: set[int] = set()
+    i = section = 0
+    pass_no = 1
+    jumped = back = False  # after a D.C. or D.S.; just sent back by a repeat
+    limit = MAX_REPEAT_EXPANSION * max(n, 1)
+    while i < n:
+        b = bars[i]
+        if b.forward and ending_of[i] < 0:
+            section = i
+        if b.ending is not None and not (final[i] if jumped else pass_no in b.ending):
+            i = ending_end[i] + 1
+            continue
+        if ending_of[i] < 0 and not back and order and ending_of[order[-1][0]] >= 0:
+            section, pass_no = i, 1  # past the voltas
+        back = False
+        order.append((i, plays[i]))
+        plays[i] += 1
+        if len(order) > limit:
+            raise ScoreImportError(f"{path}: its repeats never end (more than {limit} measures played)")
+        if b.fine and jumped:
+            break
+        if b.tocoda is not None and jumped and i not in jumps:
+            target = coda.get(b.tocoda, coda.get("", next(iter(coda.values()), None)))
+            if target is not None and target > i:
+                jumps.add(i)
+                i = target
+                continue
+        if b.backward and not jumped:
+            if taken.get(i, 0) < b.backward - 1:
+                taken[i] = taken.get(i, 0) + 1
+                pass_no += 1
+                i, back = section, True
+                continue
+            taken[i] = 0
+            if ending_of[i] < 0:
+                section, pass_no = i + 1, 1
+        if (b.dacapo or b.dalsegno is not None) and i not in jumps:
+            jumps.add(i)
+            target = 0 if b.dacapo else segno.get(b.dalsegno, segno.get("", next(iter(segno.values()), None)))
+            if target is not None:
+                jumped, pass_no, section, back = True, 1, target, True
+                i = target
+                continue
+        i += 1
+    return order
+
+
+# --- the score ----------------------------------------------------------------------------
+def _part_kind(score_part: ET.Element | None, name: str) -> str:
+    if score_part is None:
+        return "unknown"
+    kind = "unknown"
+    for mi in score_part.iter("midi-instrument"):
+        if mi.findtext("midi-channel", "").strip() == "10" or mi.find("midi-unpitched") is not None:
+            return "percussion"
+        program = mi.findtext("midi-program")
+        if program:
+            kind = "piano" if 1 <= _int(program) <= 8 else "other"
+    for sound in score_part.iter("instrument-sound"):
+        text = (sound.text or "").strip()
+        if text.startswith(_PERCUSSION_SOUND):
+            return "percussion"
+        if text:
+            kind = "piano" if text.startswith("keyboard.") else ("other" if kind != "piano" else kind)
+    instrument_names = " ".join((e.text or "") for e in score_part.iter("instrument-name"))
+    if _PIANO_NAME.search(f"{name} {instrument_names}"):
+        kind = "piano"
+    return kind
+
+
+def _parts(root: ET.Element) -> list[tuple[str, list[ET.Element | None]]]:
+    """(part id, its measures' contents) in score order, partwise or timewise alike."""
+    if root.tag == "score-partwise":
+        return [(p.get("id", ""), list(p.findall("measure"))) for p in root.findall("part")]
+    by_id: dict[str, list] = {}
+    measures = root.findall("measure")
+    for k, measure in enumerate(measures):
+        for part in measure.findall("part"):
+            by_id.setdefault(part.get("id", ""), [None] * len(measures))[k] = part
+    return list(by_id.items())
+
+
+def _ticks_per_beat(root: ET.Element) -> int:
+    tpb = 1
+    for d in root.iter("divisions"):
+        value = round(_int(d.text, 1))
+        if value > 0:
+            tpb = math.lcm(tpb, value)
+    return tpb
+
+
+def read_score(path) -> ScoreFile:
+    """Every pitched note of every part, played through. Raises ScoreImportError (one
+    line) for a file that is not a MusicXML score it can read."""
+    data, archive = _read_bytes(path)
+    root, prolog = _parse(data, path)
+    if root.tag not in ("score-partwise", "score-timewise"):
+        raise ScoreImportError(f"{path} is XML but not a MusicXML score (its root is <{root.tag}>)")
+    tpb = _ticks_per_beat(root)
+    score_parts = {sp.get("id"): sp for sp in root.iter("score-part")}
+    parts = _parts(root)
+    if not parts:
+        raise ScoreImportError(f"{path} has no parts")
+    n_measures = max(len(ms) for _, ms in parts)
+    bars = [_Bar() for _ in range(n_measures)]
+    measures: list[list[_Measure]] = []
+    infos = []
+    first_staff = 1
+    for number, (pid, contents) in enumerate(parts, 1):
+        state = _PartState()
+        read = [_read_measure(c, state, tpb, bars[k]) if c is not None else _Measure() for k, c in enumerate(contents)]
+        measures.append(read + [_Measure() for _ in range(n_measures - len(read))])
+        sp = score_parts.get(pid)
+        name = ((sp.findtext("part-name") if sp is not None else "") or "").strip()
+        unpitched = sum(m.unpitched for m in read)
+        kind = _part_kind(sp, name)
+        if unpitched and not any(m.notes for m in read):
+            kind = "percussion"
+        infos.append(PartInfo(number, pid, name, kind, state.staves, first_staff, unpitched))
+        first_staff += state.staves
+
+    order = play_order(bars, path)
+    lengths = [max(ms[k].length for ms in measures) for k in range(n_measures)]
+    starts = []
+    t = 0
+    for k, _ in order:
+        starts.append(t)
+        t += lengths[k]
+    return _play(path, root, prolog, archive, tuple(infos), measures, order, starts, bars, tpb)
+
+
+@dataclass(slots=True, eq=False)
+class _Strike:
+    ev: _NoteEvent
+    part: int
+    play: int
+    pass_no: int
+    tick: int
+    end_tick: int
+    start: float = 0.0
+    end: float = 0.0
+
+
+def _play(path, root, prolog, archive, infos, measures, order, starts, bars, tpb) -> ScoreFile:
+    strikes: list[_Strike] = []
+    by_event: dict[tuple[int, int], _Strike] = {}  # (play, id(event)) -> its strike
+    tempos: list[tuple[int, float]] = []
+    dynamics: list[tuple[int, int, int | None, int | None]] = []
+    pedals: list[tuple[int, int, str, str]] = []
+    for play, ((k, pass_no), t0) in enumerate(zip(order, starts)):
+        for p, ms in enumerate(measures):
+            m = ms[k]
+            for ev in m.notes:
+                s = _Strike(ev, p, play, pass_no, t0 + ev.tick, t0 + ev.tick + ev.duration)
+                strikes.append(s)
+                by_event[(play, id(ev))] = s
+            tempos.extend((t0 + tick, bpm) for tick, bpm in m.tempos)
+            dynamics.extend((p, t0 + tick, level, accent) for tick, level, accent in m.dynamics)
+            pedals.extend((p, t0 + tick, pedal, action) for tick, pedal, action in m.pedals)
+
+    # ties: one strike held through its tied notes (the same key, continuing where it ended)
+    strikes.sort(key=lambda s: s.tick)
+    merged: dict[int, _Strike] = {}  # id of a tied-on strike -> the strike it continues
+    open_ties: dict[tuple[int, int], _Strike] = {}
+    kept = []
+    for s in strikes:
+        key = (s.part, s.ev.pitch)
+        head = open_ties.pop(key, None) if s.ev.tie_stop and s.ev.grace is None else None
+        if head is not None and head.end_tick == s.tick:
+            head.end_tick = max(head.end_tick, s.end_tick)
+            merged[id(s)] = head
+            if s.ev.tie_start:
+                open_ties[key] = head
+            continue
+        kept.append(s)
+        if s.ev.tie_start and s.ev.grace is None:
+            open_ties[key] = s
+
+    changes, to_seconds = tempo_map([(tick, round(60e6 / bpm)) for tick, bpm in tempos], tpb)
+    secs = to_seconds([x for s in kept for x in (s.tick, s.end_tick)])
+    for i, s in enumerate(kept):
+        s.start, s.end = float(secs[2 * i]), float(secs[2 * i + 1])
+    notices: list[Notice] = []
+    _place_graces(kept, by_event, merged, notices)
+    _roll_arpeggios(kept)
+
+    levels: dict[int, tuple[list, list]] = {}
+    accents: dict[tuple[int, int], int] = {}
+    for p, tick, level, accent in sorted(dynamics, key=lambda d: d[1]):
+        if level is not None:
+            levels.setdefault(p, ([], []))[0].append(tick)
+            levels[p][1].append(level)
+        if accent is not None:
+            accents[(p, tick)] = accent
+    notes = []
+    for s in kept:
+        ev = s.ev
+        velocity = ev.velocity or accents.get((s.part, s.tick))
+        if velocity is None:
+            ticks, values = levels.get(s.part, ((), ()))
+            j = bisect_right(ticks, s.tick) - 1
+            velocity = values[j] if j >= 0 else DEFAULT_VELOCITY
+        finger = ev.fingers[min(s.pass_no, len(ev.fingers) - 1)] if ev.fingers else 0
+        info = infos[s.part]
+        notes.append(
+            ScoreNote(
+                ev.pitch,
+                s.start,
+                max(s.end, s.start),
+                velocity,
+                info.number,
+                info.first_staff + ev.staff - 1,
+                finger,
+                ev.element,
+                s.pass_no,
+            )
+        )
+    end_s = max((n.end for n in notes), default=0.0)
+    if any(b.jump_words for b in bars) and not any(b.dacapo or b.dalsegno or b.tocoda or b.fine for b in bars):
+        notices.append(Notice("jump_words", "jumps written only as words (D.C., D.S., To Coda) are not followed"))
+    return ScoreFile(
+        str(path),
+        root,
+        prolog,
+        archive,
+        infos,
+        notes,
+        _pedal_intervals(pedals, to_seconds, end_s),
+        changes,
+        tpb,
+        notices,
+    )
+
+
+def _place_graces(strikes: list[_Strike], by_event, merged, notices) -> None:
+    """Grace notes timed as played: quick, before their principal's beat (slashed) or on
+    it, stealing the time from the note before or from the principal."""
+    by_voice: dict[tuple, list[_Strike]] = {}
+    for s in strikes:
+        if s.ev.grace is None:
+            by_voice.setdefault((s.part, s.ev.staff, s.ev.voice), []).append(s)
+    starts = {k: [s.start for s in v] for k, v in by_voice.items()}
+    ticks = {k: [s.tick for s in v] for k, v in by_voice.items()}
+    dropped = 0
+    done: set[int] = set()
+    for s in strikes:
+        g = s.ev.grace
+        if g is None or id(g.group) in done:
+            continue
+        done.add(id(g.group))
+        group = [by_event[(s.play, id(e))] for e in g.group]
+        slots = _slot(group[-1].ev) + 1
+        voice = (s.part, s.ev.staff, s.ev.voice)
+        principal = by_event.get((s.play, id(g.principal))) if g.principal is not None else None
+        if principal is not None:
+            principal = merged.get(id(principal), principal)
+        anchor = principal.start if principal is not None else group[0].start
+        j = bisect_right(starts.get(voice, []), anchor - 1e-9) - 1
+        previous = by_voice[voice][j] if j >= 0 else None
+        if principal is None:  # after-graces: at the end of the note before
+            if previous is None:
+                dropped += len(group)
+                for x in group:
+                    x.end = x.start = -1.0
+                continue
+            step = max(GRACE_MIN, min(GRACE_SECONDS, (previous.end - previous.start) / (2 * slots)))
+            first = previous.end - slots * step
+            previous.end = max(previous.start + GRACE_MIN, first)
+        elif g.before and principal.start >= slots * GRACE_MIN:
+            room = (previous.end - previous.start) if previous is not None else GRACE_SECONDS * slots
+            total = room * g.steal if g.steal is not None else GRACE_SECONDS * slots
+            step = max(GRACE_MIN, total / slots)
+            first = max(0.0, principal.start - slots * step)
+            step = (principal.start - first) / slots
+            if previous is not None and previous.end > first:
+                previous.end = max(previous.start + GRACE_MIN, first)
+        else:  # on the beat: taken from the principal
+            room = principal.end - principal.start
+            total = room * g.steal if g.steal is not None else min(room / 2, GRACE_SECONDS * slots)
+            step = max(GRACE_MIN, total / slots)
+            first = principal.start
+            for mate in _chord_of(principal, by_voice.get(voice, []), ticks.get(voice, [])):
+                mate.start = first + slots * step
+                mate.end = max(mate.end, mate.start + GRACE_MIN)
+        for x in group:
+            x.start = first + _slot(x.ev) * step
+            x.end = x.start + step
+    if dropped:
+        notices.append(Notice("grace", f"{dropped} grace notes with no note before or after them (left out)", dropped))
+    strikes[:] = [s for s in strikes if s.start >= 0.0]
+
+
+def _slot(ev: _NoteEvent) -> int:
+    return ev.grace.slot if ev.grace is not None else 0
+
+
+def _chord_of(strike: _Strike, voice: list[_Strike], ticks: list[int]) -> list[_Strike]:
+    """The strikes of ``strike``'s voice (its strikes, and their ticks, in tick order)
+    struck with it, itself included."""
+    lo, hi = bisect_left(ticks, strike.tick), bisect_right(ticks, strike.tick)
+    return [x for x in voice[lo:hi] if x.play == strike.play] or [strike]
+
+
+def _roll_arpeggios(strikes: list[_Strike]) -> None:
+    groups: dict[tuple, list[_Strike]] = {}
+    for s in strikes:
+        if s.ev.arpeggio is not None and s.ev.grace is None:
+            groups.setdefault((s.play, s.part, s.ev.staff, s.tick, s.ev.arpeggio[0]), []).append(s)
+    for group in groups.values():
+        if len(group) < 2:
+            continue
+        down = any(s.ev.arpeggio is not None and s.ev.arpeggio[1] for s in group)
+        group.sort(key=lambda s: s.ev.pitch, reverse=down)
+        step = min(ARPEGGIO_STEP, ROLL_TOLERANCE * 0.9 / (len(group) - 1))
+        first = min(s.start for s in group)
+        for k, s in enumerate(group):
+            s.start = first + k * step
+            s.end = max(s.end, s.start + GRACE_MIN)
+
+
+def _pedal_intervals(events, to_seconds, end_s) -> list[tuple[str, float, float]]:
+    out = []
+    events.sort(key=lambda e: e[1])
+    secs = to_seconds([e[1] for e in events]) if events else []
+    down: dict[tuple[int, str], float] = {}
+    for (part, _, pedal, action), t in zip(events, secs):
+        key = (part, pedal)
+        t = float(t)
+        if action == "down":
+            down.setdefault(key, t)
+        elif key in down:
+            out.append((pedal, down.pop(key), t))
+            if action == "change":
+                down[key] = t + PEDAL_CHANGE_GAP
+        elif action == "change":
+            down[key] = t + PEDAL_CHANGE_GAP
+    for (_, pedal), t in down.items():
+        out.append((pedal, t, max(t, end_s)))
+    return [p for p in out if p[2] > p[1]]
