@@ -40,13 +40,15 @@ def test_registers_operator_panel_menus_file_handler_and_prefs(addon):
         "tracks",
     ):
         assert name in props, name
-    assert props["filter_glob"].default == "*.mid;*.midi"
+    assert props["filter_glob"].default == "*.mid;*.midi;*.musicxml;*.xml;*.mxl"
     assert [i.identifier for i in props["hand_size"].enum_items] == ["S", "M", "L", "SPAN"]
     panel = t.PIANO_PT_animate_from_midi
     assert (panel.bl_space_type, panel.bl_region_type, panel.bl_category) == ("VIEW_3D", "UI", "Piano")
     assert panel.bl_label == "Animate from MIDI"
     fh = t.PIANO_FH_midi
-    assert fh.bl_import_operator == "piano.animate_from_midi" and fh.bl_file_extensions == ".mid;.midi"
+    assert (
+        fh.bl_import_operator == "piano.animate_from_midi" and fh.bl_file_extensions == ".mid;.midi;.musicxml;.xml;.mxl"
+    )
     assert len(_ours(t.TOPBAR_MT_file_import.draw._draw_funcs)) == 1
     assert len(_ours(t.VIEW3D_MT_object_animation.draw._draw_funcs)) == 1
     prefs = bpy.context.preferences.addons["piano_anim"].preferences

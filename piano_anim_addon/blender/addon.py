@@ -6,9 +6,11 @@ only when it runs, like glTF's and FBX's importers). Bad input ends in ``self.re
 ERROR + ``{'CANCELLED'}``, which script callers receive as a RuntimeError with the
 message.
 
-Where it shows up: File > Import > Piano Performance from MIDI (.mid), Object > Animation >
-Animate from MIDI (both found by F3 menu search), View3D > Sidebar > Piano > "Animate from
-MIDI", and dropping a .mid/.midi file on the 3D viewport (``PIANO_FH_midi``).
+It reads MIDI files and MusicXML scores alike (``score.importer.load_performance`` tells
+them apart). Where it shows up: File > Import > Piano Performance (.mid, .musicxml, .mxl),
+Object > Animation > Animate from MIDI (both found by F3 menu search), View3D > Sidebar >
+Piano > "Animate from MIDI", and dropping a .mid/.midi/.musicxml/.xml/.mxl file on the 3D
+viewport (``PIANO_FH_midi``).
 
 Once a performance is in the file: ``PIANO_OT_set_view`` (``piano.set_view``, View >
 Cameras > Piano View and the panel's view buttons) re-frames the Piano Camera from another
@@ -31,6 +33,10 @@ log = logging.getLogger(__name__)
 # The root package (``piano_anim`` outside Blender, ``bl_ext.<repo>.piano_anim`` inside):
 # preferences are keyed by it, and this module lives in its ``blender`` subpackage.
 ROOT_PACKAGE = __package__.rpartition(".")[0]
+
+# What the file browser shows and what can be dropped on the viewport: MIDI files and
+# MusicXML scores (score.musicxml.SUFFIXES).
+FILE_GLOB = "*.mid;*.midi;*.musicxml;*.xml;*.mxl"
 
 HAND_SIZES = tuple(
     (key, name, f"Span {PRESETS[key].span_cm:g} cm (thumb to little finger)")
@@ -102,14 +108,14 @@ class PIANO_AP_preferences(bpy.types.AddonPreferences):
 
 
 class PIANO_OT_animate_from_midi(bpy.types.Operator, ImportHelper):
-    """Animate two hands playing the piano from a MIDI file (replaces an earlier performance)"""
+    """Animate two hands playing the piano from a MIDI file or a MusicXML score (replaces an earlier performance)"""
 
     bl_idname = "piano.animate_from_midi"
     bl_label = "Animate from MIDI"
     bl_options = {"REGISTER", "UNDO"}
 
     filename_ext = ".mid"
-    filter_glob: StringProperty(default="*.mid;*.midi", options={"HIDDEN"})
+    filter_glob: StringProperty(default=FILE_GLOB, options={"HIDDEN"})
 
     hand_size: _hand_size_property("Size of the pianist's hands (the fingering and the rig follow it)")
     hand_span: _hand_span_property("Thumb to little finger span, when the hand size is 'Span'")
@@ -131,7 +137,15 @@ class PIANO_OT_animate_from_midi(bpy.types.Operator, ImportHelper):
         "'channel:1=R,channel:2=L' or 'split:C4' (empty: from the file)",
     )
     tracks: StringProperty(
-        name="Tracks", default="", description="Only these tracks, e.g. '1,2' (empty: every piano track)"
+        name="Tracks",
+        default="",
+        description="Only these tracks (a score's parts), e.g. '1,2' (empty: every piano track or part)",
+    )
+    fingers: StringProperty(
+        name="Fixed Fingers",
+        default="",
+        description="Fingers to keep on single notes: '[R:|L:]PITCH@SECONDS=FINGER,...', e.g. "
+        "'R:C4@0.5=1,L:48@1.5=5' (1 thumb .. 5 little; empty: the planner chooses every finger)",
     )
     optimise_poses: BoolProperty(
         name="Optimise Poses", default=True, description="Smooth the hands' key poses (slower; off for a quick preview)"
@@ -173,6 +187,7 @@ class PIANO_OT_animate_from_midi(bpy.types.Operator, ImportHelper):
         layout.prop(self, "start_frame")
         layout.prop(self, "hands")
         layout.prop(self, "tracks")
+        layout.prop(self, "fingers")
         layout.prop(self, "optimise_poses")
         layout.prop(self, "view")
         layout.prop(self, "finger_numbers")
@@ -331,7 +346,7 @@ class PIANO_FH_midi(bpy.types.FileHandler):
     bl_idname = "PIANO_FH_midi"
     bl_label = "Animate from MIDI"
     bl_import_operator = "piano.animate_from_midi"
-    bl_file_extensions = ".mid;.midi"
+    bl_file_extensions = ";".join(FILE_GLOB.replace("*", "").split(";"))
 
     @classmethod
     def poll_drop(cls, context):
@@ -339,7 +354,7 @@ class PIANO_FH_midi(bpy.types.FileHandler):
 
 
 def menu_func_import(self, context):
-    self.layout.operator(PIANO_OT_animate_from_midi.bl_idname, text="Piano Performance from MIDI (.mid)")
+    self.layout.operator(PIANO_OT_animate_from_midi.bl_idname, text="Piano Performance (.mid, .musicxml, .mxl)")
 
 
 def menu_func_animation(self, context):

@@ -14,9 +14,12 @@ def add_arguments(parser):
 
 
 def summary(perf) -> dict:
+    from ..score.musicxml import is_musicxml
+
     per_hand = Counter(n.hand for n in perf.notes)
     return {
         "file": perf.source,
+        "format": "MusicXML" if is_musicxml(perf.source) else "MIDI",
         "smf_type": perf.smf_type,
         "ticks_per_beat": perf.ticks_per_beat or "SMPTE",
         "duration_s": round(perf.duration, 3),
@@ -47,13 +50,17 @@ def run(args) -> int:
         print(json.dumps(info, indent=2))
         return 0
     n = info["notes"]
-    print(
-        f"{info['file']}: SMF type {info['smf_type']}, {info['ticks_per_beat']} ticks per beat, {info['duration_s']:.2f} s"
-    )
+    if info["format"] == "MusicXML":
+        print(f"{info['file']}: MusicXML score, {info['duration_s']:.2f} s as played (repeats expanded)")
+    else:
+        print(
+            f"{info['file']}: SMF type {info['smf_type']}, {info['ticks_per_beat']} ticks per beat, "
+            f"{info['duration_s']:.2f} s"
+        )
     print(f"notes: {n['total']} (right {n['right']}, left {n['left']}); hands from {info['hand_assignment']}")
     c = info["chords"]
     print(f"chord events: right {c['right']}, left {c['left']}, rolled {c['rolled']}")
-    print("tracks:")
+    print("parts:" if info["format"] == "MusicXML" else "tracks:")
     for t in info["tracks"]:
         why = f"  ignored: {t['ignored']}" if t["ignored"] else ""
         print(f"  {t['index']:>3}  {t['name'] or '(unnamed)':<28} {t['notes']:>6} notes  hand {t['hand']}{why}")
