@@ -165,7 +165,7 @@ def test_invoke_in_background_with_a_path_runs_it(empty, small):
     bpy = empty
     assert bpy.ops.piano.animate_from_midi("INVOKE_DEFAULT", filepath=str(small)) == {"FINISHED"}
     assert "piano_performance.json" in bpy.data.texts
-    with pytest.raises(RuntimeError, match="no MIDI file given"):
+    with pytest.raises(RuntimeError, match="no MIDI file or MusicXML score given"):
         bpy.ops.piano.animate_from_midi("INVOKE_DEFAULT")
     # defaults come from the preferences (background calls skip invoke); explicit options win
     prefs = bpy.context.preferences.addons["piano_anim"].preferences
@@ -177,6 +177,43 @@ def test_invoke_in_background_with_a_path_runs_it(empty, small):
         assert bpy.context.scene.render.fps == 25
     finally:
         prefs.frame_rate, prefs.hand_size = 30, "M"
+
+
+def test_a_musicxml_score_is_animated_by_the_operator_and_by_drag_and_drop(empty, tmp_path):
+    """A two-staff score (staff 1 right, staff 2 left; a tie, a written finger) through the
+    operator as File > Import runs it, and as a drop on the viewport (INVOKE with the
+    path, what PIANO_FH_midi does): the keys its notes name go down under their fingers."""
+    from musicxml_builder import backup, note, score, write
+
+    bpy = empty
+    fh = bpy.types.PIANO_FH_midi
+    assert ".musicxml" in fh.bl_file_extensions.split(";") and ".mxl" in fh.bl_file_extensions.split(";")
+    right = note("E5", 4, notations="<technical><fingering>3</fingering></technical>") + note("G5", 4, tie="start")
+    path = write(
+        tmp_path / "duet.musicxml",
+        score(
+            right + backup(8) + note("C3", 8, staff=2), note("G5", 4, tie="stop") + backup(4) + note("G3", 4, staff=2)
+        ),
+    )
+    for call in (lambda: bpy.ops.piano.animate_from_midi(filepath=str(path)),
+                 lambda: bpy.ops.piano.animate_from_midi("INVOKE_DEFAULT", filepath=str(path))):  # fmt: skip
+        assert call() == {"FINISHED"}
+        info = json.loads(bpy.data.texts["piano_performance.json"].as_string())
+        assert info["source_name"] == "duet.musicxml"
+        played = sorted((n["pitch"], n["hand"], n["start_s"], n["end_s"]) for n in info["notes"])
+        assert played == [(48, "L", 0.0, 1.0), (55, "L", 1.0, 1.5), (76, "R", 0.0, 0.5), (79, "R", 0.5, 1.5)]
+        scene = bpy.context.scene
+        from piano_anim.assets import keyboard as kb
+        from piano_anim.blender import scene as sc
+
+        objs = sc.scene_objects()
+        for n in info["notes"]:
+            frame = n["start_frame"] + 0.05 * info["fps"]
+            scene.frame_set(int(frame), subframe=frame % 1)
+            pad = objs.hands[n["hand"]].fingertip_world(n["finger"])
+            assert abs(pad[0] - kb.key_centre_x(n["pitch"])) < 0.005, n
+            key = objs.piano.keys[n["pitch"]]
+            assert key.rotation_euler[0] > 0.5 * key["press_angle"], n
 
 
 @pytest.mark.smoke
