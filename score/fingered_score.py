@@ -9,6 +9,8 @@ with different fingers it gets them all in the order played, "2, 4", which
 it is when it says the same fingers, else its text is replaced.
 """
 
+import os
+import tempfile
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -116,9 +118,24 @@ def write_score(imported: ScoreImport, out) -> None:
         raise OptionsError(f"a fingered score is written as .musicxml, .xml or .mxl, not {out.name!r}")
     data = _xml_text(imported)
     out.parent.mkdir(parents=True, exist_ok=True)
-    if suffix != ".mxl":
-        out.write_bytes(data)
-        return
+    # written beside and moved over: the score read (even when it is ``out``) stays whole until then
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".part")
+    os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # as a file written in place would be, not mkstemp's 0600
+    try:
+        if suffix == ".mxl":
+            _write_mxl(imported, data, tmp)
+        else:
+            Path(tmp).write_bytes(data)
+        os.replace(tmp, out)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def _write_mxl(imported: ScoreImport, data: bytes, out) -> None:
     archive = imported.score.archive
     with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
         if archive is None:

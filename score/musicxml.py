@@ -238,6 +238,7 @@ class _Measure:
     dynamics: list[tuple[int, int | None, int | None]] = field(default_factory=list)  # (tick, level, accent)
     pedals: list[tuple[int, str, str]] = field(default_factory=list)  # (tick, pedal, "down"/"up"/"change")
     unpitched: int = 0
+    ornaments: int = 0  # trills, turns, mordents, tremolos: played as their written note
 
 
 @dataclass(slots=True)
@@ -436,6 +437,7 @@ def _read_measure(content: ET.Element, state: _PartState, tpb: int, bar: _Bar) -
             voice = (el.findtext("voice") or "1").strip()
             key = (staff, voice)
             tie_start, tie_stop, arpeggio, fingers = _note_flags(el)
+            m.ornaments += el.find("notations/ornaments") is not None
             velocity = _sound_velocity(el.get("dynamics")) if el.get("dynamics") else None
             ev = _NoteEvent(onset, dur, pitch, staff, voice, el, tie_start, tie_stop, None, arpeggio, fingers, velocity)
             if grace_el is not None:
@@ -751,6 +753,11 @@ def _play(path, root, prolog, archive, infos, measures, order, starts, bars, tpb
             )
         )
     end_s = max((n.end for n in notes), default=0.0)
+    ornaments = sum(m.ornaments for ms in measures for m in ms)
+    if ornaments:
+        notices.append(
+            Notice("ornament", f"{ornaments} ornamented notes (trills, turns, tremolos) played as written", ornaments)
+        )
     if any(b.jump_words for b in bars) and not any(b.dacapo or b.dalsegno or b.tocoda or b.fine for b in bars):
         notices.append(Notice("jump_words", "jumps written only as words (D.C., D.S., To Coda) are not followed"))
     return ScoreFile(

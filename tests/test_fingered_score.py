@@ -193,3 +193,15 @@ def test_a_fingered_score_read_again_keeps_every_finger(shared_data, tmp_path):
     tree.write(out)
     imported, fingers = _planned(out)
     assert all(fingers[n][1] == n.finger for n in imported.performance.notes if n.finger)
+
+
+@NEEDS_TRELLIS
+def test_a_pig_file_s_fingers_are_kept_by_the_planner(shared_data, tmp_path):
+    src = shared_data / "beringer/fingering/scales_b_major-1_fingering.txt"
+    out = tmp_path / "out.txt"
+    assert main(["finger", str(src), "-o", str(out)]) == 0
+    from piano_anim.fingering.pig import read_pig
+
+    given = {(p.note.pitch, round(p.note.start, 6)): p.finger for p in read_pig(src) if p.finger}
+    planned = {(p.note.pitch, round(p.note.start, 6)): p.finger for p in read_pig(out)}
+    assert given and all(planned[k] == f for k, f in given.items())
