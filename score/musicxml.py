@@ -406,22 +406,20 @@ def _read_measure(content: ET.Element, state: _PartState, tpb: int, bar: _Bar) -
     m = _Measure()
     cursor = 0
     last_onset = 0
-    pending: dict[tuple[int, str], list[_Grace]] = {}  # grace notes waiting for their principal
+    # grace notes waiting for their principal, by (staff, voice); those still waiting at the
+    # measure's end follow the note before them (no principal)
+    pending: dict[tuple[int, str], list[_Grace]] = {}
     for el in content:
         tag = el.tag
         if tag == "note":
             chord = el.find("chord") is not None
             grace_el = el.find("grace")
             onset = last_onset if chord else cursor
-            if grace_el is None and not chord:
+            dur = 0  # a grace note takes its time in seconds, from its neighbours (_place_graces)
+            if grace_el is None:
                 dur_text = el.findtext("duration")
                 dur = _ticks(dur_text, state, tpb) if dur_text is not None else _type_duration(el, tpb)
-                cursor += dur
-            elif grace_el is None:
-                dur_text = el.findtext("duration")
-                dur = _ticks(dur_text, state, tpb) if dur_text is not None else _type_duration(el, tpb)
-            else:
-                dur = 0
+                cursor += 0 if chord else dur
             last_onset = onset
             m.length = max(m.length, cursor)
             if el.find("rest") is not None or el.find("cue") is not None:
@@ -453,7 +451,7 @@ def _read_measure(content: ET.Element, state: _PartState, tpb: int, bar: _Bar) -
                 graces.append(ev.grace)
             else:
                 for g in pending.pop(key, ()):
-                    g.principal = ev  # after the last note of their voice, they keep none
+                    g.principal = ev
             m.notes.append(ev)
         elif tag == "backup":
             cursor = max(0, cursor - _ticks(el.findtext("duration"), state, tpb))

@@ -73,7 +73,7 @@ def test_zip_holds_one_package_with_relative_subpackages(extension_zip):
 INSTALL = textwrap.dedent(r"""
     import json, sys, time
     import bpy, addon_utils
-    zip_path, midi, bad = sys.argv[1:4]
+    zip_path, midi, bad, score = sys.argv[1:5]
     out = {}
     t = time.perf_counter()
     out["install"] = sorted(bpy.ops.extensions.package_install_files(
@@ -103,6 +103,8 @@ INSTALL = textwrap.dedent(r"""
     out["keys_animated"] = sum(1 for o in bpy.data.objects if o.name.startswith("Key.") and o.animation_data and o.animation_data.action)
     out["text"] = json.loads(bpy.data.texts["piano_performance.json"].as_string())["fps"]
     out["modules"] = sorted(m for m in sys.modules if m.endswith(".fingering.planner"))
+    out["score"] = sorted(bpy.ops.piano.animate_from_midi(filepath=score, frame_rate=24))
+    out["score_notes"] = [n["pitch"] for n in json.loads(bpy.data.texts["piano_performance.json"].as_string())["notes"]]
     import scipy, mido, networkx
     out["wheel_modules"] = [m.__file__ for m in (scipy, mido, networkx)]
     out["venv_package"] = "piano_anim" in sys.modules
@@ -124,6 +126,10 @@ def test_install_enable_and_animate_in_a_fresh_blender(extension_zip, tmp_path):
     script.write_text(INSTALL)
     bad = tmp_path / "bad.mid"
     bad.write_bytes(b"not midi at all")
+    from musicxml_builder import backup, note, score
+
+    two_staves = tmp_path / "two.musicxml"
+    two_staves.write_text(score(note("E5", 4) + backup(4) + note("C3", 4, staff=2)))
     # Like Blender's own Python: bpy and numpy, nothing else of this venv (no scipy, mido,
     # networkx, no editable piano_anim), so the extension must bring its wheels.
     only = tmp_path / "site"
@@ -134,7 +140,7 @@ def test_install_enable_and_animate_in_a_fresh_blender(extension_zip, tmp_path):
             (only / name).symlink_to(bpy_dir.parent / name)
     env = dict(os.environ, BLENDER_USER_RESOURCES=str(tmp_path / "user"), PYTHONPATH=str(only))
     proc = subprocess.run(
-        [sys.executable, "-S", str(script), str(extension_zip), str(midi), str(bad)],
+        [sys.executable, "-S", str(script), str(extension_zip), str(midi), str(bad), str(two_staves)],
         capture_output=True,
         text=True,
         env=env,
@@ -147,7 +153,7 @@ def test_install_enable_and_animate_in_a_fresh_blender(extension_zip, tmp_path):
     assert r["install"] == ["FINISHED"] and r["enabled"]
     assert r["prefs"] == "PIANO_AP_preferences"
     assert all(r["classes"].values()), r["classes"]
-    assert r["file_handler"] == ["piano.animate_from_midi", ".mid;.midi"]
+    assert r["file_handler"] == ["piano.animate_from_midi", ".mid;.midi;.musicxml;.xml;.mxl"]
     assert all(len(v) == 1 for v in r["menus"].values()), r["menus"]
     # the wheels went to the shared extension site-packages; numpy did not
     names = " ".join(r["site"])
@@ -158,6 +164,7 @@ def test_install_enable_and_animate_in_a_fresh_blender(extension_zip, tmp_path):
     assert "not a MIDI file" in r["bad"] and r["objects_after_bad"] == r["objects_before"]
     # a real file: animated by the installed code, not by the venv's piano_anim
     assert r["animate"] == ["FINISHED"] and r["keys_animated"] == 4 and r["text"] == 24
+    assert r["score"] == ["FINISHED"] and sorted(r["score_notes"]) == [48, 76]  # a MusicXML score, too
     assert r["modules"] == ["bl_ext.user_default.piano_anim.fingering.planner"] and not r["venv_package"]
     site = str(tmp_path / "user" / "extensions" / ".local")
     assert all(f.startswith(site) for f in r["wheel_modules"]), r["wheel_modules"]
