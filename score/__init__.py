@@ -1,10 +1,11 @@
-"""The performance as read from a MIDI file: notes, hands, chords, pedals, tempo map.
+"""The performance as read from a MIDI file or a MusicXML score: notes, hands, chords,
+pedals, tempo map.
 
 ``load_performance(path)`` is the entry point; everything later in the pipeline consumes
 the immutable :class:`Performance` it returns.
 """
 
-from .errors import MidiImportError, OptionsError, PianoAnimError
+from .errors import MidiImportError, OptionsError, PianoAnimError, ScoreImportError
 from .model import Chord, Note, Notice, PedalInterval, Performance, TempoChange, TrackInfo
 
 _IMPORTER = ("ImportOptions", "load_performance")
@@ -30,6 +31,7 @@ __all__ = [
     "PedalInterval",
     "Performance",
     "PianoAnimError",
+    "ScoreImportError",
     "TempoChange",
     "TrackInfo",
     "load_performance",

@@ -38,6 +38,7 @@ def test_registers_operator_panel_menus_file_handler_and_prefs(addon):
         "start_frame",
         "hands",
         "tracks",
+        "fingers",
     ):
         assert name in props, name
     assert props["filter_glob"].default == "*.mid;*.midi;*.musicxml;*.xml;*.mxl"

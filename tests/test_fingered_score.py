@@ -205,3 +205,38 @@ def test_a_pig_file_s_fingers_are_kept_by_the_planner(shared_data, tmp_path):
     given = {(p.note.pitch, round(p.note.start, 6)): p.finger for p in read_pig(src) if p.finger}
     planned = {(p.note.pitch, round(p.note.start, 6)): p.finger for p in read_pig(out)}
     assert given and all(planned[k] == f for k, f in given.items())
+
+
+def test_the_pipeline_and_its_options_carry_the_fixes(small):
+    from piano_anim import pipeline
+
+    with pytest.raises(OptionsError, match="bad fixed finger"):
+        pipeline.Options(fingers="R:C4")
+    result = pipeline.run(small, pipeline.Options(fingers="L:C4@0=1", tempo_scale=2.0), until="MIDI")
+    (fixed,) = [n for n in result.performance.notes if n.finger]
+    assert (fixed.pitch, fixed.hand, fixed.finger, fixed.start) == (60, "L", 1, 0.0)
+
+
+def test_a_score_with_repeats_round_trips_every_pass_finger(tmp_path):
+    # a run played twice, its second pass into another volta: the planner may finger the
+    # two passes differently; whatever it chose comes back pass by pass
+    run = "".join(note(p, 2) for p in ("C4", "D4", "E4", "F4", "G4", "A4", "B4", "C5"))
+    src = write(
+        tmp_path / "rep.musicxml",
+        score(
+            barline("left", '<repeat direction="forward"/>') + run,
+            barline("left", '<ending number="1" type="start"/>')
+            + note("D5", 16)
+            + barline("right", '<ending number="1" type="stop"/><repeat direction="backward"/>'),
+            barline("left", '<ending number="2" type="start"/>')
+            + note("G4", 16)
+            + barline("right", '<ending number="2" type="discontinue"/>'),
+            staves=1,
+        ),
+    )
+    out = tmp_path / "out.mxl"
+    assert main(["finger", str(src), "-o", str(out)]) == 0
+    imported, fingers = _planned(src)
+    assert len(imported.performance.notes) == 18
+    planned = sorted((n.pitch, round(n.start, 6), n.hand, fingers[n][1]) for n in imported.performance.notes)
+    assert _fingered_notes(out) == planned
