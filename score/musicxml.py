@@ -40,6 +40,7 @@ from .constants import (
     ROLL_TOLERANCE,
 )
 from .errors import ScoreImportError
+from .files import read_input
 from .model import Notice, TempoChange
 from .tempo import tempo_map
 
@@ -120,23 +121,9 @@ class ScoreFile:
 
 # --- the file ---------------------------------------------------------------------------
 def _read_bytes(path) -> tuple[bytes, Archive | None]:
-    p = Path(path)
-    try:
-        size = p.stat().st_size
-        if p.is_dir():
-            raise ScoreImportError(f"{path} is a directory, not a MusicXML file")
-        if size > MAX_SCORE_BYTES:
-            raise ScoreImportError(f"{path} is {size / 1e6:.0f} MB; refusing a score above {MAX_SCORE_BYTES >> 20} MB")
-        with open(p, "rb") as fh:
-            data = fh.read()
-    except FileNotFoundError:
-        raise ScoreImportError(f"{path}: no such file") from None
-    except OSError as exc:
-        raise ScoreImportError(f"{path}: cannot read ({exc.strerror or exc})") from None
-    if not data:
-        raise ScoreImportError(f"{path} is empty (0 bytes)")
+    data = read_input(path, ScoreImportError, "a MusicXML score", max_bytes=MAX_SCORE_BYTES)
     if not data.startswith(b"PK\x03\x04"):
-        if p.suffix.lower() == ".mxl":
+        if Path(path).suffix.lower() == ".mxl":
             raise ScoreImportError(f"{path} is not a compressed MusicXML file (.mxl files are zip archives)")
         return data, None
     return _read_mxl(path)

@@ -13,6 +13,7 @@ import numpy as np
 
 from .constants import MAX_NOTES, MAX_ONSETS_PER_TICK
 from .errors import MidiImportError
+from .files import read_input
 from .model import Pedal, TempoChange
 from .tempo import tempo_map
 
@@ -57,17 +58,7 @@ class RawFile:
 
 
 def _open(path) -> mido.MidiFile:
-    try:
-        with open(path, "rb") as fh:
-            head = fh.read(4)
-    except IsADirectoryError:
-        raise MidiImportError(f"{path} is a directory, not a MIDI file") from None
-    except FileNotFoundError:
-        raise MidiImportError(f"{path}: no such file") from None
-    except OSError as exc:
-        raise MidiImportError(f"{path}: cannot read ({exc.strerror or exc})") from None
-    if not head:
-        raise MidiImportError(f"{path} is empty (0 bytes)")
+    head = read_input(path, MidiImportError, "a MIDI file", limit=4)
     if head != b"MThd":
         raise MidiImportError(f"{path} is not a MIDI file (it does not start with 'MThd')")
     try:

@@ -61,6 +61,18 @@ def barline(location, content):
     return f'<barline location="{location}">{content}</barline>'
 
 
+def voltas(first, second):
+    """Two measures: ``first`` in volta 1 ending with a backward repeat, ``second`` in volta 2."""
+    return [
+        barline("left", '<ending number="1" type="start"/>')
+        + first
+        + barline("right", '<ending number="1" type="stop"/><repeat direction="backward"/>'),
+        barline("left", '<ending number="2" type="start"/>')
+        + second
+        + barline("right", '<ending number="2" type="discontinue"/>'),
+    ]
+
+
 def score(*measures, staves=2, divisions=4, parts=None, tempo=None):
     """A score-partwise of one piano part of ``staves`` staves (or ``parts``: a list of
     (part-list entry, measures) pairs), ``divisions`` per quarter; the first measure

@@ -6,7 +6,7 @@ import zipfile
 from xml.etree import ElementTree as ET
 
 import pytest
-from musicxml_builder import backup, barline, note, score, write
+from musicxml_builder import backup, barline, note, score, voltas, write
 
 from piano_anim.cli import main
 from piano_anim.fingering.planner import plan_performance
@@ -225,12 +225,7 @@ def test_a_score_with_repeats_round_trips_every_pass_finger(tmp_path):
         tmp_path / "rep.musicxml",
         score(
             barline("left", '<repeat direction="forward"/>') + run,
-            barline("left", '<ending number="1" type="start"/>')
-            + note("D5", 16)
-            + barline("right", '<ending number="1" type="stop"/><repeat direction="backward"/>'),
-            barline("left", '<ending number="2" type="start"/>')
-            + note("G4", 16)
-            + barline("right", '<ending number="2" type="discontinue"/>'),
+            *voltas(note("D5", 16), note("G4", 16)),
             staves=1,
         ),
     )

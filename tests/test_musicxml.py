@@ -8,7 +8,7 @@ import zipfile
 from collections import defaultdict
 
 import pytest
-from musicxml_builder import backup, barline, direction, note, score, write
+from musicxml_builder import backup, barline, direction, note, score, voltas, write
 
 from piano_anim.score import MidiImportError, PianoAnimError, load_performance
 from piano_anim.score.constants import ARPEGGIO_STEP, GRACE_MIN, ROLL_TOLERANCE
@@ -180,12 +180,7 @@ def test_repeats_with_voltas_are_played_out(tmp_path):
     measures = [
         note("C4", 16),
         forward + note("D4", 16),
-        barline("left", '<ending number="1" type="start"/>')
-        + note("E4", 16)
-        + barline("right", '<ending number="1" type="stop"/><repeat direction="backward"/>'),
-        barline("left", '<ending number="2" type="start"/>')
-        + note("F4", 16)
-        + barline("right", '<ending number="2" type="discontinue"/>'),
+        *voltas(note("E4", 16), note("F4", 16)),
         note("G4", 16),
     ]
     perf = _load(tmp_path, score(*measures, staves=1))
