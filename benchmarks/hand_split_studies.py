@@ -18,6 +18,10 @@ def _degree(tonic, step):
 def _melody(rng, tonic, low, high, n, start_step=0):
     """Scale steps of a singing line: mostly steps, now and then a leap, within [low, high]."""
     steps = [start_step]
+    while _degree(tonic, steps[0]) < low:
+        steps[0] += 7
+    while _degree(tonic, steps[0]) > high:
+        steps[0] -= 7
     for _ in range(n - 1):
         move = int(rng.choice([-1, 1, -1, 1, -2, 2, 0, -3, 3, 4, -4]))
         nxt = steps[-1] + move
@@ -135,20 +139,22 @@ def big_chords(rng):
 
 
 def alternating_hands(rng):
-    """A fast run passed between the hands, four notes each, rising and falling over three
-    octaves (as in a Liszt or toccata passage)."""
+    """Fast runs passed between the hands: the left hand plays a scale's lower octave and
+    the right hand goes on up (and back down), then the hands take turns a third apart in
+    one register (right hand above, left below)."""
     step = float(rng.uniform(0.06, 0.1))
     tonic = 48 + int(rng.integers(-2, 3))
     rows = []
     t = 0.0
-    for rep in range(4):
-        for group in range(6):
-            hand = "L" if group % 2 == 0 else "R"
-            base = 2 * group + 1 * (rep % 2)
-            for i in range(4):
-                rows.append((_degree(tonic, base + 2 * i), t, t + step, hand))
-                t += step
-        t += 2 * step
+    for _ in range(2):
+        for i in list(range(15)) + list(range(13, -1, -1)):
+            rows.append((_degree(tonic, i), t, t + step, "L" if i < 7 else "R"))
+            t += step
+    for i in range(32):
+        low = _degree(tonic, 7 + (i // 4) % 4)
+        hand = "R" if i % 2 else "L"
+        rows.append((low + 4 if hand == "R" else low, t, t + step, hand))
+        t += step
     return rows
 
 

@@ -1,6 +1,7 @@
 """Write the two-staff piano scores of music21's corpus as PIG files for the hand split's
 benchmark (benchmarks/data/hand_split/): upper staff right hand (channel 0), lower staff
-left hand (channel 1), ties joined, grace notes left out, a steady 100 crotchets a minute.
+left hand (channel 1), ties joined, grace notes left out, a key that two voices of a staff
+strike together played once (held to the longer end), a steady 100 crotchets a minute.
 
 music21 is not a dependency of piano-anim; run once where it is installed:
 .venv/bin/pip install music21 && .venv/bin/python benchmarks/make_hand_split_scores.py
@@ -45,7 +46,12 @@ def staff_notes(part, channel):
 def write(name, staves):
     score = corpus.parse(name)
     parts = {p.id: p for p in score.parts}
-    notes = sorted(n for channel, staff in enumerate(staves) for n in staff_notes(parts[staff], channel))
+    longest: dict = {}  # (start, pitch, staff) -> end
+    for channel, staff in enumerate(staves):
+        for start, end, midi, _ in staff_notes(parts[staff], channel):
+            key = (round(start, 4), midi, channel)
+            longest[key] = max(end, longest.get(key, end))
+    notes = sorted((start, end, midi, channel) for (start, midi, channel), end in longest.items())
     lines = ["//Version: PianoFingering_v170101", f"// music21 corpus: {name}; channel 0 upper staff, 1 lower"]
     for i, (start, end, midi, channel) in enumerate(notes):
         spelled = f"{NAMES[midi % 12]}{midi // 12 - 1}"

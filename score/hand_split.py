@@ -1,27 +1,37 @@
-"""Automatic left/right hand assignment for MIDI that does not say which hand plays what.
+"""Automatic left/right hand assignment for music that does not say which hand plays what.
 
 A Viterbi search over onset groups: at each group (notes struck together, in pitch order)
 the lowest k notes go to the left hand and the rest to the right. A choice costs
 
-- the travel of each hand beyond the reach of its fingers from where it last played,
-- the stretch of each hand beyond a five-finger position, and a large penalty when a hand, counting the notes it still holds, would span more than
-  an octave or hold more than five notes (the other hand takes them instead),
-- a penalty when a hand's new notes lie beyond the other hand's position (crossing),
-- a weak pull of each hand towards its home register (left below, right above middle C).
+- the travel of each hand beyond the reach of its fingers from where it last played (the
+  nearer hand takes the note, a line stays in the hand that plays it);
+- the stretch of each hand beyond a five-finger position, counting the notes it still
+  holds, and a large penalty when it would span more than a ninth or hold more than five
+  notes (the other hand takes them instead);
+- the free hand: each note a hand still holds makes each new note dearer for it (its
+  fingers are busy; the other hand is free);
+- a penalty when a hand's new notes lie beyond the other hand's position (crossing);
+- a weak pull of each hand towards its home register (left below, right above middle C);
+- where a score tells the hands (``hints``, e.g. its staves), a price for each note put
+  in the other hand.
 
 Each state carries its own path's hand positions and held notes, so the costs see the
-real context of that path (the search is exact for costs that depend on the last state).
+real context of that path; the best ``BEAM`` paths into each split are kept, since a
+held note's price comes only later. What a split of a group costs apart from that
+context (its notes' span, centre, home and hint costs) is worked out for every group at
+once with prefix sums.
 """
-
-from dataclasses import dataclass
 
 import numpy as np
 
 from .constants import (
+    BEAM,
+    BUSY_COST,
     CHORD_TOLERANCE,
     COMFORT_SPAN,
     COUNT_PENALTY,
     CROSS_PENALTY,
+    HINT_COST,
     HOME,
     HOME_PULL,
     MAX_NOTES_PER_HAND,
@@ -29,93 +39,145 @@ from .constants import (
     REACH,
     SPAN_PENALTY,
     STRETCH_COST,
+    TRAVEL_COST,
 )
 
-
-@dataclass
-class _State:
-    cost: float
-    pos: dict  # hand -> centre pitch of its last notes
-    held: dict  # hand -> tuple of (pitch, end) still sounding
-    back: int  # index of the predecessor state
-    k: int
+_NOWHERE = float("nan")  # the position of a hand that has not played yet
 
 
-def _centre(notes):
-    return sum(p for p, _ in notes) / len(notes)
-
-
-def _hand_cost(hand, new, held, pos, other_pos):
-    """Cost of giving ``new`` notes to ``hand`` while it still holds ``held``."""
-    if not new:
-        return 0.0
-    pitches = [p for p, _ in new] + [p for p, _ in held]
-    cost = 0.0
-    span = max(pitches) - min(pitches)
-    cost += STRETCH_COST * max(0, span - COMFORT_SPAN)
+def _reach_cost(lo, hi, count):
+    """Stretch, span and count costs of one hand holding ``count`` keys from lo to hi."""
+    span = hi - lo
+    cost = STRETCH_COST * (span - COMFORT_SPAN) if span > COMFORT_SPAN else 0.0
     if span > MAX_SPAN:
         cost += SPAN_PENALTY * (span - MAX_SPAN)
-    if len(pitches) > MAX_NOTES_PER_HAND:
-        cost += COUNT_PENALTY * (len(pitches) - MAX_NOTES_PER_HAND)
-    centre = _centre(new)
-    if pos is not None:
-        cost += max(0.0, abs(centre - pos) - REACH)
-    if other_pos is not None:
-        beyond = max(p for p, _ in new) - other_pos if hand == "L" else other_pos - min(p for p, _ in new)
-        if beyond > 0:
-            cost += CROSS_PENALTY * beyond
-    return cost + HOME_PULL * abs(centre - HOME[hand]) * len(new)
+    if count > MAX_NOTES_PER_HAND:
+        cost += COUNT_PENALTY * (count - MAX_NOTES_PER_HAND)
+    return cost
 
 
-def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE) -> np.ndarray:
+def _hand_cost(lo, hi, count, centre, held, pos):
+    """Cost of ``count`` new notes from lo to hi (centre ``centre``) for a hand last at
+    ``pos`` that still holds ``held`` (lo, hi, count; count 0: nothing)."""
+    if held[2]:
+        cost = _reach_cost(min(lo, held[0]), max(hi, held[1]), count + held[2]) + BUSY_COST * held[2] * count
+    else:
+        cost = _reach_cost(lo, hi, count)
+    if pos == pos:  # not _NOWHERE
+        travel = abs(centre - pos) - REACH
+        if travel > 0:
+            cost += TRAVEL_COST * travel
+    return cost
+
+
+def _groups(pitches, starts, tolerance):
+    """The notes' order (by onset group, then pitch) and where each onset group begins in
+    it: a group is the notes struck within ``tolerance`` of its first."""
+    order = np.argsort(starts, kind="stable")
+    s = starts[order]
+    firsts = [0]
+    for i in range(1, len(s)):
+        if s[i] - s[firsts[-1]] > tolerance:
+            firsts.append(i)
+    group = np.zeros(len(s), dtype=int)
+    group[firsts[1:]] = 1
+    group = np.cumsum(group)
+    order = order[np.lexsort((pitches[order], group))]
+    return order, firsts + [len(s)]
+
+
+def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) -> np.ndarray:
     """Hand ('L' or 'R') for every note, given arrays of pitch, start and end seconds;
-    onsets within ``tolerance`` are struck together."""
-    pitches = np.asarray(pitches)
+    onsets within ``tolerance`` are struck together.
+
+    ``hints`` (optional): what a score tells, a hand per note ('L', 'R', or '' where it
+    does not say; a MusicXML reader passes each note's staff); a note goes against its
+    hint only where that saves more than ``HINT_COST`` (a hand cannot reach it)."""
+    pitches = np.asarray(pitches, dtype=int)
     starts = np.asarray(starts, dtype=float)
     ends = np.asarray(ends, dtype=float)
     n = len(pitches)
     hands = np.empty(n, dtype="<U1")
     if n == 0:
         return hands
-    order = np.lexsort((pitches, starts))
-    groups = []
-    first = 0
-    for i in range(1, n + 1):
-        if i == n or starts[order[i]] - starts[order[first]] > tolerance:
-            groups.append(order[first:i][np.argsort(pitches[order[first:i]], kind="stable")])
-            first = i
+    order, bounds = _groups(pitches, starts, tolerance)
+    p_sorted = pitches[order]
+    hint = np.asarray(hints, dtype=object)[order] if hints is not None else np.full(n, "", dtype=object)
 
-    # Only the current layer keeps full states; earlier layers keep (back, k) for the trace.
-    current = [_State(0.0, {"L": None, "R": None}, {"L": (), "R": ()}, -1, 0)]
+    def prefix(values):
+        return np.concatenate(([0.0], np.cumsum(values))).tolist()
+
+    # Prefix sums over the sorted notes: a split's sums are two look-ups.
+    pitch_sum = prefix(p_sorted)
+    home_l = prefix(HOME_PULL * np.abs(p_sorted - HOME["L"]))
+    home_r = prefix(HOME_PULL * np.abs(p_sorted - HOME["R"]))
+    against_l = prefix(HINT_COST * (hint == "R"))  # a note hinted right, played left
+    against_r = prefix(HINT_COST * (hint == "L"))
+    p = p_sorted.tolist()
+    e = ends[order].tolist()
+    t_of = starts[order].tolist()
+
+    # A state: (cost, left position, right position, left held, right held), held a tuple
+    # of (pitch, end). Only the current layer keeps states; the trace keeps (back, k).
+    no_keys: tuple[tuple[int, float], ...] = ()
+    current = [(0.0, _NOWHERE, _NOWHERE, no_keys, no_keys)]
     trace: list[list[tuple[int, int]]] = []
-    for group in groups:
-        t = starts[group[0]]
-        notes = [(int(pitches[i]), float(ends[i])) for i in group]
-        still_held = [{h: tuple(x for x in prev.held[h] if x[1] > t + 1e-9) for h in "LR"} for prev in current]
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        t = t_of[a]
+        m = b - a
+        contexts: list[list[tuple[tuple[tuple[int, float], ...], tuple[int, int, int]]]] = []
+        for _, _, _, held_l, held_r in current:
+            still = []
+            for held in (held_l, held_r):
+                kept = tuple(x for x in held if x[1] > t + 1e-9)
+                keys = [x[0] for x in kept]
+                still.append((kept, (min(keys), max(keys), len(keys)) if keys else (0, 0, 0)))
+            contexts.append(still)
         layer = []
-        for k in range(len(notes) + 1):
-            split = {"L": notes[:k], "R": notes[k:]}
-            costs = []
-            for back, prev in enumerate(current):
-                held = still_held[back]
-                cost = prev.cost
-                for hand, other in (("L", "R"), ("R", "L")):
-                    other_pos = _centre(split[other]) if split[other] else prev.pos[other]
-                    cost += _hand_cost(hand, split[hand], held[hand], prev.pos[hand], other_pos)
-                costs.append(cost)
-            back = min(range(len(costs)), key=costs.__getitem__)  # the first of equal costs
-            cost = costs[back]
-            prev = current[back]
-            pos = {h: _centre(split[h]) if split[h] else prev.pos[h] for h in "LR"}
-            layer.append(_State(cost, pos, {h: still_held[back][h] + tuple(split[h]) for h in "LR"}, back, k))
-        trace.append([(s.back, s.k) for s in layer])
+        steps = []
+        for k in range(m + 1):
+            # The split's own figures: left a..a+k, right a+k..b.
+            base = against_l[a + k] - against_l[a] + against_r[b] - against_r[a + k]
+            base += home_l[a + k] - home_l[a] + home_r[b] - home_r[a + k]
+            centre_l = (pitch_sum[a + k] - pitch_sum[a]) / k if k else _NOWHERE
+            centre_r = (pitch_sum[b] - pitch_sum[a + k]) / (m - k) if k < m else _NOWHERE
+            options = []
+            for back, (cost, pos_l, pos_r, _, _) in enumerate(current):
+                (_, held_at_l), (_, held_at_r) = contexts[back]
+                cost += base
+                if k:
+                    c = _hand_cost(p[a], p[a + k - 1], k, centre_l, held_at_l, pos_l)
+                    right_at = centre_r if k < m else pos_r
+                    if right_at == right_at and p[a + k - 1] > right_at:  # crossing over
+                        c += CROSS_PENALTY * (p[a + k - 1] - right_at)
+                    cost += c
+                if k < m:
+                    c = _hand_cost(p[a + k], p[b - 1], m - k, centre_r, held_at_r, pos_r)
+                    left_at = centre_l if k else pos_l
+                    if left_at == left_at and p[a + k] < left_at:
+                        c += CROSS_PENALTY * (left_at - p[a + k])
+                    cost += c
+                options.append((cost, back))
+            options.sort(key=lambda o: o[0])  # stable: the first of equal costs
+            for cost, back in options[:BEAM]:
+                _, pos_l, pos_r, _, _ = current[back]
+                (kept_l, _), (kept_r, _) = contexts[back]
+                if k:
+                    pos_l = centre_l
+                    kept_l += tuple(zip(p[a : a + k], e[a : a + k]))
+                if k < m:
+                    pos_r = centre_r
+                    kept_r += tuple(zip(p[a + k : b], e[a + k : b]))
+                layer.append((cost, pos_l, pos_r, kept_l, kept_r))
+                steps.append((back, k))
+        trace.append(steps)
         current = layer
 
-    index = int(np.argmin([s.cost for s in current]))
-    for group, steps in zip(reversed(groups), reversed(trace)):
+    index = int(np.argmin([s[0] for s in current]))
+    for a, b, steps in zip(reversed(bounds[:-1]), reversed(bounds[1:]), reversed(trace)):
         back, k = steps[index]
-        hands[group[:k]] = "L"
-        hands[group[k:]] = "R"
+        hands[order[a : a + k]] = "L"
+        hands[order[a + k : b]] = "R"
         index = back
     return hands
 
