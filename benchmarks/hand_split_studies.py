@@ -37,8 +37,8 @@ def alberti_over_middle_c(rng):
     beat = float(rng.uniform(0.4, 0.6))
     rows = []
     t = 0.0
-    chords = [(0, 2, 4), (3, 5, 7), (4, 6, 8), (0, 2, 4), (-3, -1, 1), (1, 3, 5), (4, 6, 8), (0, 2, 4)]
-    melody = _melody(rng, tonic + 12, tonic + 7, tonic + 24, 4 * len(chords), start_step=2)
+    chords = [(0, 2, 4), (-4, -2, 0), (-3, -1, 1), (0, 2, 4), (-2, 0, 2), (-6, -4, -2), (-3, -1, 1), (0, 2, 4)]
+    melody = _melody(rng, tonic + 12, tonic + 9, tonic + 24, 4 * len(chords), start_step=2)
     for bar, chord in enumerate(chords):
         low, mid, high = (_degree(tonic - 12 * int(bar % 4 == 2), s) for s in chord)
         for i, p in enumerate([low, high, mid, high] * 2):
