@@ -3,8 +3,10 @@
 A Viterbi search over onset groups: at each group (notes struck together, in pitch order)
 the lowest k notes go to the left hand and the rest to the right. A choice costs
 
-- the travel of each hand beyond the reach of its fingers from where it last played (the
-  nearer hand takes the note, a line stays in the hand that plays it);
+- the travel of each hand beyond the reach of its fingers from where it is (the nearer hand
+  takes the note, a line stays in the hand that plays it); a hand's position follows the
+  centres of its notes, weighted towards the last (a hand leaping between a bass note and
+  a chord stays in between);
 - the stretch of each hand beyond a five-finger position, counting the notes it still
   holds, and a large penalty when it would span more than a ninth or hold more than five
   notes (the other hand takes them instead);
@@ -31,6 +33,7 @@ from .constants import (
     COMFORT_SPAN,
     COUNT_PENALTY,
     CROSS_PENALTY,
+    FOLLOW,
     HINT_COST,
     HOME,
     HOME_PULL,
@@ -163,10 +166,10 @@ def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) ->
                 _, pos_l, pos_r, _, _ = current[back]
                 (kept_l, _), (kept_r, _) = contexts[back]
                 if k:
-                    pos_l = centre_l
+                    pos_l = centre_l if pos_l != pos_l else FOLLOW * centre_l + (1 - FOLLOW) * pos_l
                     kept_l += tuple(zip(p[a : a + k], e[a : a + k]))
                 if k < m:
-                    pos_r = centre_r
+                    pos_r = centre_r if pos_r != pos_r else FOLLOW * centre_r + (1 - FOLLOW) * pos_r
                     kept_r += tuple(zip(p[a + k : b], e[a + k : b]))
                 layer.append((cost, pos_l, pos_r, kept_l, kept_r))
                 steps.append((back, k))
