@@ -21,25 +21,25 @@ from piano_anim.score.hand_split import split_agreement, split_hands
 from piano_anim.score.model import Note
 
 SCORE_FLOORS = {
-    "beach_prayer_of_a_tired_child": 0.79,
-    "chopin_mazurka06-2": 0.90,
-    "cpebach_h186": 0.92,
+    "beach_prayer_of_a_tired_child": 0.835,
+    "chopin_mazurka06-2": 0.91,
+    "cpebach_h186": 0.945,
     "joplin_maple_leaf_rag": 0.965,
     "liliuokalani_aloha_oe": 0.88,
     "schoenberg_opus19_movement2": 0.50,
     "schoenberg_opus19_movement6": 0.79,
-    "schubert_Lindenbaum": 0.965,
-    "schumann_clara_opus17_movement3": 0.865,
+    "schubert_Lindenbaum": 0.97,
+    "schumann_clara_opus17_movement3": 0.87,
     "schumann_clara_polonaise_op1n1": 0.915,
     "schumann_clara_polonaise_op1n2": 0.96,
     "schumann_clara_polonaise_op1n3": 0.855,
-    "schumann_clara_polonaise_op1n4": 0.92,
+    "schumann_clara_polonaise_op1n4": 0.93,
     "schumann_robert_dichterliebe_no2": 0.77,
 }
 SHARED_FLOORS = {
     "bach_invention4": 0.98,
     "bach_prelude": 0.99,
-    "mozart_sonfacile": 0.935,
+    "mozart_sonfacile": 0.945,
     "pachelbel_canon": 0.97,
     "test_chords": 1.0,
     "test_scales": 1.0,
@@ -47,10 +47,10 @@ SHARED_FLOORS = {
 # The worst of the three seeds. A crossing within one onset group (the left hand above the
 # right at once) is beyond the split, which gives the lowest notes of a group to the left.
 STUDY_FLOORS = {
-    "alberti_over_middle_c": 0.91,
+    "alberti_over_middle_c": 0.99,
     "same_register": 0.89,
     "hand_crossing": 0.64,
-    "left_hand_leaps": 0.945,
+    "left_hand_leaps": 0.955,
     "right_hand_below_middle_c": 1.0,
     "big_chords": 0.95,
     "alternating_hands": 0.77,
@@ -91,7 +91,7 @@ def test_split_recovers_shared_file_hands(shared):
     assert sum(n for rows in by_collection.values() for _, n in rows) > 19000
     assert _share(by_collection["beringer"]) >= 0.995
     assert _share(by_collection["pianoplayer"]) >= 0.97
-    assert _share(by_collection["pianobooster"]) >= 0.92
+    assert _share(by_collection["pianobooster"]) >= 0.945
     assert _share([r for rows in by_collection.values() for r in rows]) >= 0.99
 
 
@@ -99,7 +99,14 @@ def test_split_recovers_score_staves(scores):
     assert set(scores) == set(SCORE_FLOORS)
     for name, (_, ok, n) in scores.items():
         assert ok / n >= SCORE_FLOORS[name], (name, ok / n)
-    assert _share([(ok, n) for _, ok, n in scores.values()]) >= 0.91
+    assert _share([(ok, n) for _, ok, n in scores.values()]) >= 0.915
+
+
+def test_real_pieces_reach_the_target(shared, scores):
+    """Issue 21's target: at least 97% of the notes of real two-hand pieces (the shared
+    files and the corpus scores together) in the pianist's (the staff's) hand."""
+    rows = [(ok, n) for *_, ok, n in shared] + [(ok, n) for _, ok, n in scores.values()]
+    assert _share(rows) >= 0.97
 
 
 def test_split_recovers_study_hands(studies):
@@ -107,7 +114,7 @@ def test_split_recovers_study_hands(studies):
     for (seed, name), (_, ok, n) in studies.items():
         assert ok / n >= STUDY_FLOORS[name], (seed, name, ok / n)
     for seed in (TUNING_SEED, *HELD_OUT_SEEDS):
-        assert _share([(ok, n) for (s, _), (_, ok, n) in studies.items() if s == seed]) >= 0.915, seed
+        assert _share([(ok, n) for (s, _), (_, ok, n) in studies.items() if s == seed]) >= 0.92, seed
 
 
 def beyond_reach(notes, hands, tolerance=CHORD_TOLERANCE):
