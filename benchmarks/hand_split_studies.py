@@ -8,6 +8,13 @@ hand split's weights were tuned on seed 0 and checked on seeds 1 and 2 (held out
 import numpy as np
 
 MAJOR = np.array([0, 2, 4, 5, 7, 9, 11])
+PROGRESSION = [0, 3, 4, 0, 5, 1, 4, 0]  # the roots of eight bars, as scale steps: I IV V I vi ii V I
+
+
+def _key_and_beat(rng, transpose, beats, centre=60):
+    """(tonic, seconds a beat): the study's key moved by transpose = (lowest, highest + 1)
+    semitones from ``centre``, and its tempo within ``beats`` = (shortest, longest)."""
+    return centre + int(rng.integers(*transpose)), float(rng.uniform(*beats))
 
 
 def _degree(tonic, step):
@@ -33,8 +40,7 @@ def _melody(rng, tonic, low, high, n, start_step=0):
 
 def alberti_over_middle_c(rng):
     """Melody over an Alberti bass that climbs across middle C (the bass up to G4)."""
-    tonic = 60 + int(rng.integers(-2, 3))
-    beat = float(rng.uniform(0.4, 0.6))
+    tonic, beat = _key_and_beat(rng, (-2, 3), (0.4, 0.6))
     rows = []
     t = 0.0
     chords = [(0, 2, 4), (-4, -2, 0), (-3, -1, 1), (0, 2, 4), (-2, 0, 2), (-6, -4, -2), (-3, -1, 1), (0, 2, 4)]
@@ -51,8 +57,7 @@ def alberti_over_middle_c(rng):
 
 def same_register(rng):
     """Both hands within a sixth of middle C: right hand thirds over a left-hand line."""
-    tonic = 60 + int(rng.integers(-3, 3))
-    beat = float(rng.uniform(0.3, 0.5))
+    tonic, beat = _key_and_beat(rng, (-3, 3), (0.3, 0.5))
     rows = []
     left = _melody(rng, tonic, tonic - 9, tonic + 2, 32)
     for i, p in enumerate(left):
@@ -66,12 +71,11 @@ def same_register(rng):
 
 def hand_crossing(rng):
     """The left hand crosses over a right-hand figure to play a melody note above it."""
-    tonic = 60 + int(rng.integers(-2, 3))
-    beat = float(rng.uniform(0.25, 0.4))
+    tonic, beat = _key_and_beat(rng, (-2, 3), (0.25, 0.4))
     rows = []
     t = 0.0
     for bar in range(8):
-        root = _degree(tonic, [0, 3, 4, 0, 5, 1, 4, 0][bar])
+        root = _degree(tonic, PROGRESSION[bar])
         for i, p in enumerate([root, root + 4, root + 7, root + 4] * 2):
             rows.append((p, t + i * beat / 2, t + (i + 1) * beat / 2, "R"))
         rows.append((root - 12, t, t + beat, "L"))
@@ -82,12 +86,11 @@ def hand_crossing(rng):
 
 def left_hand_leaps(rng):
     """Stride bass: a low bass note, then a chord two octaves up; a melody above."""
-    tonic = 60 + int(rng.integers(-3, 3))
-    beat = float(rng.uniform(0.3, 0.45))
+    tonic, beat = _key_and_beat(rng, (-3, 3), (0.3, 0.45))
     rows = []
     melody = _melody(rng, tonic + 12, tonic + 5, tonic + 21, 32, start_step=4)
     for bar in range(8):
-        root = _degree(tonic, [0, 3, 4, 0, 5, 1, 4, 0][bar]) - 12
+        root = _degree(tonic, PROGRESSION[bar]) - 12
         t = 4 * bar * beat
         for b in range(4):
             if b % 2 == 0:
@@ -102,8 +105,7 @@ def left_hand_leaps(rng):
 
 def right_hand_below_middle_c(rng):
     """A right-hand run down to the G below middle C over a low held left hand."""
-    tonic = 60 + int(rng.integers(-2, 3))
-    step = float(rng.uniform(0.1, 0.15))
+    tonic, step = _key_and_beat(rng, (-2, 3), (0.1, 0.15))
     rows = []
     t = 0.0
     for phrase in range(4):
@@ -175,15 +177,14 @@ def repeated_chords_alternating(rng):
 
 def left_melody_under_chords(rng):
     """A tenor melody in the left hand, crossing middle C, under right-hand chords."""
-    tonic = 60 + int(rng.integers(-2, 3))
-    beat = float(rng.uniform(0.4, 0.6))
+    tonic, beat = _key_and_beat(rng, (-2, 3), (0.4, 0.6))
     rows = []
     melody = _melody(rng, tonic - 12, tonic - 10, tonic + 4, 32, start_step=-3)
     for i, p in enumerate(melody):
         rows.append((p, i * beat, (i + 1) * beat, "L"))
     for bar in range(8):
         t = 4 * bar * beat
-        root = _degree(tonic, [0, 3, 4, 0, 5, 1, 4, 0][bar]) + 7
+        root = _degree(tonic, PROGRESSION[bar]) + 7
         for b in (1, 2, 3):
             rows += [(p, t + b * beat, t + (b + 0.9) * beat, "R") for p in (root, root + 4, root + 7)]
     return rows
