@@ -64,7 +64,8 @@ class FingeringPlan:
     hands: dict[str, HandPlan]  # "R" and "L"
     hand_span_cm: float
     reassigned: tuple[Reassignment, ...] = ()
-    notices: tuple[Notice, ...] = field(default=())  # one per reassignment, of its action's kind
+    # one per reassignment, of its action's kind, and one per written finger dropped (fingering.written)
+    notices: tuple[Notice, ...] = field(default=())
 
     def finger_of(self) -> dict[Note, tuple[str, int]]:
         """Every fingered note (as the plan's chords hold it) -> (hand, finger)."""

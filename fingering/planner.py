@@ -11,7 +11,7 @@ from ..assets.finger_spans import FingerSpans, finger_spans
 from ..assets.hand_size import hand_size
 from ..score.constants import CHORD_TOLERANCE
 from ..score.model import HANDS, Chord, Notice, Performance
-from . import model
+from . import model, written
 from .constants import HOLD_MARGIN_S, ROLL_DELAY, UNPLAYABLE
 from .free_fingers import place_free_fingers
 from .model import FingeredChord, FingeringPlan, HandPlan, Reassignment
@@ -142,17 +142,34 @@ def _flags(trellis: Trellis, path, spans) -> list[frozenset]:
     return [frozenset(f) for f in flags]
 
 
-def plan_hand(chords: tuple[Chord, ...], hand: str, spans: FingerSpans, solver="dp") -> HandPlan:
-    """One hand: the trellis with the run costs, a first shortest path, the same-key
-    preference it implies for each run, the final path, then the idle fingers."""
-    if not chords:
-        return HandPlan(hand, ())
-    trellis = build_trellis(chords, hand, spans)
+def _solve(trellis: Trellis, solver: str):
+    """The trellis with the run costs, a first shortest path, the same-key preference it
+    implies for each run, and the final path."""
     lines = runs(trellis)
     trellis = run_costs(trellis, lines)
     path, _ = SOLVERS[solver](trellis)
     trellis = keep_fingers_in_runs(trellis, lines, path)
     path, _ = SOLVERS[solver](trellis)
+    return trellis, path
+
+
+def plan_hand(
+    chords: tuple[Chord, ...], hand: str, spans: FingerSpans, solver="dp", free: frozenset[int] = frozenset()
+) -> tuple[HandPlan, tuple[Notice, ...]]:
+    """One hand: the trellis restricted to the written fingers (but those of the notes
+    whose id is in ``free``), its shortest path (see _solve), then the idle fingers; and
+    a Notice per written finger dropped (written.constrain, written.unreachable)."""
+    if not chords:
+        return HandPlan(hand, ()), ()
+    base = build_trellis(chords, hand, spans)
+    dropped = set(free)
+    trellis, notices = written.constrain(base, dropped)
+    trellis, path = _solve(trellis, solver)
+    while late := written.unreachable(trellis, path):
+        notices += written.drop_layers(base, late, dropped)
+        trellis, told = written.constrain(base, dropped)
+        notices += told
+        trellis, path = _solve(trellis, solver)
     layers = np.arange(len(path))
     pos = trellis.state["pos"][layers, path]
     sign = 1.0 if hand == "R" else -1.0
@@ -172,7 +189,7 @@ def plan_hand(chords: tuple[Chord, ...], hand: str, spans: FingerSpans, solver="
                 held=tuple((n, finger[id(n)]) for n, h in zip(layer.notes, layer.held) if h),
             )
         )
-    return HandPlan(hand, tuple(out))
+    return HandPlan(hand, tuple(out)), notices
 
 
 def plan_fingering(chords: dict, size="M", solver="dp", chord_tolerance: float = CHORD_TOLERANCE) -> FingeringPlan:
@@ -181,8 +198,15 @@ def plan_fingering(chords: dict, size="M", solver="dp", chord_tolerance: float =
     size = hand_size(size)
     spans = finger_spans(size)
     chords, reassigned = resolve_overflow(chords, spans, chord_tolerance)
-    hands = {hand: plan_hand(chords[hand], hand, spans, solver) for hand in HANDS}
-    return FingeringPlan(hands, size.span_cm, reassigned, tuple(_notice(r) for r in reassigned))
+    # A finger written for one hand means nothing to the other.
+    moved = [r.played for r in reassigned if r.action == "moved" and r.played is not None and r.played.finger]
+    notices = [_notice(r) for r in reassigned]
+    notices += [written.moved_notice(n) for n in moved]
+    hands = {}
+    for hand in HANDS:
+        hands[hand], told = plan_hand(chords[hand], hand, spans, solver, frozenset(map(id, moved)))
+        notices += told
+    return FingeringPlan(hands, size.span_cm, reassigned, tuple(notices))
 
 
 def plan_performance(performance: Performance, size="M", solver="dp") -> FingeringPlan:

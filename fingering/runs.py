@@ -157,16 +157,21 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
             node[run, :5] += WEAK_FINGER * (fingers[run] == 4)
         key = _key(pitches)
         groups = None if key is None else scale_groups(key, trellis.hand)
+        # A finger written against the textbook pattern sets the run's own pattern.
+        written = np.array([trellis.layers[i].notes[0].finger for i in run])
         if groups is not None:
             want = _scale_fingers(groups, pitches, outer, trellis.hand)
-            node[run, :5] += SCALE_GROUP * ((want[:, None] > 0) & (fingers[run] != want[:, None]))
+            if not ((written > 0) & (want > 0) & (written != want)).any():
+                node[run, :5] += SCALE_GROUP * ((want[:, None] > 0) & (fingers[run] != want[:, None]))
             continue
         anchor = _anchor(pitches, trellis.hand)
         if anchor is None:  # all black keys: the black-key rules place the thumb
             continue
         same = pitches % OCTAVE == anchor
         at, f = run[same], fingers[run[same]]
-        node[at, :5] += ANCHOR * ((f != 1) & ~(outer[same][:, None] & (f == 5)))
+        off = (f != 1) & ~(outer[same][:, None] & (f == 5))
+        if not (off[np.arange(len(at)), np.maximum(written[same] - 1, 0)] & (written[same] > 0)).any():
+            node[at, :5] += ANCHOR * off
     return replace(trellis, node=node)
 
 

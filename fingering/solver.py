@@ -18,14 +18,15 @@ def solve_dijkstra(trellis: Trellis) -> tuple[np.ndarray, float]:
 
     graph = nx.DiGraph()
     L = len(trellis.layers)
-    node, edge, valid = trellis.node, trellis.edge, trellis.valid
-    for c in np.flatnonzero(valid[0]):
+    node, edge = trellis.node, trellis.edge
+    usable = np.isfinite(node)  # invalid nodes, and those a written finger rules out, are infinite
+    for c in np.flatnonzero(usable[0]):
         graph.add_edge("source", (0, c), weight=node[0, c] / 2)
     for layer in range(L - 1):
-        for c, d in zip(*np.nonzero(np.isfinite(edge[layer]))):
+        for c, d in zip(*np.nonzero(np.isfinite(edge[layer] + node[layer][:, None] + node[layer + 1][None]))):
             weight = edge[layer, c, d] + (node[layer, c] + node[layer + 1, d]) / 2
             graph.add_edge((layer, c), (layer + 1, d), weight=weight)
-    for c in np.flatnonzero(valid[L - 1]):
+    for c in np.flatnonzero(usable[L - 1]):
         graph.add_edge((L - 1, c), "sink", weight=node[L - 1, c] / 2)
     length, path = nx.single_source_dijkstra(graph, "source", "sink")
     return np.array([c for _, c in path[1:-1]]), float(length)
