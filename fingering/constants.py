@@ -17,6 +17,12 @@ BEYOND_COMFORTABLE_SLOPE = 1.5
 # Beyond the practical maximum: large but finite, so a plan always exists and such a span
 # is counted and reported instead of hidden.
 UNPLAYABLE = 1.0e4
+# Fingers held together lie best as in the five-finger position, a white key apart each
+# (C E G: 1 3 5 in the right hand and 5 3 1 in the left, not 1 2 4 within the same relaxed
+# ranges): per white key that two neighbouring fingers of a chord lie off it. Teachers'
+# triad fingerings (root position 1-3-5 / 5-3-1, first inversion 1-2-5 / 5-3-1, second
+# 1-3-5 / 5-2-1); tuned.
+CHORD_SHAPE = 1.5
 # Key colour (Parncutt et al. 1997, rules 9 and 11): the short thumb reaches a black key
 # only by pushing the hand in (1 point, 2 more per white neighbour); the little finger is
 # short too. Tuned.

@@ -177,18 +177,18 @@ def plan_hand(
     incoming = np.concatenate([[0.0], trellis.edge[layers[:-1], path[:-1], path[1:]]])
     cost = trellis.node[layers, path] + incoming
     out = []
-    for i, (layer, flags) in enumerate(zip(trellis.layers, _flags(trellis, path, spans))):
-        finger = {id(n): int(f) for n, f in zip(layer.notes, trellis.fingers[i, path[i]])}
-        out.append(
-            FingeredChord(
-                chord=layer.chord,
-                fingers=tuple(finger[id(n)] for n in layer.chord.notes),
-                finger_x=tuple(tips_x[i].tolist()),
-                cost=float(cost[i]),
-                flags=flags,
-                held=tuple((n, finger[id(n)]) for n, h in zip(layer.notes, layer.held) if h),
-            )
-        )
+    chosen = trellis.fingers[layers, path].tolist()
+    for layer, flags, fingers, x, c in zip(
+        trellis.layers, _flags(trellis, path, spans), chosen, tips_x.tolist(), cost.tolist()
+    ):
+        if any(layer.held):
+            finger = {id(n): f for n, f in zip(layer.notes, fingers)}
+            played = tuple(finger[id(n)] for n in layer.chord.notes)
+            held = tuple((n, finger[id(n)]) for n, h in zip(layer.notes, layer.held) if h)
+        else:  # the layer is the chord, in hand order
+            played = tuple(fingers[: len(layer.notes)] if hand == "R" else fingers[len(layer.notes) - 1 :: -1])
+            held = ()
+        out.append(FingeredChord(layer.chord, played, tuple(x), c, flags, held))
     return HandPlan(hand, tuple(out)), notices
 
 

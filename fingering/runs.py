@@ -3,6 +3,7 @@ trellis of neighbouring chords cannot see: how a run is anchored on the keyboard
 that it repeats one pattern each octave."""
 
 from dataclasses import replace
+from functools import cache
 
 import numpy as np
 
@@ -11,6 +12,11 @@ from .constants import ANCHOR, RUN_BREAK_RATIO, SAME_KEY_OTHER_FINGER, SCALE_GRO
 from .trellis import OCTAVE, Trellis, hand_units
 
 MAJOR_SCALE = np.array([0, 2, 4, 5, 7, 9, 11])
+_BLACK = keyboard.is_black(np.arange(128))
+
+
+def _black(pitch) -> bool:
+    return bool(_BLACK[pitch])
 
 
 def runs(trellis: Trellis) -> list[np.ndarray]:
@@ -33,7 +39,10 @@ def _pitches(trellis: Trellis, run: np.ndarray) -> np.ndarray:
 
 
 def _stepwise(pitches: np.ndarray) -> bool:
-    return bool(np.median(np.abs(np.diff(pitches))) <= 2)
+    steps = np.sort(np.abs(np.diff(pitches)))
+    half = len(steps) // 2
+    median = steps[half] if len(steps) % 2 else (steps[half - 1] + steps[half]) / 2  # np.median is slow on short runs
+    return bool(median <= 2)
 
 
 def _key(pitches: np.ndarray) -> int | None:
@@ -55,17 +64,18 @@ def _anchor(pitches: np.ndarray, hand: str) -> int | None:
     figure has no white key."""
     key = _key(pitches)
     start = int(pitches[0] % OCTAVE) if key is None else key
-    if not keyboard.is_black(start):
+    if not _black(start):
         return start
     pcs = set(pitches % OCTAVE)
     step = 1 if hand == "R" else -1
     for k in range(1, OCTAVE):
         pc = (start + step * k) % OCTAVE
-        if pc in pcs and not keyboard.is_black(pc):
+        if pc in pcs and not _black(pc):
             return pc
     return None
 
 
+@cache
 def scale_groups(tonic: int, hand: str) -> np.ndarray | None:
     """Finger of each pitch class (0 = not in the scale) in the textbook fingering of a
     major scale, for either hand. Every octave is a group of three fingers (1 2 3) and
@@ -89,12 +99,12 @@ def scale_groups(tonic: int, hand: str) -> np.ndarray | None:
     fits = []
     for start in range(7):  # degree where the group of three starts
         degrees = (start + np.arange(7)) % 7
-        if keyboard.is_black(pcs[degrees[0]]) or keyboard.is_black(pcs[degrees[3]]):
+        if _black(pcs[degrees[0]]) or _black(pcs[degrees[3]]):
             continue  # a thumb on a black key
         fingers = np.zeros(OCTAVE, int)
         fingers[pcs[degrees]] = group_fingers
-        fits.append((start, fingers, bool(keyboard.is_black(pcs[degrees[6]]))))
-    if not keyboard.is_black(tonic):
+        fits.append((start, fingers, bool(_black(pcs[degrees[6]]))))
+    if not _black(tonic):
         for start, fingers, _ in fits:
             if start == 0:
                 return fingers
@@ -121,7 +131,7 @@ def _scale_fingers(groups, pitches, outer, hand) -> np.ndarray:
     for i in np.flatnonzero(outer[2:]) + 2:
         if towards_little[i - 2] > 0 and towards_little[i - 1] > 0 and want[i - 1] == 1:
             last = want[i - 2] + 2
-            if last < 5 or (last == 5 and not keyboard.is_black(pitches[i])):
+            if last < 5 or (last == 5 and not _black(pitches[i])):
                 want[i - 1] = want[i - 2] + 1
     # The first note leads into the second; a turn or the last note follows the one before.
     lead = np.zeros(len(pitches), int)
@@ -180,11 +190,14 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     most often to the same pitch class: a run is learnt as one pattern that repeats at
     the octave, the same key taking the same finger every time."""
     node = trellis.node.copy()
+    if not lines:
+        return trellis
     first = trellis.fingers[np.arange(len(path)), path, 0]
-    for run in lines:
-        pcs = _pitches(trellis, run) % OCTAVE
-        for pc in np.unique(pcs):
-            at = run[pcs == pc]
-            usual = np.bincount(first[at]).argmax()
-            node[at, :5] += SAME_KEY_OTHER_FINGER * (trellis.fingers[at, :5, 0] != usual)
+    at = np.concatenate(lines)
+    run = np.repeat(np.arange(len(lines)), [len(r) for r in lines])
+    pcs = _pitches(trellis, at) % OCTAVE
+    counts = np.zeros((len(lines), OCTAVE, 6), int)
+    np.add.at(counts, (run, pcs, first[at]), 1)
+    usual = counts.argmax(axis=2)[run, pcs]  # ties: the lowest finger, as np.bincount's argmax
+    node[at, :5] += SAME_KEY_OTHER_FINGER * (trellis.fingers[at, :5, 0] != usual[:, None])
     return replace(trellis, node=node)

@@ -37,10 +37,13 @@ def solve_dp(trellis: Trellis) -> tuple[np.ndarray, float]:
     L = len(trellis.layers)
     best = trellis.node[0].copy()
     back = np.zeros((max(L - 1, 0), best.size), int)
+    step = trellis.edge + trellis.node[1:, None, :]  # into each node, with its own cost
+    columns = np.arange(best.size)
     for layer in range(L - 1):
-        through = best[:, None] + trellis.edge[layer]
-        back[layer] = through.argmin(axis=0)
-        best = through[back[layer], np.arange(best.size)] + trellis.node[layer + 1]
+        through = best[:, None] + step[layer]
+        came = through.argmin(axis=0)
+        back[layer] = came
+        best = through[came, columns]
     path = np.empty(L, int)
     path[-1] = int(best.argmin())
     for layer in range(L - 2, -1, -1):

@@ -29,6 +29,7 @@ from ..assets.finger_spans import (
 from ..score.model import Chord, Note
 from .constants import (
     BREATH_RATIO,
+    CHORD_SHAPE,
     CROSS_COST,
     CROSS_PER_FINGER,
     CROSS_SAME_LEVEL,
@@ -61,7 +62,6 @@ class Layer:
     chord: Chord
     notes: tuple[Note, ...]  # the chord's notes and the held ones, sorted by hand units u
     held: tuple[bool, ...]  # per note: held from an earlier chord (not struck here)
-    u: np.ndarray
     onset: float
     released: bool  # notes still sounding were let go early: more than the hand can hold
 
@@ -99,6 +99,8 @@ def node_costs(u: np.ndarray, black: np.ndarray, spans: FingerSpans) -> np.ndarr
     combos = COMBOS[u.shape[1]]
     gaps = np.diff(u, axis=1)[:, None, :]
     cost = pair_cost(combos[:, :-1], combos[:, 1:], gaps, spans).sum(axis=2)
+    # Within the relaxed ranges, the five-finger position: a finger a white key each.
+    cost += CHORD_SHAPE * np.abs(gaps - spans.scale * np.diff(combos, axis=1)).sum(axis=2)
     # Eq. 1 sums the cost over neighbouring fingers, but what a hand can hold at all
     # holds for every two fingers of the chord: the practical maximum (1-5 on a tenth is
     # out of reach even when 1-2 and 2-5 are not) and the rig's minimum.
@@ -133,28 +135,30 @@ def playable(notes, hand, spans: FingerSpans) -> bool:
 def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tuple[Layer, ...]:
     layers = []
     sounding: list[Note] = []  # notes of earlier layers still held
+    fits: dict[tuple[int, ...], bool] = {}
     for chord in chords:
         onset = chord.start
         struck = set(chord.pitches)
         sounding = [n for n in sounding if n.end > onset + HOLD_MARGIN_S and n.pitch not in struck]
         if chord.continues:
             held = _still_held(sounding, chord.notes, hand, spans)
+        elif sounding:
+            both = tuple(sorted(n.pitch for n in sounding + list(chord.notes)))
+            if both not in fits:  # the same notes held under the same chord come back often
+                fits[both] = playable(sounding + list(chord.notes), hand, spans)
+            held = sounding if fits[both] else []
         else:
-            held = sounding if not sounding or playable(sounding + list(chord.notes), hand, spans) else []
+            held = []
         released = len(held) < len(sounding)
-        notes = in_hand_order(held + list(chord.notes), hand)
-        held_ids = {id(n) for n in held}
-        layers.append(
-            Layer(
-                chord=chord,
-                notes=tuple(notes),
-                held=tuple(id(n) in held_ids for n in notes),
-                u=hand_units([n.pitch for n in notes], hand),
-                onset=onset,
-                released=released,
-            )
-        )
-        sounding = notes
+        if held:
+            notes = tuple(in_hand_order(held + list(chord.notes), hand))
+            held_ids = {id(n) for n in held}
+            flags = tuple(id(n) in held_ids for n in notes)
+        else:  # the chord's notes are in pitch order already
+            notes = chord.notes if hand == "R" else chord.notes[::-1]
+            flags = (False,) * len(notes)
+        layers.append(Layer(chord=chord, notes=notes, held=flags, onset=onset, released=released))
+        sounding = list(notes)
     return tuple(layers)
 
 
@@ -191,20 +195,21 @@ def _still_held(sounding, notes, hand, spans: FingerSpans) -> list[Note]:
     return held
 
 
-def _finger_state(layers, shape):
+def _finger_state(layers, shape, hand):
     """Per node and finger 1..5 (index 0..4): key position, pitch, held, and the position
     of every fingertip with the idle ones relaxed around the playing ones."""
     L, M = shape
     pos = np.full((L, M, 5), np.nan)
     pitch = np.full((L, M, 5), -1)
     held = np.zeros((L, M, 5), bool)
+    sizes = np.array([len(layer.notes) for layer in layers])
     for n in range(1, 6):
-        idx = np.array([i for i, layer in enumerate(layers) if len(layer.notes) == n], int)
+        idx = np.flatnonzero(sizes == n)
         if not len(idx):
             continue
         m = len(COMBOS[n])
-        u = np.stack([layers[i].u for i in idx])  # (G, n)
         p = np.array([[note.pitch for note in layers[i].notes] for i in idx])
+        u = hand_units(p, hand)  # (G, n)
         h = np.array([layers[i].held for i in idx])
         slot = COMBOS[n] - 1  # (m, n) finger index of each note
         rows = idx[:, None, None]
@@ -302,14 +307,6 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
     struck = (n_pitch >= 0) & ~nxt["held"][:, None, :, :]
     moved = struck & (p_pitch >= 0) & (p_pitch != n_pitch)
     reused = moved.sum(axis=3)
-    # A finger reused faster than it can move is as unplayable as a span beyond reach.
-    too_fast = (gap < FINGER_REPOSITION_S)[:, None, None]
-    hurried = moved & ~reuse_exempt(prev, nxt, spans)
-    haste = REUSE_HASTE * np.clip(1 - gap / LIFT_AND_MOVE_S, 0, 1)[:, None, None]
-    reuse = np.where(too_fast, UNPLAYABLE * reused, REUSE_COST * (reused + haste * hurried.sum(axis=3)))
-
-    substitution = SUBSTITUTION_COST * (nxt["held"][:, None, :, :] & (p_pitch != n_pitch)).any(3)
-
     # C_keep: keys of the previous chord (played or held) struck again by another finger.
     again = np.zeros(np.broadcast_shapes(p_pitch.shape, n_pitch.shape), bool)
     for a in range(5):
@@ -318,6 +315,24 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
     # ... not where the key joins a fuller chord: that is fingered as a whole (A4 with 2,
     # then A4 D5 F#5 with 1 2 4, not with 2 4 5 at the edge of the 4-5 span)
     keep = np.where((n_pitch >= 0).sum(3) > (p_pitch >= 0).sum(3), 0.0, keep)
+    # From chord to chord the hand moves as one (a shift, not a legato line): one C_f for
+    # a new chord, whichever fingers move; no finger passes or stretches between the two;
+    # its position fingers the notes the chords share.
+    was_struck = (p_pitch >= 0) & ~prev["held"][:, :, None, :]
+    shift = (struck.sum(axis=3) > 1) & (was_struck.sum(axis=3) > 1)
+    same_chord = ((struck & again).sum(3) == struck.sum(3)) & (struck.sum(3) == was_struck.sum(3))
+    keep = np.where(shift & ~same_chord, 0.0, keep)
+    # A chord struck again with another hand shape costs C_keep for each of its keys.
+    keep = np.where(shift & same_chord & (keep > 0), KEEP_FINGER_COST * struck.sum(3), keep)
+    lifts = np.where(shift, ~same_chord, reused)
+    # A finger reused faster than it can move is as unplayable as a span beyond reach.
+    too_fast = (gap < FINGER_REPOSITION_S)[:, None, None]
+    hurried = (moved & ~reuse_exempt(prev, nxt, spans)).sum(axis=3)
+    hurried = np.where(shift, np.minimum(hurried, 1), hurried)
+    haste = REUSE_HASTE * np.clip(1 - gap / LIFT_AND_MOVE_S, 0, 1)[:, None, None]
+    reuse = np.where(too_fast, UNPLAYABLE * reused, REUSE_COST * (lifts + haste * hurried))
+
+    substitution = SUBSTITUTION_COST * (nxt["held"][:, None, :, :] & (p_pitch != n_pitch)).any(3)
 
     thumb_black = THUMB_ON_BLACK_BESIDE_WHITE * (
         _thumb_black_by_white_step(n_black[..., 0], n_pitch[..., 0], p_pitch, p_black)
@@ -366,12 +381,15 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
         "substitution": substitution,
         "keep": keep,
         "travel": travel,
-        "cross": cross,
+        "cross": np.where(shift, 0.0, cross),
         "thumb_black": thumb_black,
-        "stretch": TRANSITION_SPAN_WEIGHT * stretch,
-        "thumb_under": thumb_under,
-        "finger_over": finger_over,
-        "jump": jump,
+        "stretch": TRANSITION_SPAN_WEIGHT * np.where(shift, 0.0, stretch),
+        "thumb_under": thumb_under & ~shift,
+        "finger_over": finger_over & ~shift,
+        "jump": jump & ~shift,
+        # for rolls (_breaks_roll), shift or not: fingers moved, fingers out of order
+        "moved": reused,
+        "inverted": thumb_under | finger_over | jump,
     }
 
 
@@ -400,9 +418,7 @@ def _breaks_roll(parts: dict) -> np.ndarray:
     """Transitions (of transition_costs' components) that no roll plays: a rolled chord
     is one hand shape, its upper part struck by fingers the lower part left free, in
     order (no finger reused or changed on a held key, no passage)."""
-    return (
-        (parts["reuse"] > 0) | (parts["substitution"] > 0) | parts["thumb_under"] | parts["finger_over"] | parts["jump"]
-    )
+    return (parts["moved"] > 0) | (parts["substitution"] > 0) | parts["inverted"]
 
 
 def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> Trellis:
@@ -411,17 +427,17 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
     fingers = np.zeros((L, MAX_CHOICES, 5), int)
     valid = np.zeros((L, MAX_CHOICES), bool)
     node = np.full((L, MAX_CHOICES), np.inf)
+    sizes = np.array([len(layer.notes) for layer in layers])
     for n in range(1, 6):
-        idx = np.array([i for i, layer in enumerate(layers) if len(layer.notes) == n], int)
+        idx = np.flatnonzero(sizes == n)
         if not len(idx):
             continue
         m = len(COMBOS[n])
-        u = np.stack([layers[i].u for i in idx])
-        black = _BLACK[np.array([[note.pitch for note in layers[i].notes] for i in idx])]
-        node[idx, :m] = node_costs(u, black, spans)
+        pitches = np.array([[note.pitch for note in layers[i].notes] for i in idx])
+        node[idx, :m] = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans)
         valid[idx, :m] = True
         fingers[idx, :m, :n] = COMBOS[n]
-    state = _finger_state(layers, valid.shape)
+    state = _finger_state(layers, valid.shape, hand)
     continues = np.array([layer.continues for layer in layers])
     edge = np.full((max(L - 1, 0), MAX_CHOICES, MAX_CHOICES), np.inf)
     if L > 1:
@@ -430,13 +446,23 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         gap = np.diff([layer.onset for layer in layers])
         ease = breath_ease([layer.onset for layer in layers])
         width = valid.sum(axis=1)
+        # Music repeats itself: each distinct transition (the keys and held notes of both
+        # layers, the time between them, the ease, a roll) is costed once.
+        keys = np.full((L, 10), -1.0)
+        for i, layer in enumerate(layers):
+            keys[i, : len(layer.notes)] = [n.pitch for n in layer.notes]
+            keys[i, 5 : 5 + len(layer.notes)] = layer.held
+        signature = np.column_stack([keys[:-1], keys[1:], gap, ease, continues[1:]])
+        _, first, inverse = np.unique(signature, axis=0, return_index=True, return_inverse=True)
+        inverse = inverse.ravel()
         for m in np.unique(width[:-1]):
             for k in np.unique(width[1:]):
-                idx = np.flatnonzero((width[:-1] == m) & (width[1:] == k))
+                idx = first[(width[first] == m) & (width[first + 1] == k)]
                 if len(idx):
                     prev = {key: v[idx, :m] for key, v in state.items()}
                     nxt = {key: v[idx + 1, :k] for key, v in state.items()}
                     parts = transition_costs(prev, nxt, gap[idx], spans)
                     edge[idx, :m, :k] = edge_total(parts, ease[idx][:, None, None])
                     edge[idx, :m, :k] += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
+        edge = edge[first[inverse]]
     return Trellis(hand, layers, fingers, valid, node, edge, state)

@@ -143,14 +143,15 @@ def test_changing_fingers_on_a_struck_key_costs_c_keep_unless_there_is_time():
     assert even >= KEEP_FINGER_COST
     after_rest = trellis.edge[2, same, other] - trellis.edge[2, same, same]
     assert after_rest < even - KEEP_FINGER_COST / 2  # 0.25 s / 1 s of the cost
-    # By component: C_keep per key struck again by another finger, none if all stay.
+    # By component: none if all stay; a chord struck again with another hand shape pays
+    # C_keep for each of its keys, however many fingers change.
     state = trellis.state
     parts = transition_costs(
         {k: v[:1] for k, v in state.items()}, {k: v[1:2] for k, v in state.items()}, np.array([0.25]), spans
     )
     assert parts["keep"][0, same, same] == 0
-    assert parts["keep"][0, same, other] == KEEP_FINGER_COST
-    assert parts["keep"][0, same, choices.index((2, 3, 4))] == 2 * KEEP_FINGER_COST
+    assert parts["keep"][0, same, other] == 3 * KEEP_FINGER_COST
+    assert parts["keep"][0, same, choices.index((2, 3, 4))] == 3 * KEEP_FINGER_COST
 
 
 def test_a_key_joining_a_fuller_chord_is_fingered_with_the_chord():
