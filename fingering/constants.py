@@ -78,6 +78,9 @@ ANCHOR = 8.0  # per note of a run's anchor key not under the thumb (textbook fin
 WEAK_FINGER = 2.0  # per note of a scale passage played by the ring finger (Parncutt et al. 1997, rule 5; tuned)
 SAME_KEY_OTHER_FINGER = 2.0  # per note: a key of a run played by a finger not its usual one (tuned)
 SCALE_GROUP = 8.0  # per note of a scale passage off its finger in the textbook scale (as ANCHOR)
+# Per thumb passage within a chord figure (runs.chord_figure_costs): a broken chord is
+# fingered as its block chord, one hand shape (teachers; Beringer & Dunhill). Tuned.
+CHORD_FIGURE_PASSAGE = 8.0
 
 # --- Idle fingers (section 3.2) ----------------------------------------------------------
 LOOKAHEAD = 4  # at most four idle fingers to pre-place, so at most four chords ahead (the paper)

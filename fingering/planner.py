@@ -15,7 +15,7 @@ from . import model, written
 from .constants import HOLD_MARGIN_S, ROLL_DELAY, UNPLAYABLE
 from .free_fingers import place_free_fingers
 from .model import FingeredChord, FingeringPlan, HandPlan, Reassignment
-from .runs import keep_fingers_in_runs, run_costs, runs
+from .runs import chord_figure_costs, keep_fingers_in_runs, run_costs, runs
 from .solver import solve_dijkstra, solve_dp
 from .trellis import Trellis, build_trellis, one_hand_shape, playable, playable_each, transition_costs
 
@@ -146,7 +146,7 @@ def _solve(trellis: Trellis, solver: str):
     """The trellis with the run costs, a first shortest path, the same-key preference it
     implies for each run, and the final path."""
     lines = runs(trellis)
-    trellis = run_costs(trellis, lines)
+    trellis = chord_figure_costs(run_costs(trellis, lines), lines)
     path, _ = SOLVERS[solver](trellis)
     trellis = keep_fingers_in_runs(trellis, lines, path)
     path, _ = SOLVERS[solver](trellis)

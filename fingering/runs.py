@@ -8,7 +8,7 @@ from functools import cache
 import numpy as np
 
 from ..assets import keyboard
-from .constants import ANCHOR, RUN_BREAK_RATIO, SAME_KEY_OTHER_FINGER, SCALE_GROUP, WEAK_FINGER
+from .constants import ANCHOR, CHORD_FIGURE_PASSAGE, RUN_BREAK_RATIO, SAME_KEY_OTHER_FINGER, SCALE_GROUP, WEAK_FINGER
 from .trellis import OCTAVE, Trellis, hand_units
 
 MAJOR_SCALE = np.array([0, 2, 4, 5, 7, 9, 11])
@@ -201,3 +201,26 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     usual = counts.argmax(axis=2)[run, pcs]  # ties: the lowest finger, as np.bincount's argmax
     node[at, :5] += SAME_KEY_OTHER_FINGER * (trellis.fingers[at, :5, 0] != usual[:, None])
     return replace(trellis, node=node)
+
+
+def chord_figure_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
+    """Edge costs of a thumb passage (or a finger over it) within a chord figure: a run's
+    notes going one way, at most five within an octave, as in a broken chord, are taken
+    by one hand shape (B major, right hand, D-sharp F-sharp B D-sharp: 1 2 4 5 with the
+    thumb on the black key, not 2 3 1 4)."""
+    edge = trellis.edge.copy()
+    finger = np.arange(1, 6)
+    for run in lines:
+        pitches = _pitches(trellis, run)
+        steps = np.diff(pitches)
+        if len(steps) < 2:
+            continue
+        turns = np.flatnonzero(steps[:-1] * steps[1:] < 0) + 1  # the last note of each way
+        for start, end in zip(np.r_[0, turns], np.r_[turns, len(run) - 1]):
+            if end - start + 1 < 3 or end - start + 1 > 5 or abs(pitches[end] - pitches[start]) > OCTAVE:
+                continue
+            for j in range(start, end):
+                towards_little = np.sign(np.diff(hand_units(pitches[j : j + 2], trellis.hand)))[0]
+                crossed = (finger[None, :] - finger[:, None]) * towards_little < 0
+                edge[run[j], :5, :5] += CHORD_FIGURE_PASSAGE * crossed
+    return replace(trellis, edge=edge)

@@ -367,8 +367,11 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
             span = np.minimum(span, JUMP_COST)
             stretch += np.where(inverted, 0, span)
             if (lo, hi) in ((3, 5), (4, 5)):
-                # Ring finger for a third next to the little finger (RING_BY_LITTLE).
-                wrong = (interval <= 4) if lo == 3 else (interval >= 5)
+                # Ring finger for a third next to the little finger (RING_BY_LITTLE); either
+                # for a major third with a black key, which the book takes with both (D F# A D,
+                # left hand: 5 3 2 1; A C# E A, right hand, C# E A C#: 1 2 4 5).
+                black = prev["black"][:, :, None, a] | nxt["black"][:, None, :, b]
+                wrong = ((interval >= 5) if lo == 4 else (interval <= 4)) & ~((interval == 4) & black)
                 stretch += np.where(inverted | np.isnan(step), 0, RING_BY_LITTLE * wrong)
             if lo == 1 and hi < 5:
                 cross += np.where(inverted, _crossing_cost(prev, nxt, a, b, interval), 0)
