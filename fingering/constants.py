@@ -65,7 +65,8 @@ KEEP_FINGER_COST = 12.0
 # more, in broken chords and arpeggios (C E G C: 1 2 3 5; E G C E: 1 2 4 5). Pedagogy; tuned.
 RING_BY_LITTLE = 1.0
 # An onset this much later than the one before it came (a longer note, a rest) leaves the
-# hand time: the lifting costs (C_f, C_c, jumps, C_keep) shrink by prev. gap / this gap.
+# hand time: the lifting and moving costs (C_f but its haste, C_c, jumps, C_r) shrink by
+# prev. gap / this gap (C_keep does not: a key struck again keeps its finger).
 # Tuned.
 BREATH_RATIO = 1.5
 # A note that outlasts the next onset by less than this is legato overlap of performed

@@ -38,6 +38,14 @@ def _pitches(trellis: Trellis, run: np.ndarray) -> np.ndarray:
     return np.array([trellis.layers[i].notes[0].pitch for i in run])
 
 
+def _outer(pitches: np.ndarray) -> np.ndarray:
+    """Per note of a run: is it one of its ends or a turning point?"""
+    steps = np.diff(pitches)
+    outer = np.ones(len(pitches), bool)
+    outer[1:-1] = steps[:-1] * steps[1:] < 0
+    return outer
+
+
 def _stepwise(pitches: np.ndarray) -> bool:
     steps = np.sort(np.abs(np.diff(pitches)))
     half = len(steps) // 2
@@ -158,9 +166,7 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
         if len(run) < 3:
             continue
         pitches = _pitches(trellis, run)
-        steps = np.diff(pitches)
-        outer = np.ones(len(run), bool)  # the run's ends and turning points
-        outer[1:-1] = steps[:-1] * steps[1:] < 0
+        outer = _outer(pitches)
         if np.abs(np.diff(pitches[outer])).max() <= OCTAVE:
             continue
         if _stepwise(pitches):
@@ -188,7 +194,9 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
 def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Trellis:
     """Node costs that favour, within each run, the finger a first plan (``path``) gave
     most often to the same pitch class: a run is learnt as one pattern that repeats at
-    the octave, the same key taking the same finger every time."""
+    the octave, the same key taking the same finger every time. The pattern is what the
+    run's inner notes take; its ends and turns, where the hand starts, turns or stops,
+    count only for keys the inner notes do not have."""
     node = trellis.node.copy()
     if not lines:
         return trellis
@@ -196,7 +204,9 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     at = np.concatenate(lines)
     run = np.repeat(np.arange(len(lines)), [len(r) for r in lines])
     pcs = _pitches(trellis, at) % OCTAVE
+    inner = np.concatenate([~_outer(_pitches(trellis, r)) for r in lines])
     counts = np.zeros((len(lines), OCTAVE, 6), int)
+    np.add.at(counts, (run[inner], pcs[inner], first[at][inner]), len(at))  # the inner notes outweigh
     np.add.at(counts, (run, pcs, first[at]), 1)
     usual = counts.argmax(axis=2)[run, pcs]  # ties: the lowest finger, as np.bincount's argmax
     node[at, :5] += SAME_KEY_OTHER_FINGER * (trellis.fingers[at, :5, 0] != usual[:, None])

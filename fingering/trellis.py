@@ -330,7 +330,8 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
     hurried = (moved & ~reuse_exempt(prev, nxt, spans)).sum(axis=3)
     hurried = np.where(shift, np.minimum(hurried, 1), hurried)
     haste = REUSE_HASTE * np.clip(1 - gap / LIFT_AND_MOVE_S, 0, 1)[:, None, None]
-    reuse = np.where(too_fast, UNPLAYABLE * reused, REUSE_COST * (lifts + haste * hurried))
+    reuse = np.where(too_fast, UNPLAYABLE * reused, REUSE_COST * lifts)
+    hurry = np.where(too_fast, 0.0, REUSE_COST * haste * hurried)
 
     substitution = SUBSTITUTION_COST * (nxt["held"][:, None, :, :] & (p_pitch != n_pitch)).any(3)
 
@@ -381,6 +382,7 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
                 jump |= inverted
     return {
         "reuse": reuse,
+        "hurry": hurry,
         "substitution": substitution,
         "keep": keep,
         "travel": travel,
@@ -398,11 +400,13 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
 
 def edge_total(components: dict, ease=1.0) -> np.ndarray:
     """Eq. 2 from its components; ``ease`` (broadcasting) scales the costs of lifting
-    the hand or a finger (a finger reused, a passage or a jump, a finger changed on a key
-    struck again), where there is time for it (see BREATH_RATIO)."""
-    lift = components["reuse"] + components["cross"] + components["keep"]
+    the hand or a finger (a finger reused, a passage or a jump) and of moving it (C_r),
+    where there is time for it (see BREATH_RATIO). A key struck again keeps its finger
+    all the same (C_keep is not eased), and a finger in a hurry is in a hurry (the haste
+    of C_f, from the time between the onsets, is not eased either)."""
+    lift = components["reuse"] + components["cross"] + components["travel"]
     lift = np.where(lift >= UNPLAYABLE, lift, ease * lift)
-    return lift + sum(components[k] for k in ("substitution", "travel", "thumb_black", "stretch"))
+    return lift + sum(components[k] for k in ("hurry", "substitution", "keep", "thumb_black", "stretch"))
 
 
 def breath_ease(onsets) -> np.ndarray:

@@ -128,7 +128,7 @@ def test_repeated_note_in_a_melody_keeps_its_finger():
                     assert a.fingers == b.fingers, (hand, pitches, [fc.fingers for fc in chords])
 
 
-def test_changing_fingers_on_a_struck_key_costs_c_keep_unless_there_is_time():
+def test_changing_fingers_on_a_struck_key_costs_c_keep_even_after_a_rest():
     spans = finger_spans()
     chord = (60, 64, 67)
     # C E G twice in an even flow, then again after a note four times as long.
@@ -141,8 +141,10 @@ def test_changing_fingers_on_a_struck_key_costs_c_keep_unless_there_is_time():
     # difference is C_keep and the travel of the idle fingers.
     even = trellis.edge[0, same, other] - trellis.edge[0, same, same]
     assert even >= KEEP_FINGER_COST
+    # After the longer note the idle fingers' travel is eased (0.25 s / 1 s of it), C_keep
+    # is not: a key struck again keeps its finger (Greensleeves' E4 after a long E4).
     after_rest = trellis.edge[2, same, other] - trellis.edge[2, same, same]
-    assert after_rest < even - KEEP_FINGER_COST / 2  # 0.25 s / 1 s of the cost
+    assert KEEP_FINGER_COST <= after_rest < even
     # By component: none if all stay; a chord struck again with another hand shape pays
     # C_keep for each of its keys, however many fingers change.
     state = trellis.state
