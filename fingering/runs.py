@@ -141,6 +141,18 @@ def _scale_fingers(groups, pitches, outer, hand) -> np.ndarray:
             last = want[i - 2] + 2
             if last < 5 or (last == 5 and not _black(pitches[i])):
                 want[i - 1] = want[i - 2] + 1
+    # A turn just after a finger crossed over the thumb: the fingers count down to the
+    # index at the turn and back (left hand, F major at the top: F 1 G 3 A 2 G 3 F 1).
+    for i in np.flatnonzero(outer[1:-1]) + 1:
+        j = i - 1
+        while j > 0 and want[j] != 1 and towards_little[j - 1] < 0:
+            j -= 1
+        k = i - j
+        if want[i] != 1 and want[j] == 1 and 1 <= k <= 3 and (towards_little[j:i] < 0).all():
+            want[j + 1 : i + 1] = np.arange(k + 1, 1, -1)
+            for m in range(1, k):
+                if i + m < len(pitches) and pitches[i + m] == pitches[i - m]:
+                    want[i + m] = want[i - m]
     # The first note leads into the second; a turn or the last note follows the one before.
     lead = np.zeros(len(pitches), int)
     lead[0] = want[1] - towards_little[0]
