@@ -7,15 +7,22 @@ Dunhill fingerings, and playability counters over every MIDI file of the shared 
 import argparse
 import time
 from dataclasses import replace
+from functools import partial
 
-from synthetic import SHARED_DATA
+import performer_port
+from synthetic import SHARED_DATA, best_of
 
 from piano_anim.assets import keyboard
 from piano_anim.assets.finger_spans import finger_spans
 from piano_anim.fingering.evaluate import (
+    CATEGORIES,
+    HELD_OUT_ROOTS,
     Playability,
+    beringer_pieces,
+    category_of,
     chords_of,
-    corpus_match_rates,
+    held_out,
+    piece_match,
     playability,
     repeated_refingered,
     same_finger_in_legato,
@@ -26,6 +33,11 @@ from piano_anim.fingering.trellis import LIFT_AND_MOVE_S, build_trellis
 from piano_anim.score import ImportOptions, load_performance
 
 PIECE = SHARED_DATA / "midi" / "pianoplayer" / "mozart_sonfacile.mid"  # two hands, 1288 notes
+# Real pieces, one after another (issue 21: real pieces are slower than the synthetic one).
+CLASSICAL = [
+    SHARED_DATA / "midi" / "pianoplayer" / name
+    for name in ("bach_invention4.mid", "bach_prelude.mid", "mozart_sonfacile.mid", "pachelbel_canon.mid")
+]
 
 
 def long_piece(n_notes):
@@ -39,18 +51,23 @@ def long_piece(n_notes):
     return notes[:n_notes]
 
 
+def one_after_another(files, limit=None):
+    """The notes of ``files`` played one after another, 2 s apart (the first ``limit``)."""
+    notes: list = []
+    for path in files:
+        start = max((n.end for n in notes), default=-2.0) + 2.0
+        notes += [replace(n, start=n.start + start, end=n.end + start) for n in load_performance(path).notes]
+    return notes[:limit]
+
+
 def speed():
     print("two-hand plan of N notes (both passes, idle fingers); one solve of the right hand")
     print("length (notes)  chords  plan (s)  us/note   DP solve (s)  networkx (s)")
     for n in (1250, 2500, 5000, 10000, 20000):
         chords = chords_of(long_piece(n))
-        t0 = time.perf_counter()
-        plan_fingering(chords)
-        total = time.perf_counter() - t0
+        total, _ = best_of(partial(plan_fingering, chords))
         trellis = build_trellis(chords["R"], "R", finger_spans())
-        t0 = time.perf_counter()
-        solve_dp(trellis)
-        dp = time.perf_counter() - t0
+        dp, _ = best_of(partial(solve_dp, trellis))
         nx = ""
         if n <= 2500:  # the reference solver is slow; time it on short pieces only
             t0 = time.perf_counter()
@@ -60,31 +77,69 @@ def speed():
         print(f"{n:14d}  {n_chords:6d}  {total:8.3f}  {1e6 * total / n:7.1f}   {dp:12.3f}  {nx:>12s}")
 
 
-# Targets of the planner and the figures it reached (tests/test_fingering.py keeps floors
-# just below them). Left-hand scales: in B major the file puts the thumb on C# and G# in
-# the second section and repeats the first section's fingers note for note in the third,
-# which starts two notes higher (thumb on G#, D#); no textbook fingering matches those
-# 58 notes. Without B major the left hand reaches 99.7 %.
-TARGETS = {"scales": 100.0, "arpeggios": 95.0, "broken_chords": 95.0}
+def real_speed():
+    """Real pieces, each distinct (no piece repeated), against the Performer port on the
+    same chords in the same run (best of 3 each; the port's cost table, built once as at
+    its import, not counted)."""
+    pianobooster = sorted((SHARED_DATA / "midi" / "pianobooster").glob("*.mid"))
+    pieces = {
+        "classical + Piano Booster": one_after_another(CLASSICAL + pianobooster),
+        "all shared MIDI, first 10,000 notes": one_after_another(sorted(SHARED_DATA.glob("**/*.mid")), 10_000),
+    }
+    t0 = time.perf_counter()
+    tables = performer_port.cost_tables()
+    print(
+        f"\nreal pieces: this planner and the Performer port (its cost table: {time.perf_counter() - t0:.2f} s, once)"
+    )
+    print(f"  {'piece':36s} {'notes':>6s} {'plan (s)':>9s} {'us/note':>8s} {'port (s)':>9s} {'port / plan':>12s}")
+    for name, notes in pieces.items():
+        chords = chords_of(notes)
+        plan, _ = best_of(partial(plan_fingering, chords))
+        port, _ = best_of(partial(performer_port.fingering_both, chords, tables))
+        print(
+            f"  {name:36s} {len(notes):6d} {plan:9.3f} {1e6 * plan / len(notes):8.1f} {port:9.3f} {port / plan:11.1f}x"
+        )
+
+
+# Figures the planner reached on the Beringer book (tests/test_fingering.py keeps floors
+# just below them and every piece at 100 % by name). Left-hand scales: in B major the
+# file's second and third sections give the textbook fingers two notes early (B2 2 C#3 1
+# D#3 4 ... is 4 3 2 1 4 3 2 1 shifted by two notes), which no planner matches; without
+# B major the left hand reaches 99.8 %.
+TARGET = 100.0
 REACHED = {
     ("scales", "R"): 99.5,
-    ("scales", "L"): 94.2,
-    ("arpeggios", "R"): 98.4,
-    ("arpeggios", "L"): 98.6,
-    ("broken_chords", "R"): 98.8,
-    ("broken_chords", "L"): 97.1,
+    ("scales", "L"): 94.3,
+    ("arpeggios", "R"): 98.6,
+    ("arpeggios", "L"): 99.0,
+    ("broken_chords", "R"): 99.9,
+    ("broken_chords", "L"): 100.0,
 }
 
 
 def match_rates():
-    rates = corpus_match_rates(SHARED_DATA / "beringer" / "fingering")
+    folder = SHARED_DATA / "beringer" / "fingering"
+    matches = {piece: piece_match(paths) for piece, paths in beringer_pieces(folder).items()}
     print("\nBeringer & Dunhill: notes with the published finger (best of the alternatives)")
-    print("  category       hand  match            rate   (reached, target)")
-    for (category, hand), (hits, total) in sorted(rates.items()):
-        print(
-            f"  {category:14s} {hand}  {hits:5d} / {total:5d}  {100 * hits / total:5.1f} %"
-            f"  ({REACHED[category, hand]:.1f}, {TARGETS[category]:.0f})"
-        )
+    print(f"  tuned on the keys but {', '.join(sorted(HELD_OUT_ROOTS))}, held out (33 of 84 pieces)")
+    print(f"  {'category':14s} hand  {'all':>21s}  {'tuned on':>21s}  {'held out':>21s}  (reached, target)")
+
+    def rate(category, hand, part):
+        hits = total = 0
+        for piece, match in matches.items():
+            if category_of(piece) == category and part in ("all", "held" if held_out(piece) else "tuned"):
+                hits, total = hits + match[hand][0], total + match[hand][1]
+        return f"{hits:5d} / {total:5d} {100 * hits / total:5.1f} %"
+
+    for category in CATEGORIES:
+        for hand in ("R", "L"):
+            figures = "  ".join(rate(category, hand, part) for part in ("all", "tuned", "held"))
+            print(f"  {category:14s} {hand}     {figures}  ({REACHED[category, hand]:.1f}, {TARGET:.0f})")
+    print("  pieces below 100 %:")
+    for piece, match in matches.items():
+        for hand, (hits, total) in match.items():
+            if hits < total:
+                print(f"    {piece:32s} {hand} {hits:3d} / {total:3d}{'  (held out)' if held_out(piece) else ''}")
 
 
 def counters():
@@ -133,6 +188,7 @@ if __name__ == "__main__":
     parser.add_argument("--speed-only", action="store_true")
     args = parser.parse_args()
     speed()
+    real_speed()
     if not args.speed_only:
         match_rates()
         counters()

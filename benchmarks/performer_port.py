@@ -153,3 +153,8 @@ def fingering(chords, right, tables):
         out.append(node[1])
         node = node[3]
     return out[::-1]
+
+
+def fingering_both(chords, tables):
+    """Both hands of ``chords`` (score.Chord per hand "R", "L"), as the port fingers them."""
+    return {hand: fingering([c.pitches for c in chords[hand]], hand == "R", tables) for hand in ("R", "L")}

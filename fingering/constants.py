@@ -82,6 +82,10 @@ SCALE_GROUP = 8.0  # per note of a scale passage off its finger in the textbook 
 # Per thumb passage within a chord figure (runs.chord_figure_costs): a broken chord is
 # fingered as its block chord, one hand shape (teachers; Beringer & Dunhill). Tuned.
 CHORD_FIGURE_PASSAGE = 8.0
+# ... and in CHORD_SHAPE's five-finger position, fully for three notes (a broken triad,
+# C E G: 1 3 5), by this share for a figure of four or five (C E G C: 1 2 3 5, where the
+# ring or the middle finger by the little one decides). Tuned on the Beringer book.
+OCTAVE_FIGURE_SHAPE = 0.5
 
 # --- Idle fingers (section 3.2) ----------------------------------------------------------
 LOOKAHEAD = 4  # at most four idle fingers to pre-place, so at most four chords ahead (the paper)

@@ -1,7 +1,7 @@
 """How good a fingering plan is: agreement with published fingerings, and playability."""
 
 from collections import Counter
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +18,9 @@ from .planner import plan_fingering
 from .trellis import breath_ease, hand_units, reuse_exempt_pitches
 
 CATEGORIES = ("scales", "arpeggios", "broken_chords")
+# The Beringer pieces on these keys were held out of the tuning of fingering.constants
+# (issue 21: tune on part of the book, check on the rest); docs/tuning-log.md.
+HELD_OUT_ROOTS = frozenset({"a", "aflat", "e", "eflat", "fsharp"})
 
 
 def _key(note):
@@ -179,26 +182,47 @@ def chords_of(notes, tolerance=CHORD_TOLERANCE) -> dict:
     return {hand: group_chords(notes, hand, tolerance) for hand in ("R", "L")}
 
 
-def corpus_match_rates(fingering_dir, size="M") -> dict[tuple[str, str], tuple[int, int]]:
-    """(category, hand) -> (matching notes, fingered notes) over a folder of PIG files
-    named ``<category>_<piece>-<n>_fingering.txt``, such as the Beringer corpus.
-
-    Files ``-1``, ``-2``... are alternative published fingerings of the same notes; each
-    hand of each piece counts against the alternative it agrees with best (the "highest
-    match rate" of Nakamura et al. 2020).
-    """
+def beringer_pieces(fingering_dir) -> dict[str, list[Path]]:
+    """Piece -> its PIG files, in a folder of ``<category>_<piece>-<n>_fingering.txt``
+    such as the Beringer corpus (``-1``, ``-2``...: alternative published fingerings of
+    the same notes)."""
     pieces: dict[str, list[Path]] = {}
     for path in sorted(Path(fingering_dir).glob("*_fingering.txt")):
         pieces.setdefault(path.name.rsplit("-", 1)[0], []).append(path)
+    return pieces
+
+
+def piece_match(paths, size="M") -> dict[str, tuple[int, int]]:
+    """Per hand: (matching notes, fingered notes) of the plan of one piece against the
+    alternative fingerings ``paths`` of its notes, each hand against the alternative it
+    agrees with best (the "highest match rate" of Nakamura et al. 2020). The plan is made
+    from the notes alone, without the fingers the files write."""
+    alternatives = [read_pig(p) for p in paths]
+    plan = plan_fingering(chords_of([replace(p.note, finger=0) for p in alternatives[0]]), size)
+    counts = [match_counts(plan, ref) for ref in alternatives]
+    return {hand: max((c[hand] for c in counts), key=lambda ht: ht[0] / max(ht[1], 1)) for hand in ("R", "L")}
+
+
+def category_of(piece: str) -> str:
+    return next(c for c in CATEGORIES if piece.startswith(c))
+
+
+def held_out(piece: str) -> bool:
+    """Is this Beringer piece (``arpeggios_dom7_aflat``, ``scales_a_major``) on a key
+    held out of the tuning (HELD_OUT_ROOTS)?"""
+    words = piece.removeprefix(category_of(piece)).split("_")
+    return bool(HELD_OUT_ROOTS & set(words[1:3]))
+
+
+def corpus_match_rates(fingering_dir, size="M", pieces=None) -> dict[tuple[str, str], tuple[int, int]]:
+    """(category, hand) -> (matching notes, fingered notes) over a folder of PIG files
+    (see beringer_pieces and piece_match), or over the ``pieces`` of it named."""
     totals: dict[tuple[str, str], list[int]] = {}
-    for piece, paths in pieces.items():
-        category = next(c for c in CATEGORIES if piece.startswith(c))
-        alternatives = [read_pig(p) for p in paths]
-        plan = plan_fingering(chords_of([p.note for p in alternatives[0]]), size)
-        counts = [match_counts(plan, ref) for ref in alternatives]
-        for hand in ("R", "L"):
-            hits, total = max((c[hand] for c in counts), key=lambda ht: ht[0] / max(ht[1], 1))
-            entry = totals.setdefault((category, hand), [0, 0])
+    for piece, paths in beringer_pieces(fingering_dir).items():
+        if pieces is not None and piece not in pieces:
+            continue
+        for hand, (hits, total) in piece_match(paths, size).items():
+            entry = totals.setdefault((category_of(piece), hand), [0, 0])
             entry[0] += hits
             entry[1] += total
     return {k: (h, t) for k, (h, t) in totals.items()}

@@ -8,7 +8,19 @@ from functools import cache
 import numpy as np
 
 from ..assets import keyboard
-from .constants import ANCHOR, CHORD_FIGURE_PASSAGE, RUN_BREAK_RATIO, SAME_KEY_OTHER_FINGER, SCALE_GROUP, WEAK_FINGER
+from ..assets.finger_spans import WHITE_KEYS_PER_SEMITONE
+from .constants import (
+    ANCHOR,
+    CHORD_FIGURE_PASSAGE,
+    CHORD_SHAPE,
+    FIFTH_ON_BLACK,
+    OCTAVE_FIGURE_SHAPE,
+    RUN_BREAK_RATIO,
+    SAME_KEY_OTHER_FINGER,
+    SCALE_GROUP,
+    THUMB_ON_BLACK,
+    WEAK_FINGER,
+)
 from .trellis import OCTAVE, Trellis, hand_units
 
 MAJOR_SCALE = np.array([0, 2, 4, 5, 7, 9, 11])
@@ -230,7 +242,7 @@ def chord_figure_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
     notes going one way, at most five within an octave, as in a broken chord, are taken
     by one hand shape (B major, right hand, D-sharp F-sharp B D-sharp: 1 2 4 5 with the
     thumb on the black key, not 2 3 1 4)."""
-    edge = trellis.edge.copy()
+    edge, node = trellis.edge.copy(), trellis.node.copy()
     finger = np.arange(1, 6)
     for run in lines:
         pitches = _pitches(trellis, run)
@@ -241,8 +253,20 @@ def chord_figure_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
         for start, end in zip(np.r_[0, turns], np.r_[turns, len(run) - 1]):
             if end - start + 1 < 3 or end - start + 1 > 5 or abs(pitches[end] - pitches[start]) > OCTAVE:
                 continue
+            # A triad's shape is the five-finger position's; over an octave (C E G C) the
+            # stretches of the fingers by the little finger decide as much (RING_BY_LITTLE).
+            weight = CHORD_SHAPE if end - start == 2 else CHORD_SHAPE * OCTAVE_FIGURE_SHAPE
             for j in range(start, end):
                 towards_little = np.sign(np.diff(hand_units(pitches[j : j + 2], trellis.hand)))[0]
                 crossed = (finger[None, :] - finger[:, None]) * towards_little < 0
                 edge[run[j], :5, :5] += CHORD_FIGURE_PASSAGE * crossed
-    return replace(trellis, edge=edge)
+                # ... in the five-finger position, as trellis.node_costs places a chord
+                apart = abs(int(pitches[j + 1]) - int(pitches[j])) * WHITE_KEYS_PER_SEMITONE
+                shape = np.abs(apart - np.abs(finger[None, :] - finger[:, None]))
+                edge[run[j], :5, :5] += weight * np.where(crossed, 0.0, shape)
+            # ... with the thumb or the little finger on a black key as freely as in a chord
+            # of three notes (trellis.node_costs)
+            figure = run[start : end + 1][_BLACK[pitches[start : end + 1]]]
+            node[figure, 0] -= THUMB_ON_BLACK
+            node[figure, 4] -= FIFTH_ON_BLACK
+    return replace(trellis, edge=edge, node=node)

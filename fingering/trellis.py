@@ -94,13 +94,18 @@ def in_hand_order(notes, hand) -> list[Note]:
     return sorted(notes, key=lambda n: n.pitch, reverse=hand == "L")
 
 
-def node_costs(u: np.ndarray, black: np.ndarray, spans: FingerSpans) -> np.ndarray:
-    """Pose costs (G, C(5, n)) of G chords of n notes each, given as (G, n) arrays."""
+def node_costs(u: np.ndarray, black: np.ndarray, spans: FingerSpans, pitches=None) -> np.ndarray:
+    """Pose costs (G, C(5, n)) of G chords of n notes each, given as (G, n) arrays (hand
+    units ``u``, black keys, and the MIDI ``pitches`` for the chord's shape; without them
+    the shape is judged by the key centres)."""
     combos = COMBOS[u.shape[1]]
     gaps = np.diff(u, axis=1)[:, None, :]
+    # The chord's steps in Parncutt's semitones (7/12 of a white key each: the key centres
+    # of black keys would make F A-flat C a cramped third and a wide one).
+    steps = gaps if pitches is None else np.abs(np.diff(pitches, axis=1))[:, None, :] * WHITE_KEYS_PER_SEMITONE
     cost = pair_cost(combos[:, :-1], combos[:, 1:], gaps, spans).sum(axis=2)
-    # Within the relaxed ranges, the five-finger position: a finger a white key each.
-    cost += CHORD_SHAPE * np.abs(gaps - spans.scale * np.diff(combos, axis=1)).sum(axis=2)
+    # Within the relaxed ranges, the five-finger position: a finger a scale step each.
+    cost += CHORD_SHAPE * np.abs(steps - spans.scale * np.diff(combos, axis=1)).sum(axis=2)
     # Eq. 1 sums the cost over neighbouring fingers, but what a hand can hold at all
     # holds for every two fingers of the chord: the practical maximum (1-5 on a tenth is
     # out of reach even when 1-2 and 2-5 are not) and the rig's minimum.
@@ -111,8 +116,13 @@ def node_costs(u: np.ndarray, black: np.ndarray, spans: FingerSpans) -> np.ndarr
         if j > i + 1:  # neighbours' maximum is in pair_cost already
             out |= beyond_reach(a, b, d, spans)
         cost += UNPLAYABLE * out
-    cost += THUMB_ON_BLACK * ((combos == 1) & black[:, None, :]).sum(axis=2)
-    cost += FIFTH_ON_BLACK * ((combos == 5) & black[:, None, :]).sum(axis=2)
+    # The short fingers on black keys (Parncutt's rules 9 and 11, for lines), save in a
+    # chord of three notes or more, fingered by its shape (B-flat major: 1 3 5 with the
+    # thumb on B-flat, B minor with the little finger on F-sharp), and in one that has
+    # another black key: that pushes the hand in anyway (a D-flat F sixth: 1 4).
+    alone = black & (black.sum(axis=1, keepdims=True) - black == 0) & (black.shape[1] < 3)
+    cost += THUMB_ON_BLACK * ((combos == 1) & alone[:, None, :]).sum(axis=2)
+    cost += FIFTH_ON_BLACK * ((combos == 5) & alone[:, None, :]).sum(axis=2)
     return cost
 
 
@@ -123,7 +133,7 @@ def playable_each(note_sets, hand, spans: FingerSpans) -> np.ndarray:
         idx = [i for i, s in enumerate(note_sets) if len(s) == n]
         if idx:
             pitches = np.array([[x.pitch for x in in_hand_order(note_sets[i], hand)] for i in idx])
-            costs = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans)
+            costs = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans, pitches)
             ok[idx] = costs.min(axis=1) < UNPLAYABLE
     return ok
 
@@ -177,7 +187,7 @@ def one_hand_shape(parts, hand, spans: FingerSpans) -> bool:
         if len(cols) < 2:
             continue
         pitches = np.array([[everything[c].pitch for c in cols]])
-        cost = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans)[0]  # per COMBOS[len(cols)]
+        cost = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans, pitches)[0]  # per COMBOS[len(cols)]
         # each order of all the notes gives this part one of its own orders
         choice = (combos[:, None, cols] == COMBOS[len(cols)][None]).all(axis=2).argmax(axis=1)
         fits &= cost[choice] < UNPLAYABLE
@@ -341,6 +351,7 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
     )
 
     travel = TRAVEL_PER_KEY * np.abs(prev["tips"][:, :, None, :] - nxt["tips"][:, None, :, :]).sum(3)
+    travel = np.where(shift, travel / 5, travel)  # a hand shift moves the five as one: their mean
 
     thumb_under = np.zeros(reuse.shape, bool)
     finger_over = np.zeros(reuse.shape, bool)
@@ -387,7 +398,7 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
         "keep": keep,
         "travel": travel,
         "cross": np.where(shift, 0.0, cross),
-        "thumb_black": thumb_black,
+        "thumb_black": np.where(shift, 0.0, thumb_black),  # a line's rule, not a hand shift's
         "stretch": TRANSITION_SPAN_WEIGHT * np.where(shift, 0.0, stretch),
         "thumb_under": thumb_under & ~shift,
         "finger_over": finger_over & ~shift,
@@ -441,7 +452,7 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
             continue
         m = len(COMBOS[n])
         pitches = np.array([[note.pitch for note in layers[i].notes] for i in idx])
-        node[idx, :m] = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans)
+        node[idx, :m] = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans, pitches)
         valid[idx, :m] = True
         fingers[idx, :m, :n] = COMBOS[n]
     state = _finger_state(layers, valid.shape, hand)
