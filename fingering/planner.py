@@ -116,30 +116,33 @@ def _notice(r: Reassignment) -> Notice:
 
 
 def _flags(trellis: Trellis, path, spans) -> list[frozenset]:
-    state = {k: v[np.arange(len(path)), path][:, None] for k, v in trellis.state.items()}
-    flags: list[set[str]] = [set() for _ in path]
-    for i, layer in enumerate(trellis.layers):
-        if layer.released:
-            flags[i].add(model.RELEASED)
-        if trellis.node[i, path[i]] >= UNPLAYABLE:
-            flags[i].add(model.UNPLAYABLE_SPAN)
-    if len(path) > 1:
+    L = len(path)
+    state = {k: v[np.arange(L), path][:, None] for k, v in trellis.state.items()}
+    marks = {
+        model.RELEASED: np.array([layer.released for layer in trellis.layers]),
+        model.UNPLAYABLE_SPAN: trellis.node[np.arange(L), path] >= UNPLAYABLE,
+    }
+    if L > 1:
         gap = np.diff([layer.onset for layer in trellis.layers])
         prev = {k: v[:-1] for k, v in state.items()}
         nxt = {k: v[1:] for k, v in state.items()}
         parts = {k: v[:, 0, 0] for k, v in transition_costs(prev, nxt, gap, spans).items()}
-        for i in range(len(path) - 1):
-            for name, flag in (
-                ("thumb_under", model.THUMB_UNDER),
-                ("finger_over", model.FINGER_OVER),
-                ("jump", model.JUMP),
-                ("substitution", model.SUBSTITUTION),
-            ):
-                if parts[name][i]:
-                    flags[i + 1].add(flag)
-            if parts["reuse"][i] >= UNPLAYABLE:
-                flags[i + 1].add(model.UNPLAYABLE_SPAN)
-    return [frozenset(f) for f in flags]
+        into = np.zeros(L, bool)  # of the move into each layer
+        for name, flag in (
+            ("thumb_under", model.THUMB_UNDER),
+            ("finger_over", model.FINGER_OVER),
+            ("jump", model.JUMP),
+            ("substitution", model.SUBSTITUTION),
+        ):
+            marks[flag] = np.concatenate([[False], parts[name] > 0])
+        into[1:] = parts["reuse"] >= UNPLAYABLE
+        marks[model.UNPLAYABLE_SPAN] = marks[model.UNPLAYABLE_SPAN] | into
+    flags = [frozenset()] * L
+    names = list(marks)
+    table = np.stack([marks[n] for n in names], axis=1)
+    for i in np.flatnonzero(table.any(axis=1)):
+        flags[i] = frozenset(n for n, on in zip(names, table[i]) if on)
+    return flags
 
 
 def _solve(trellis: Trellis, solver: str):

@@ -47,7 +47,7 @@ def runs(trellis: Trellis) -> list[np.ndarray]:
 
 
 def _pitches(trellis: Trellis, run: np.ndarray) -> np.ndarray:
-    return np.array([trellis.layers[i].notes[0].pitch for i in run])
+    return trellis.state["pitch"][run, 0, 0]  # a single note's, under the thumb in node 0
 
 
 def _outer(pitches: np.ndarray) -> np.ndarray:
@@ -242,8 +242,7 @@ def chord_figure_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
     notes going one way, at most five within an octave, as in a broken chord, are taken
     by one hand shape (B major, right hand, D-sharp F-sharp B D-sharp: 1 2 4 5 with the
     thumb on the black key, not 2 3 1 4)."""
-    edge, node = trellis.edge.copy(), trellis.node.copy()
-    finger = np.arange(1, 6)
+    moves, weights, figures = [], [], []
     for run in lines:
         pitches = _pitches(trellis, run)
         steps = np.diff(pitches)
@@ -253,20 +252,30 @@ def chord_figure_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
         for start, end in zip(np.r_[0, turns], np.r_[turns, len(run) - 1]):
             if end - start + 1 < 3 or end - start + 1 > 5 or abs(pitches[end] - pitches[start]) > OCTAVE:
                 continue
+            moves.append(run[start:end])  # transitions out of these layers
             # A triad's shape is the five-finger position's; over an octave (C E G C) the
             # stretches of the fingers by the little finger decide as much (RING_BY_LITTLE).
             weight = CHORD_SHAPE if end - start == 2 else CHORD_SHAPE * OCTAVE_FIGURE_SHAPE
-            for j in range(start, end):
-                towards_little = np.sign(np.diff(hand_units(pitches[j : j + 2], trellis.hand)))[0]
-                crossed = (finger[None, :] - finger[:, None]) * towards_little < 0
-                edge[run[j], :5, :5] += CHORD_FIGURE_PASSAGE * crossed
-                # ... in the five-finger position, as trellis.node_costs places a chord
-                apart = abs(int(pitches[j + 1]) - int(pitches[j])) * WHITE_KEYS_PER_SEMITONE
-                shape = np.abs(apart - np.abs(finger[None, :] - finger[:, None]))
-                edge[run[j], :5, :5] += weight * np.where(crossed, 0.0, shape)
-            # ... with the thumb or the little finger on a black key as freely as in a chord
-            # of three notes (trellis.node_costs)
-            figure = run[start : end + 1][_BLACK[pitches[start : end + 1]]]
-            node[figure, 0] -= THUMB_ON_BLACK
-            node[figure, 4] -= FIFTH_ON_BLACK
+            weights.append(np.full(end - start, weight))
+            figures.append(run[start : end + 1])
+    if not moves:
+        return trellis
+    at, weight = np.concatenate(moves), np.concatenate(weights)
+    before, after = _pitches(trellis, at), _pitches(trellis, at + 1)
+    towards_little = np.sign(hand_units(after, trellis.hand) - hand_units(before, trellis.hand))
+    finger = np.arange(1, 6)
+    order = finger[None, :] - finger[:, None]  # later finger minus earlier, per (earlier, later)
+    crossed = order[None] * towards_little[:, None, None] < 0
+    # ... in the five-finger position, as trellis.node_costs places a chord
+    apart = np.abs(after - before) * WHITE_KEYS_PER_SEMITONE
+    shape = np.abs(apart[:, None, None] - np.abs(order)[None])
+    edge = trellis.edge.copy()
+    edge[at, :5, :5] += CHORD_FIGURE_PASSAGE * crossed + weight[:, None, None] * np.where(crossed, 0.0, shape)
+    # ... with the thumb or the little finger on a black key as freely as in a chord of
+    # three notes (trellis.node_costs)
+    notes = np.unique(np.concatenate(figures))
+    black = notes[_BLACK[_pitches(trellis, notes)]]
+    node = trellis.node.copy()
+    node[black, 0] -= THUMB_ON_BLACK
+    node[black, 4] -= FIFTH_ON_BLACK
     return replace(trellis, edge=edge, node=node)

@@ -19,6 +19,7 @@ PHRASES = {
     "stray_off": "note-off{s} with no sounding note",
     "zero_length": "zero-length note{s}",
     "unison": "doubled note{s} played as one",
+    "finger_dropped": "written finger{s} dropped (not playable)",
 }
 
 

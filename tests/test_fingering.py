@@ -474,18 +474,16 @@ def test_cli_writes_pig_json_and_chart(tmp_path, shared_data):
 # --- measured on real material --------------------------------------------------
 
 # Floors for the Beringer & Dunhill fingerings (highest match over the alternatives), just
-# below the rates benchmarks/bench_fingering.py reaches (its REACHED).
-# Left-hand scales stay below 95 %: in B major the file puts the thumb on C-sharp and
-# G-sharp in the second section, and repeats the first section's fingers note for note
-# in the third, which starts two notes higher (the thumb on G-sharp and D-sharp); no
-# textbook fingering of B major matches those 58 notes.
+# below the rates benchmarks/bench_fingering.py reaches (its REACHED); piece by piece in
+# test_fingering_quality.py. Left-hand scales stay below 95 %: in B major the file's second
+# and third sections give the textbook fingers two notes early (see MISSES there).
 BERINGER_FLOORS = {
     ("scales", "R"): 0.994,
     ("scales", "L"): 0.94,
-    ("arpeggios", "R"): 0.98,
-    ("arpeggios", "L"): 0.98,
-    ("broken_chords", "R"): 0.985,
-    ("broken_chords", "L"): 0.965,
+    ("arpeggios", "R"): 0.985,
+    ("arpeggios", "L"): 0.988,
+    ("broken_chords", "R"): 0.998,
+    ("broken_chords", "L"): 1.0,
 }
 
 
