@@ -137,7 +137,7 @@ def _flags(trellis: Trellis, path, spans) -> list[frozenset]:
             marks[flag] = np.concatenate([[False], parts[name] > 0])
         into[1:] = parts["reuse"] >= UNPLAYABLE
         marks[model.UNPLAYABLE_SPAN] = marks[model.UNPLAYABLE_SPAN] | into
-    flags = [frozenset()] * L
+    flags: list[frozenset] = [frozenset()] * L
     names = list(marks)
     table = np.stack([marks[n] for n in names], axis=1)
     for i in np.flatnonzero(table.any(axis=1)):
