@@ -7,7 +7,9 @@ returns a :class:`FingeringPlan`: per hand a :class:`HandPlan` of
 all five fingertips. Notes one hand cannot play are moved to the other hand, rolled (a
 chord beyond reach: its upper notes struck a little later) or left out (more than five
 notes), and listed in ``FingeringPlan.reassigned``; ``FingeringPlan.played(performance)``
-is the performance as the plan plays it.
+is the performance as the plan plays it. A finger written for a note (``Note.finger``)
+is a constraint of the trellis: the plan plays the note with it and fingers the rest
+around it, or drops it with a ``finger_dropped`` notice where no playable plan keeps it.
 """
 
 from .model import FingeredChord, FingeringPlan, HandPlan, Reassignment

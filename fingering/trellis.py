@@ -119,7 +119,7 @@ def node_costs(u: np.ndarray, black: np.ndarray, spans: FingerSpans, pitches=Non
     # The short fingers on black keys (Parncutt's rules 9 and 11, for lines), save in a
     # chord of three notes or more, fingered by its shape (B-flat major: 1 3 5 with the
     # thumb on B-flat, B minor with the little finger on F-sharp), and in one that has
-    # another black key: that pushes the hand in anyway (a D-flat F sixth: 1 4).
+    # another black key: that pushes the hand in anyway (C-sharp A-sharp, a sixth: 1 5).
     alone = black & (black.sum(axis=1, keepdims=True) - black == 0) & (black.shape[1] < 3)
     cost += THUMB_ON_BLACK * ((combos == 1) & alone[:, None, :]).sum(axis=2)
     cost += FIFTH_ON_BLACK * ((combos == 5) & alone[:, None, :]).sum(axis=2)

@@ -304,12 +304,28 @@ def test_free_thumbs_of_both_hands_between_them_pass_one_over_the_other(shared_d
     tenths of a millimetre here: hence margins, and the rule's gain compared.) The
     thumbs wait there as the legato arrivals leave them without a place near the pose a
     hand leaves (LEGATO_REFINE_LEAVING): with it, a held key keeps them apart (12-13 mm
-    with or without the rule)."""
+    with or without the rule). The left hand turns at C#5 with 4 3 4, written in (the
+    planner's own 3 2 3, the book's, keeps the thumbs apart there)."""
+    from dataclasses import replace
+
     from piano_anim.motion import fingertips
     from piano_anim.motion.hands_apart import over
     from piano_anim.motion.model import Curve
 
-    poses = pipeline.run(shared_data / "beringer/midi/scales_a_major.mid", until="poses").poses
+    performance = load_performance(shared_data / "beringer/midi/scales_a_major.mid")
+    left = list(performance.chords["L"])
+    top = max(range(len(left)), key=lambda i: left[i].pitches)
+    written = {}
+    for i, finger in zip((top - 1, top, top + 1), (4, 3, 4)):
+        (note,) = left[i].notes
+        written[note] = replace(note, finger=finger)
+        left[i] = replace(left[i], notes=(written[note],))
+    performance = replace(
+        performance,
+        notes=tuple(written.get(n, n) for n in performance.notes),
+        chords={**performance.chords, "L": tuple(left)},
+    )
+    poses = pipeline.run_performance(performance, until="poses").poses
     monkeypatch.setattr(C, "LEGATO_REFINE_LEAVING", ((0.0, 0.0),) * 6)
     with_over = _closest_between_hands(build_motion(poses, fps=FPS))
     monkeypatch.setattr(fingertips, "over", lambda t, pos, other, side: pos)
