@@ -17,6 +17,12 @@ BEYOND_COMFORTABLE_SLOPE = 1.5
 # Beyond the practical maximum: large but finite, so a plan always exists and such a span
 # is counted and reported instead of hidden.
 UNPLAYABLE = 1.0e4
+# Fingers held together lie best as in the five-finger position, a white key apart each
+# (C E G: 1 3 5 in the right hand and 5 3 1 in the left, not 1 2 4 within the same relaxed
+# ranges): per white key that two neighbouring fingers of a chord lie off it. Teachers'
+# triad fingerings (root position 1-3-5 / 5-3-1, first inversion 1-2-5 / 5-3-1, second
+# 1-3-5 / 5-2-1); tuned.
+CHORD_SHAPE = 1.5
 # Key colour (Parncutt et al. 1997, rules 9 and 11): the short thumb reaches a black key
 # only by pushing the hand in (1 point, 2 more per white neighbour); the little finger is
 # short too. Tuned.
@@ -59,7 +65,8 @@ KEEP_FINGER_COST = 12.0
 # more, in broken chords and arpeggios (C E G C: 1 2 3 5; E G C E: 1 2 4 5). Pedagogy; tuned.
 RING_BY_LITTLE = 1.0
 # An onset this much later than the one before it came (a longer note, a rest) leaves the
-# hand time: the lifting costs (C_f, C_c, jumps, C_keep) shrink by prev. gap / this gap.
+# hand time: the lifting and moving costs (C_f but its haste, C_c, jumps, C_r) shrink by
+# prev. gap / this gap (C_keep does not: a key struck again keeps its finger).
 # Tuned.
 BREATH_RATIO = 1.5
 # A note that outlasts the next onset by less than this is legato overlap of performed
@@ -72,6 +79,13 @@ ANCHOR = 8.0  # per note of a run's anchor key not under the thumb (textbook fin
 WEAK_FINGER = 2.0  # per note of a scale passage played by the ring finger (Parncutt et al. 1997, rule 5; tuned)
 SAME_KEY_OTHER_FINGER = 2.0  # per note: a key of a run played by a finger not its usual one (tuned)
 SCALE_GROUP = 8.0  # per note of a scale passage off its finger in the textbook scale (as ANCHOR)
+# Per thumb passage within a chord figure (runs.chord_figure_costs): a broken chord is
+# fingered as its block chord, one hand shape (teachers; Beringer & Dunhill). Tuned.
+CHORD_FIGURE_PASSAGE = 8.0
+# ... and in CHORD_SHAPE's five-finger position, fully for three notes (a broken triad,
+# C E G: 1 3 5), by this share for a figure of four or five (C E G C: 1 2 3 5, where the
+# ring or the middle finger by the little one decides). Tuned on the Beringer book.
+OCTAVE_FIGURE_SHAPE = 0.5
 
 # --- Idle fingers (section 3.2) ----------------------------------------------------------
 LOOKAHEAD = 4  # at most four idle fingers to pre-place, so at most four chords ahead (the paper)

@@ -11,11 +11,11 @@ from ..assets.finger_spans import FingerSpans, finger_spans
 from ..assets.hand_size import hand_size
 from ..score.constants import CHORD_TOLERANCE
 from ..score.model import HANDS, Chord, Notice, Performance
-from . import model
+from . import model, written
 from .constants import HOLD_MARGIN_S, ROLL_DELAY, UNPLAYABLE
 from .free_fingers import place_free_fingers
 from .model import FingeredChord, FingeringPlan, HandPlan, Reassignment
-from .runs import keep_fingers_in_runs, run_costs, runs
+from .runs import chord_figure_costs, keep_fingers_in_runs, run_costs, runs
 from .solver import solve_dijkstra, solve_dp
 from .trellis import Trellis, build_trellis, one_hand_shape, playable, playable_each, transition_costs
 
@@ -116,43 +116,63 @@ def _notice(r: Reassignment) -> Notice:
 
 
 def _flags(trellis: Trellis, path, spans) -> list[frozenset]:
-    state = {k: v[np.arange(len(path)), path][:, None] for k, v in trellis.state.items()}
-    flags: list[set[str]] = [set() for _ in path]
-    for i, layer in enumerate(trellis.layers):
-        if layer.released:
-            flags[i].add(model.RELEASED)
-        if trellis.node[i, path[i]] >= UNPLAYABLE:
-            flags[i].add(model.UNPLAYABLE_SPAN)
-    if len(path) > 1:
+    L = len(path)
+    state = {k: v[np.arange(L), path][:, None] for k, v in trellis.state.items()}
+    marks = {
+        model.RELEASED: np.array([layer.released for layer in trellis.layers]),
+        model.UNPLAYABLE_SPAN: trellis.node[np.arange(L), path] >= UNPLAYABLE,
+    }
+    if L > 1:
         gap = np.diff([layer.onset for layer in trellis.layers])
         prev = {k: v[:-1] for k, v in state.items()}
         nxt = {k: v[1:] for k, v in state.items()}
         parts = {k: v[:, 0, 0] for k, v in transition_costs(prev, nxt, gap, spans).items()}
-        for i in range(len(path) - 1):
-            for name, flag in (
-                ("thumb_under", model.THUMB_UNDER),
-                ("finger_over", model.FINGER_OVER),
-                ("jump", model.JUMP),
-                ("substitution", model.SUBSTITUTION),
-            ):
-                if parts[name][i]:
-                    flags[i + 1].add(flag)
-            if parts["reuse"][i] >= UNPLAYABLE:
-                flags[i + 1].add(model.UNPLAYABLE_SPAN)
-    return [frozenset(f) for f in flags]
+        into = np.zeros(L, bool)  # of the move into each layer
+        for name, flag in (
+            ("thumb_under", model.THUMB_UNDER),
+            ("finger_over", model.FINGER_OVER),
+            ("jump", model.JUMP),
+            ("substitution", model.SUBSTITUTION),
+        ):
+            marks[flag] = np.concatenate([[False], parts[name] > 0])
+        into[1:] = parts["reuse"] >= UNPLAYABLE
+        marks[model.UNPLAYABLE_SPAN] = marks[model.UNPLAYABLE_SPAN] | into
+    flags: list[frozenset] = [frozenset()] * L
+    names = list(marks)
+    table = np.stack([marks[n] for n in names], axis=1)
+    for i in np.flatnonzero(table.any(axis=1)):
+        flags[i] = frozenset(n for n, on in zip(names, table[i]) if on)
+    return flags
 
 
-def plan_hand(chords: tuple[Chord, ...], hand: str, spans: FingerSpans, solver="dp") -> HandPlan:
-    """One hand: the trellis with the run costs, a first shortest path, the same-key
-    preference it implies for each run, the final path, then the idle fingers."""
-    if not chords:
-        return HandPlan(hand, ())
-    trellis = build_trellis(chords, hand, spans)
+def _solve(trellis: Trellis, solver: str):
+    """The trellis with the run costs, a first shortest path, the same-key preference it
+    implies for each run, and the final path."""
     lines = runs(trellis)
-    trellis = run_costs(trellis, lines)
+    trellis = chord_figure_costs(run_costs(trellis, lines), lines)
     path, _ = SOLVERS[solver](trellis)
     trellis = keep_fingers_in_runs(trellis, lines, path)
     path, _ = SOLVERS[solver](trellis)
+    return trellis, path
+
+
+def plan_hand(
+    chords: tuple[Chord, ...], hand: str, spans: FingerSpans, solver="dp", free: frozenset[int] = frozenset()
+) -> tuple[HandPlan, tuple[Notice, ...]]:
+    """One hand: the trellis restricted to the written fingers (but those of the notes
+    whose id is in ``free``), its shortest path (see _solve), then the idle fingers; and
+    a Notice per written finger dropped (written.constrain, written.unreachable)."""
+    if not chords:
+        return HandPlan(hand, ()), ()
+    base = build_trellis(chords, hand, spans)
+    dropped = set(free)
+    trellis, notices = written.constrain(base, dropped)
+    trellis, path = _solve(trellis, solver)
+    while late := written.unreachable(trellis, path):
+        notices += written.drop_layers(base, late, dropped)
+        trellis, told = written.constrain(base, dropped)
+        notices += told
+        trellis, path = _solve(trellis, solver)
     layers = np.arange(len(path))
     pos = trellis.state["pos"][layers, path]
     sign = 1.0 if hand == "R" else -1.0
@@ -160,19 +180,19 @@ def plan_hand(chords: tuple[Chord, ...], hand: str, spans: FingerSpans, solver="
     incoming = np.concatenate([[0.0], trellis.edge[layers[:-1], path[:-1], path[1:]]])
     cost = trellis.node[layers, path] + incoming
     out = []
-    for i, (layer, flags) in enumerate(zip(trellis.layers, _flags(trellis, path, spans))):
-        finger = {id(n): int(f) for n, f in zip(layer.notes, trellis.fingers[i, path[i]])}
-        out.append(
-            FingeredChord(
-                chord=layer.chord,
-                fingers=tuple(finger[id(n)] for n in layer.chord.notes),
-                finger_x=tuple(tips_x[i].tolist()),
-                cost=float(cost[i]),
-                flags=flags,
-                held=tuple((n, finger[id(n)]) for n, h in zip(layer.notes, layer.held) if h),
-            )
-        )
-    return HandPlan(hand, tuple(out))
+    chosen = trellis.fingers[layers, path].tolist()
+    for layer, flags, fingers, x, c in zip(
+        trellis.layers, _flags(trellis, path, spans), chosen, tips_x.tolist(), cost.tolist()
+    ):
+        if any(layer.held):
+            finger = {id(n): f for n, f in zip(layer.notes, fingers)}
+            played = tuple(finger[id(n)] for n in layer.chord.notes)
+            held = tuple((n, finger[id(n)]) for n, h in zip(layer.notes, layer.held) if h)
+        else:  # the layer is the chord, in hand order
+            played = tuple(fingers[: len(layer.notes)] if hand == "R" else fingers[len(layer.notes) - 1 :: -1])
+            held = ()
+        out.append(FingeredChord(layer.chord, played, tuple(x), c, flags, held))
+    return HandPlan(hand, tuple(out)), notices
 
 
 def plan_fingering(chords: dict, size="M", solver="dp", chord_tolerance: float = CHORD_TOLERANCE) -> FingeringPlan:
@@ -181,8 +201,15 @@ def plan_fingering(chords: dict, size="M", solver="dp", chord_tolerance: float =
     size = hand_size(size)
     spans = finger_spans(size)
     chords, reassigned = resolve_overflow(chords, spans, chord_tolerance)
-    hands = {hand: plan_hand(chords[hand], hand, spans, solver) for hand in HANDS}
-    return FingeringPlan(hands, size.span_cm, reassigned, tuple(_notice(r) for r in reassigned))
+    # A finger written for one hand means nothing to the other.
+    moved = [r.played for r in reassigned if r.action == "moved" and r.played is not None and r.played.finger]
+    notices = [_notice(r) for r in reassigned]
+    notices += [written.moved_notice(n) for n in moved]
+    hands = {}
+    for hand in HANDS:
+        hands[hand], told = plan_hand(chords[hand], hand, spans, solver, frozenset(map(id, moved)))
+        notices += told
+    return FingeringPlan(hands, size.span_cm, reassigned, tuple(notices))
 
 
 def plan_performance(performance: Performance, size="M", solver="dp") -> FingeringPlan:

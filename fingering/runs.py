@@ -3,14 +3,32 @@ trellis of neighbouring chords cannot see: how a run is anchored on the keyboard
 that it repeats one pattern each octave."""
 
 from dataclasses import replace
+from functools import cache
 
 import numpy as np
 
 from ..assets import keyboard
-from .constants import ANCHOR, RUN_BREAK_RATIO, SAME_KEY_OTHER_FINGER, SCALE_GROUP, WEAK_FINGER
+from ..assets.finger_spans import WHITE_KEYS_PER_SEMITONE
+from .constants import (
+    ANCHOR,
+    CHORD_FIGURE_PASSAGE,
+    CHORD_SHAPE,
+    FIFTH_ON_BLACK,
+    OCTAVE_FIGURE_SHAPE,
+    RUN_BREAK_RATIO,
+    SAME_KEY_OTHER_FINGER,
+    SCALE_GROUP,
+    THUMB_ON_BLACK,
+    WEAK_FINGER,
+)
 from .trellis import OCTAVE, Trellis, hand_units
 
 MAJOR_SCALE = np.array([0, 2, 4, 5, 7, 9, 11])
+_BLACK = keyboard.is_black(np.arange(128))
+
+
+def _black(pitch) -> bool:
+    return bool(_BLACK[pitch])
 
 
 def runs(trellis: Trellis) -> list[np.ndarray]:
@@ -29,11 +47,22 @@ def runs(trellis: Trellis) -> list[np.ndarray]:
 
 
 def _pitches(trellis: Trellis, run: np.ndarray) -> np.ndarray:
-    return np.array([trellis.layers[i].notes[0].pitch for i in run])
+    return trellis.state["pitch"][run, 0, 0]  # a single note's, under the thumb in node 0
+
+
+def _outer(pitches: np.ndarray) -> np.ndarray:
+    """Per note of a run: is it one of its ends or a turning point?"""
+    steps = np.diff(pitches)
+    outer = np.ones(len(pitches), bool)
+    outer[1:-1] = steps[:-1] * steps[1:] < 0
+    return outer
 
 
 def _stepwise(pitches: np.ndarray) -> bool:
-    return bool(np.median(np.abs(np.diff(pitches))) <= 2)
+    steps = np.sort(np.abs(np.diff(pitches)))
+    half = len(steps) // 2
+    median = steps[half] if len(steps) % 2 else (steps[half - 1] + steps[half]) / 2  # np.median is slow on short runs
+    return bool(median <= 2)
 
 
 def _key(pitches: np.ndarray) -> int | None:
@@ -55,17 +84,18 @@ def _anchor(pitches: np.ndarray, hand: str) -> int | None:
     figure has no white key."""
     key = _key(pitches)
     start = int(pitches[0] % OCTAVE) if key is None else key
-    if not keyboard.is_black(start):
+    if not _black(start):
         return start
     pcs = set(pitches % OCTAVE)
     step = 1 if hand == "R" else -1
     for k in range(1, OCTAVE):
         pc = (start + step * k) % OCTAVE
-        if pc in pcs and not keyboard.is_black(pc):
+        if pc in pcs and not _black(pc):
             return pc
     return None
 
 
+@cache
 def scale_groups(tonic: int, hand: str) -> np.ndarray | None:
     """Finger of each pitch class (0 = not in the scale) in the textbook fingering of a
     major scale, for either hand. Every octave is a group of three fingers (1 2 3) and
@@ -89,12 +119,12 @@ def scale_groups(tonic: int, hand: str) -> np.ndarray | None:
     fits = []
     for start in range(7):  # degree where the group of three starts
         degrees = (start + np.arange(7)) % 7
-        if keyboard.is_black(pcs[degrees[0]]) or keyboard.is_black(pcs[degrees[3]]):
+        if _black(pcs[degrees[0]]) or _black(pcs[degrees[3]]):
             continue  # a thumb on a black key
         fingers = np.zeros(OCTAVE, int)
         fingers[pcs[degrees]] = group_fingers
-        fits.append((start, fingers, bool(keyboard.is_black(pcs[degrees[6]]))))
-    if not keyboard.is_black(tonic):
+        fits.append((start, fingers, bool(_black(pcs[degrees[6]]))))
+    if not _black(tonic):
         for start, fingers, _ in fits:
             if start == 0:
                 return fingers
@@ -121,8 +151,20 @@ def _scale_fingers(groups, pitches, outer, hand) -> np.ndarray:
     for i in np.flatnonzero(outer[2:]) + 2:
         if towards_little[i - 2] > 0 and towards_little[i - 1] > 0 and want[i - 1] == 1:
             last = want[i - 2] + 2
-            if last < 5 or (last == 5 and not keyboard.is_black(pitches[i])):
+            if last < 5 or (last == 5 and not _black(pitches[i])):
                 want[i - 1] = want[i - 2] + 1
+    # A turn just after a finger crossed over the thumb: the fingers count down to the
+    # index at the turn and back (left hand, F major at the top: F 1 G 3 A 2 G 3 F 1).
+    for i in np.flatnonzero(outer[1:-1]) + 1:
+        j = i - 1
+        while j > 0 and want[j] != 1 and towards_little[j - 1] < 0:
+            j -= 1
+        k = i - j
+        if want[i] != 1 and want[j] == 1 and 1 <= k <= 3 and (towards_little[j:i] < 0).all():
+            want[j + 1 : i + 1] = np.arange(k + 1, 1, -1)
+            for m in range(1, k):
+                if i + m < len(pitches) and pitches[i + m] == pitches[i - m]:
+                    want[i + m] = want[i - m]
     # The first note leads into the second; a turn or the last note follows the one before.
     lead = np.zeros(len(pitches), int)
     lead[0] = want[1] - towards_little[0]
@@ -148,38 +190,92 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
         if len(run) < 3:
             continue
         pitches = _pitches(trellis, run)
-        steps = np.diff(pitches)
-        outer = np.ones(len(run), bool)  # the run's ends and turning points
-        outer[1:-1] = steps[:-1] * steps[1:] < 0
+        outer = _outer(pitches)
         if np.abs(np.diff(pitches[outer])).max() <= OCTAVE:
             continue
         if _stepwise(pitches):
             node[run, :5] += WEAK_FINGER * (fingers[run] == 4)
         key = _key(pitches)
         groups = None if key is None else scale_groups(key, trellis.hand)
+        # A finger written against the textbook pattern sets the run's own pattern.
+        written = np.array([trellis.layers[i].notes[0].finger for i in run])
         if groups is not None:
             want = _scale_fingers(groups, pitches, outer, trellis.hand)
-            node[run, :5] += SCALE_GROUP * ((want[:, None] > 0) & (fingers[run] != want[:, None]))
+            if not ((written > 0) & (want > 0) & (written != want)).any():
+                node[run, :5] += SCALE_GROUP * ((want[:, None] > 0) & (fingers[run] != want[:, None]))
             continue
         anchor = _anchor(pitches, trellis.hand)
         if anchor is None:  # all black keys: the black-key rules place the thumb
             continue
         same = pitches % OCTAVE == anchor
         at, f = run[same], fingers[run[same]]
-        node[at, :5] += ANCHOR * ((f != 1) & ~(outer[same][:, None] & (f == 5)))
+        off = (f != 1) & ~(outer[same][:, None] & (f == 5))
+        if not (off[np.arange(len(at)), np.maximum(written[same] - 1, 0)] & (written[same] > 0)).any():
+            node[at, :5] += ANCHOR * off
     return replace(trellis, node=node)
 
 
 def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Trellis:
     """Node costs that favour, within each run, the finger a first plan (``path``) gave
     most often to the same pitch class: a run is learnt as one pattern that repeats at
-    the octave, the same key taking the same finger every time."""
+    the octave, the same key taking the same finger every time. The pattern is what the
+    run's inner notes take; its ends and turns, where the hand starts, turns or stops,
+    count only for keys the inner notes do not have."""
     node = trellis.node.copy()
+    if not lines:
+        return trellis
     first = trellis.fingers[np.arange(len(path)), path, 0]
-    for run in lines:
-        pcs = _pitches(trellis, run) % OCTAVE
-        for pc in np.unique(pcs):
-            at = run[pcs == pc]
-            usual = np.bincount(first[at]).argmax()
-            node[at, :5] += SAME_KEY_OTHER_FINGER * (trellis.fingers[at, :5, 0] != usual)
+    at = np.concatenate(lines)
+    run = np.repeat(np.arange(len(lines)), [len(r) for r in lines])
+    pcs = _pitches(trellis, at) % OCTAVE
+    inner = np.concatenate([~_outer(_pitches(trellis, r)) for r in lines])
+    counts = np.zeros((len(lines), OCTAVE, 6), int)
+    np.add.at(counts, (run[inner], pcs[inner], first[at][inner]), len(at))  # the inner notes outweigh
+    np.add.at(counts, (run, pcs, first[at]), 1)
+    usual = counts.argmax(axis=2)[run, pcs]  # ties: the lowest finger, as np.bincount's argmax
+    node[at, :5] += SAME_KEY_OTHER_FINGER * (trellis.fingers[at, :5, 0] != usual[:, None])
     return replace(trellis, node=node)
+
+
+def chord_figure_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
+    """Edge costs of a thumb passage (or a finger over it) within a chord figure: a run's
+    notes going one way, at most five within an octave, as in a broken chord, are taken
+    by one hand shape (B major, right hand, D-sharp F-sharp B D-sharp: 1 2 4 5 with the
+    thumb on the black key, not 2 3 1 4)."""
+    moves, weights, figures = [], [], []
+    for run in lines:
+        pitches = _pitches(trellis, run)
+        steps = np.diff(pitches)
+        if len(steps) < 2:
+            continue
+        turns = np.flatnonzero(steps[:-1] * steps[1:] < 0) + 1  # the last note of each way
+        for start, end in zip(np.r_[0, turns], np.r_[turns, len(run) - 1]):
+            if end - start + 1 < 3 or end - start + 1 > 5 or abs(pitches[end] - pitches[start]) > OCTAVE:
+                continue
+            moves.append(run[start:end])  # transitions out of these layers
+            # A triad's shape is the five-finger position's; over an octave (C E G C) the
+            # stretches of the fingers by the little finger decide as much (RING_BY_LITTLE).
+            weight = CHORD_SHAPE if end - start == 2 else CHORD_SHAPE * OCTAVE_FIGURE_SHAPE
+            weights.append(np.full(end - start, weight))
+            figures.append(run[start : end + 1])
+    if not moves:
+        return trellis
+    at, weight = np.concatenate(moves), np.concatenate(weights)
+    before, after = _pitches(trellis, at), _pitches(trellis, at + 1)
+    towards_little = np.sign(hand_units(after, trellis.hand) - hand_units(before, trellis.hand))
+    finger = np.arange(1, 6)
+    order = finger[None, :] - finger[:, None]  # later finger minus earlier, per (earlier, later)
+    crossed = order[None] * towards_little[:, None, None] < 0
+    # ... in the five-finger position, as trellis.node_costs places a chord
+    apart = np.abs(after - before) * WHITE_KEYS_PER_SEMITONE
+    shape = np.abs(apart[:, None, None] - np.abs(order)[None])
+    edge = trellis.edge.copy()
+    edge[at, :5, :5] += CHORD_FIGURE_PASSAGE * crossed + weight[:, None, None] * np.where(crossed, 0.0, shape)
+    # ... with the thumb or the little finger on a black key as freely as in a chord of
+    # three notes (trellis.node_costs)
+    notes = np.unique(np.concatenate(figures))
+    black = notes[_BLACK[_pitches(trellis, notes)]]
+    node = trellis.node.copy()
+    node[black, 0] -= THUMB_ON_BLACK
+    node[black, 4] -= FIFTH_ON_BLACK
+    return replace(trellis, edge=edge, node=node)

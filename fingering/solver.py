@@ -18,14 +18,15 @@ def solve_dijkstra(trellis: Trellis) -> tuple[np.ndarray, float]:
 
     graph = nx.DiGraph()
     L = len(trellis.layers)
-    node, edge, valid = trellis.node, trellis.edge, trellis.valid
-    for c in np.flatnonzero(valid[0]):
+    node, edge = trellis.node, trellis.edge
+    usable = np.isfinite(node)  # invalid nodes, and those a written finger rules out, are infinite
+    for c in np.flatnonzero(usable[0]):
         graph.add_edge("source", (0, c), weight=node[0, c] / 2)
     for layer in range(L - 1):
-        for c, d in zip(*np.nonzero(np.isfinite(edge[layer]))):
+        for c, d in zip(*np.nonzero(np.isfinite(edge[layer] + node[layer][:, None] + node[layer + 1][None]))):
             weight = edge[layer, c, d] + (node[layer, c] + node[layer + 1, d]) / 2
             graph.add_edge((layer, c), (layer + 1, d), weight=weight)
-    for c in np.flatnonzero(valid[L - 1]):
+    for c in np.flatnonzero(usable[L - 1]):
         graph.add_edge((L - 1, c), "sink", weight=node[L - 1, c] / 2)
     length, path = nx.single_source_dijkstra(graph, "source", "sink")
     return np.array([c for _, c in path[1:-1]]), float(length)
@@ -36,10 +37,13 @@ def solve_dp(trellis: Trellis) -> tuple[np.ndarray, float]:
     L = len(trellis.layers)
     best = trellis.node[0].copy()
     back = np.zeros((max(L - 1, 0), best.size), int)
+    step = trellis.edge + trellis.node[1:, None, :]  # into each node, with its own cost
+    columns = np.arange(best.size)
     for layer in range(L - 1):
-        through = best[:, None] + trellis.edge[layer]
-        back[layer] = through.argmin(axis=0)
-        best = through[back[layer], np.arange(best.size)] + trellis.node[layer + 1]
+        through = best[:, None] + step[layer]
+        came = through.argmin(axis=0)
+        back[layer] = came
+        best = through[came, columns]
     path = np.empty(L, int)
     path[-1] = int(best.argmin())
     for layer in range(L - 2, -1, -1):
