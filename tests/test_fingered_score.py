@@ -15,8 +15,6 @@ from piano_anim.score.fingered_score import mark_fingers, write_score, written_f
 from piano_anim.score.importer import parse_import_options
 from piano_anim.score.musicxml_import import load_score
 
-NEEDS_TRELLIS = pytest.mark.xfail(strict=False, reason="needs trellis constraints (branch fingerq)")
-
 
 def _fingered_notes(path):
     """(pitch, onset, hand, finger) of every note read back from a fingered score."""
@@ -161,7 +159,6 @@ def test_a_pig_file_gives_its_fingers_to_the_notes(tmp_path):
 
 
 # --- the planner keeps them (once the trellis honours Note.finger) -----------------------
-@NEEDS_TRELLIS
 def test_written_fingerings_are_kept_by_the_planner(tmp_path):
     fingered = "".join(
         note(p, 4, notations=f"<technical><fingering>{f}</fingering></technical>" if f else "")
@@ -172,7 +169,6 @@ def test_written_fingerings_are_kept_by_the_planner(tmp_path):
     assert [fingers[n][1] for n in imported.performance.notes if n.hand == "R"][2] == 4
 
 
-@NEEDS_TRELLIS
 def test_fixed_fingers_are_kept_by_the_planner(small):
     perf = load_performance(small, parse_import_options(fingers="R:E4@0.5=5,L:C3@0=1"))
     fingers = written_fingers(plan_performance(perf))
@@ -180,7 +176,6 @@ def test_fixed_fingers_are_kept_by_the_planner(small):
     assert got[(64, "R")] == 5 and got[(48, "L")] == 1
 
 
-@NEEDS_TRELLIS
 def test_a_fingered_score_read_again_keeps_every_finger(shared_data, tmp_path):
     # the planned fingers written into the score, then one changed by hand: the planner
     # keeps the changed one and every other as written
@@ -195,7 +190,6 @@ def test_a_fingered_score_read_again_keeps_every_finger(shared_data, tmp_path):
     assert all(fingers[n][1] == n.finger for n in imported.performance.notes if n.finger)
 
 
-@NEEDS_TRELLIS
 def test_a_pig_file_s_fingers_are_kept_by_the_planner(shared_data, tmp_path):
     src = shared_data / "beringer/fingering/scales_b_major-1_fingering.txt"
     out = tmp_path / "out.txt"
