@@ -5,11 +5,12 @@ import numpy as np
 from ..assets.hand_size import HandSize
 from ..posing.kinematics import hand_model, mirror_points
 from ..posing.model import PosePlan
+from ..score.model import Note
 from . import constants as C
 from .fingertips import hand_fingertips, legato_limits
 from .keys import key_curves, pedal_curves
 from .legato import in_reach, last_chord, legato_arrivals
-from .model import LINEAR, Curve, HandMotion, PerformanceMotion, interp_rows
+from .model import LINEAR, Curve, HandMotion, PerformanceMotion, Unheld, interp_rows
 from .posing_input import PoseArrays, hand_poses
 from .reaching import minimum_jerk
 from .timing import key_timing, release_by
@@ -143,6 +144,7 @@ def build_motion(pose_plan: PosePlan, fps: float = 30.0) -> PerformanceMotion:
     # Keys rise early where their finger must leave (a leap, or its next stroke); a key
     # both hands play (the same note in both parts) stays down for the later one.
     latest = np.full(len(strokes), -np.inf)
+    why = np.zeros(len(strokes), np.int64)  # index into UNHELD_REASONS of the limit that set ``latest``
     for side, hp in plans.items():
         limits = (
             _leap_releases(hp, wrists[side], strokes),
@@ -150,12 +152,18 @@ def build_motion(pose_plan: PosePlan, fps: float = 30.0) -> PerformanceMotion:
             _reach_releases(hp, wrists[side], strokes, hand_size),
         )
         hand_latest = np.full(len(strokes), np.inf)
-        np.minimum.at(hand_latest, np.concatenate([r for r, _ in limits]), np.concatenate([b for _, b in limits]))
-        np.maximum.at(latest, hp.note_stroke, hand_latest[hp.note_stroke])
+        hand_why = np.zeros(len(strokes), np.int64)
+        for k, (r, b) in enumerate(limits, start=1):
+            sooner = b < hand_latest[r]
+            hand_latest[r[sooner]], hand_why[r[sooner]] = b[sooner], k
+        mine = hp.note_stroke[hand_latest[hp.note_stroke] > latest[hp.note_stroke]]
+        latest[mine], why[mine] = hand_latest[mine], hand_why[mine]
     cut = np.flatnonzero(np.isfinite(latest))
     before = strokes.hold_end.copy()
     strokes = release_by(strokes, cut, latest[cut])
     report["notes_released_early"] = int((strokes.hold_end < before - C.MIN_KEY_STEP).sum())
+    unheld = _unheld(performance.notes, strokes, why)
+    report["notes_not_held"] = len(unheld)
     fingered = np.zeros(len(strokes), bool)
     for hp in plans.values():
         fingered[hp.note_stroke] = True
@@ -180,5 +188,31 @@ def build_motion(pose_plan: PosePlan, fps: float = 30.0) -> PerformanceMotion:
     start = min((float(c.times[0]) for c in curves), default=0.0)
     end = max((float(c.times[-1]) for c in curves), default=0.0)
     return PerformanceMotion(
-        hands, keys, pedals, max(end, performance.duration) + C.SETTLE_TIME, start=min(start, 0.0), report=report
+        hands,
+        keys,
+        pedals,
+        max(end, performance.duration) + C.SETTLE_TIME,
+        start=min(start, 0.0),
+        report=report,
+        unheld=unheld,
     )
+
+
+# Why a key rises before its note's end (``PerformanceMotion.unheld``), by the limit that
+# set its release in build_motion (0: the key is struck again, motion.timing).
+UNHELD_REASONS = (
+    "struck again before its end",
+    "the hand leaves for a chord too far for the finger to follow",
+    "the finger is needed for its next note",
+    "out of the finger's reach from the next chord's pose",
+)
+
+
+def _unheld(notes, strokes, why) -> dict[Note, Unheld]:
+    """The notes whose key starts rising more than UNHELD_ALLOWANCE before their end."""
+    out = {}
+    for note, row in zip(notes, strokes.stroke_of):
+        hold = float(strokes.hold_end[row])
+        if hold < note.end - C.UNHELD_ALLOWANCE and hold < strokes.up[row] - C.MIN_KEY_STEP:
+            out[note] = Unheld(UNHELD_REASONS[why[row]], hold)
+    return out

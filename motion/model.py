@@ -59,6 +59,14 @@ class HandMotion:
     fk_angles: dict[str, Curve] = field(default_factory=dict)
 
 
+@dataclass(frozen=True, slots=True)
+class Unheld:
+    """A note whose key cannot be held to its end: why, and when the key starts rising."""
+
+    reason: str
+    release_s: float
+
+
 @dataclass(frozen=True)
 class PerformanceMotion:
     hands: dict[str, HandMotion]  # "R", "L"
@@ -67,3 +75,4 @@ class PerformanceMotion:
     duration: float  # seconds, last release plus the hands' settling time
     start: float = 0.0  # earliest key (<= 0: strikes of notes at t = 0 begin before it)
     report: dict = field(default_factory=dict)  # measured figures (motion.build), for the user
+    unheld: dict = field(default_factory=dict)  # score.model.Note -> Unheld: keys rising early, and why

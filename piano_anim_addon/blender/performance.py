@@ -263,24 +263,30 @@ def setattr_path(obj, path, value):
 
 
 # --- text blocks -----------------------------------------------------------------------
-def performance_record(perf, plan, filepath, fps, start_frame, tempo_scale, span_cm, frame_end) -> dict:
+def performance_record(perf, plan, filepath, fps, start_frame, tempo_scale, span_cm, frame_end, unheld=None) -> dict:
+    """The .blend's record of the performance (``piano_performance.json``). A note whose
+    key cannot be held to its end (``unheld``: ``PerformanceMotion.unheld``) carries why
+    (``hold_reason``) and when its key starts rising (``release_s``)."""
     fingers = plan.finger_of() if plan is not None else {}
+    unheld = unheld or {}
     notes = []
     for n in perf.notes:
         hand, finger = fingers.get(n, (n.hand, 0))
-        notes.append(
-            {
-                "pitch": n.pitch,
-                "name": kb.pitch_name(n.pitch),
-                "hand": hand,
-                "finger": finger,
-                "start_s": round(n.start, 6),
-                "end_s": round(n.end, 6),
-                "start_frame": round(start_frame + n.start * fps, 4),
-                "end_frame": round(start_frame + n.end * fps, 4),
-                "velocity": n.velocity,
-            }
-        )
+        entry = {
+            "pitch": n.pitch,
+            "name": kb.pitch_name(n.pitch),
+            "hand": hand,
+            "finger": finger,
+            "start_s": round(n.start, 6),
+            "end_s": round(n.end, 6),
+            "start_frame": round(start_frame + n.start * fps, 4),
+            "end_frame": round(start_frame + n.end * fps, 4),
+            "velocity": n.velocity,
+        }
+        if n in unheld:
+            entry["hold_reason"] = unheld[n].reason
+            entry["release_s"] = round(unheld[n].release_s, 6)
+        notes.append(entry)
     return {
         "source": os.path.abspath(filepath),
         "source_name": os.path.basename(filepath),
@@ -387,7 +393,7 @@ def load(
             progress.step("text")
             frame_end = int(start_frame + max(motion.duration, perf.duration) * frame_rate + 0.999)
             record = performance_record(
-                perf, plan, filepath, frame_rate, start_frame, tempo_scale, size.span_cm, frame_end
+                perf, plan, filepath, frame_rate, start_frame, tempo_scale, size.span_cm, frame_end, motion.unheld
             )
             _write_text(TEXT_JSON, json.dumps(record, indent=1))
             _write_text(TEXT_PIG, plan_to_pig(plan))
