@@ -72,15 +72,22 @@ def excerpt_row():
 def played_reports(path):
     if path:
         return json.loads(Path(path).read_text())
-    from dataclasses import asdict
+    from evaluate_performance import evaluate_file, report_json, shared_files, study_files
 
-    from evaluate_performance import evaluate_file, shared_files
-
-    return [{**asdict(r), "share": r.share} for r in map(evaluate_file, shared_files())]
+    return [report_json(evaluate_file(f)) for f in shared_files() + study_files()]
 
 
-def played_rows(reports):
+def _summed(reports):
+    """The reports' figures together (evaluate.figures over their JSON)."""
+    from piano_anim.blender.evaluate import FileReport, figures
+
+    fields = {f for f in FileReport.__dataclass_fields__}
+    return figures([FileReport(**{k: v for k, v in r.items() if k in fields}) for r in reports])
+
+
+def played_rows(reports, label):
     n = sum(r["notes"] for r in reports)
+    g = _summed(reports)
 
     def total(key):
         return sum(r[key] for r in reports)
@@ -88,26 +95,52 @@ def played_rows(reports):
     def least(key):
         return min(r[key] for r in reports)
 
+    sink = total("sink_samples")
     return [
         (
-            f"notes played (key down, planned pad on its key at the onset; {len(reports)} files)",
-            f"{total('correct'):,} of {n:,}",
-        ),
-        ("keys that start rising before their note's end", f"{total('released_early'):,} of {n:,}"),
-        (
-            "samples of a key down without a note; of a joint beyond its limits by > 1 deg",
-            f"{total('keys_without_note')}; {total('limit_samples')}",
+            f"{label} ({len(reports)} files, {n:,} notes): pad on key at the onset; mid-note; through the hold",
+            f"{g['onset_share']:.2%}; {g['mid_share']:.2%}; {g['hold_share']:.2%}",
         ),
         (
-            "pad samples more than 2 mm inside a key",
-            f"{total('sink_samples')} ({total('sink_other_key')} in a key not played)",
+            "  key-press precision / recall / F1, exact; recall / F1 with 50 ms",
+            f"{g['key_precision_exact']:.3f} / {g['key_recall_exact']:.3f} / {g['key_f1_exact']:.3f}; "
+            f"{g['key_recall_50ms']:.3f} / {g['key_f1_50ms']:.3f}",
+        ),
+        ("  keys that start rising before their note's end (the motion's count)", f"{total('released_early'):,}"),
+        ("  notes the plan marks as not holdable", f"{total('not_holdable'):,} ({g['not_holdable_share']:.2%})"),
+        (
+            "  samples of a key down without a note; moving with no finger; of a joint beyond its limits by > 1 deg",
+            f"{total('keys_without_note')}; {total('keys_moving_alone')}; {total('limit_samples')}",
         ),
         (
-            "closest two pads of a hand; the two hands",
-            f"{least('min_tip_distance_mm'):.1f} mm; {least('min_between_hands_mm'):.1f} mm",
+            "  pad samples more than 2 mm inside a key: own key; another key (deepest)",
+            f"{sink - total('sink_other_key')}; {total('sink_other_key')} ({max(r['max_sink_mm'] for r in reports):.1f} mm)",
         ),
-        ("lowest palm above the key tops", f"{least('min_palm_clearance_mm'):.1f} mm"),
+        (
+            "  closest two pads of a hand; the two hands; lowest palm above the key tops",
+            f"{least('min_tip_distance_mm'):.1f} mm; {least('min_between_hands_mm'):.1f} mm; "
+            f"{least('min_palm_clearance_mm'):.1f} mm",
+        ),
+        ("  median anticipation (pad over its key before the strike)", f"{g['median_lead_ms']:.0f} ms"),
+        (
+            "  RMS jerk of the pads; the wrists (m/s^3); fast frames; target jumps; fast turns",
+            f"{g['jerk_tip_rms']:,.0f}; {g['jerk_wrist_rms']:,.0f}; {total('fast_frames'):,}; "
+            f"{total('target_jumps'):,}; {total('fast_turns'):,}",
+        ),
     ]
+
+
+def played_sets(reports):
+    """Rows for the shared files and for our studies (tests/data/studies)."""
+    from evaluate_performance import collection
+
+    studies = [r for r in reports if collection(r["path"]) == "studies"]
+    shared = [r for r in reports if collection(r["path"]) != "studies"]
+    rows = []
+    for label, rs in (("shared files", shared), ("our studies", studies)):
+        if rs:
+            rows += played_rows(rs, label)
+    return rows
 
 
 def table(rows):
@@ -126,7 +159,7 @@ def main(argv=None):
     ap.add_argument("--reports", help="scripts/evaluate_performance.py --all --json output to reuse")
     ap.add_argument("--print", action="store_true", help="print the table instead of writing the page")
     args = ap.parse_args(argv)
-    rows = fingering_rows() + [hand_split_row(), excerpt_row()] + played_rows(played_reports(args.reports))
+    rows = fingering_rows() + [hand_split_row(), excerpt_row()] + played_sets(played_reports(args.reports))
     text = table(rows)
     if args.print:
         print(text)
