@@ -110,6 +110,7 @@ FAST_FINGER_SPEED = 1.0  # m/s, a pad relative to its hand
 JUMP_DISTANCE, JUMP_TIME = 0.02, 0.002  # m within s
 FAST_TURN_SPEED = 300.0  # deg/s
 PALM_CHUNK = 1024  # samples skinned at once
+EPS = 1e-6  # s: a sampled instant within this of a note's is that instant (frames are rounded to 1e-6)
 
 
 @dataclass
@@ -560,8 +561,8 @@ def _check_notes(rep, scene, notes, pidx, keep_notes):
     fi = np.flatnonzero(fingered)
     if not len(fi):
         return
-    onset_row = np.minimum(np.searchsorted(t, start - 1e-9), S - 1)
-    mid_row = np.minimum(np.searchsorted(t, _mid_times(start, end) - 1e-9), S - 1)
+    onset_row = np.minimum(np.searchsorted(t, start - EPS), S - 1)
+    mid_row = np.minimum(np.searchsorted(t, _mid_times(start, end) - EPS), S - 1)
 
     # onsets
     kind, out, dz, target_ok = _on_key(scene, notes, hand_of, (fi, onset_row[fi]), pidx)
@@ -595,10 +596,8 @@ def _check_notes(rep, scene, notes, pidx, keep_notes):
     rep.mid_ok = int((kind == 0).sum())
 
     # the hold: every sample from the onset to the hold end
-    which, rows = _spans(t, start[fi], hold_end[fi])
+    which, rows = _spans(t, start[fi] - EPS, hold_end[fi] + EPS)
     which = fi[which]
-    rows = np.concatenate([rows, onset_row[fi]])  # the onset always counts
-    which = np.concatenate([which, fi])
     kind, out, dz, _ = _on_key(scene, notes, hand_of, (which, rows), pidx)
     holdable = np.array([not r for r in reasons])
     counted = holdable[which]
@@ -750,7 +749,7 @@ def _anticipation(rep, scene, notes, pidx):
             prev[i] = start[last[k]]
         last[k] = i
     lo = np.maximum(start - LEAD_MAX, prev)
-    which, rows = _spans(t, lo[idx], start[idx])
+    which, rows = _spans(t, lo[idx], start[idx] + EPS)
     which = idx[which]
     keys = np.array([pidx[int(n["pitch"])] for n in notes], int)
     hand_of = np.array([scene.sides.index(n["hand"]) if ok[i] else 0 for i, n in enumerate(notes)], int)
@@ -880,9 +879,10 @@ def sample_times(record, grid_step=1, subframes=4):
     return frames, np.isin(frames, np.round(grid, 6))
 
 
-def evaluate_loaded(result, record, grid_step=1, subframes=4, keep_notes=20) -> "FileReport":
+def evaluate_loaded(result, record, grid_step=1, subframes=4, keep_notes=20, motion=None) -> "FileReport":
     """Check a performance just animated (``result``: performance.LoadResult, ``record``:
-    the ``piano_performance.json`` dict) in the current scene."""
+    the ``piano_performance.json`` dict) in the current scene. ``motion`` (default: the
+    result's) is the motion.model.PerformanceMotion the target jumps are counted on."""
     import bpy
 
     t0 = time.perf_counter()
@@ -918,8 +918,9 @@ def evaluate_loaded(result, record, grid_step=1, subframes=4, keep_notes=20) -> 
         touched = _pads(rep, sc, notes, pidx, windows)
         _keys_moving_alone(rep, sc, touched)
         _anticipation(rep, sc, notes, pidx)
-    pipeline = getattr(result, "pipeline", None)
-    _smoothness(rep, sc, pipeline.motion if pipeline is not None else None)
+    if motion is None and getattr(result, "pipeline", None) is not None:
+        motion = result.pipeline.motion
+    _smoothness(rep, sc, motion)
     _limits(rep, sc)
     _spacing(rep, sc)
     _palms(rep, sc)
