@@ -113,15 +113,6 @@ CROSS_TURN = 30.0
 ROLL_SHIFT = 0.02
 
 # --- 5 optimisation ------------------------------------------------------------------
-# A key whose note ends later than this before a chord's onset (s) is still down at that
-# chord's key pose: its finger holds it there, a constraint on the wrist like the keys
-# struck (c1, c2), where the pose can meet it (plan.pose_hand). Legato in MIDI overlaps
-# the next note by tens of ms or stops just short of it; a key let go this much early is
-# still within the 50 ms a release may begin before its note's end (issue 17).
-HELD_INTO = 0.05
-# The hand is not turned for them (no stretch turn, optimise._stretch_turn): turned, it
-# kept the keys at the poses but swung so far between two of them that more keys went
-# out of reach on the way (docs/tuning-log.md).
 # Eq. 12 weight between cm of translation and degrees of rotation (the paper's default 1).
 ROTATION_WEIGHT = 1.0
 # Eq. 15 bounds around the initial wrist position (zeta_1 = zeta_2; the paper gives no

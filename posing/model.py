@@ -33,9 +33,6 @@ class KeyPose:
     ``fingertips`` are the five pad targets (thumb first) in the keyboard frame: on the
     pressed key's surface (key down) for instructed fingers, resting above their waiting
     place for the others. ``technique`` is "" or one of the constants above.
-    ``holding``: notes of earlier chords whose keys are still down at this pose beyond
-    the fingering's held ones (a legato overlap), with the finger holding each; their
-    fingers are instructed too, their targets on those keys (optimised poses only).
     """
 
     source: FingeredChord
@@ -43,7 +40,6 @@ class KeyPose:
     fingertips: tuple[tuple[float, float, float], ...]
     instructed: tuple[bool, bool, bool, bool, bool]
     technique: str = ""
-    holding: tuple[tuple[Note, int], ...] = ()
 
     @property
     def hand(self) -> str:

@@ -262,7 +262,7 @@ def _levenberg_marquardt(problem: Problem, pos, idx, target, iterations):
 
 
 @single_threaded_blas()
-def make_feasible(problem: Problem, pos0, iterations=200, turns=True):
+def make_feasible(problem: Problem, pos0, iterations=200):
     """Initial poses brought within reach: the position near ``pos0`` where c1/c2 hold.
     First for all chords at once, Levenberg-Marquardt on the shortfalls, with each
     chord's yaw held as eq. 5 gives it at ``pos0`` (4.1.3 orientates the hand there;
@@ -270,8 +270,7 @@ def make_feasible(problem: Problem, pos0, iterations=200, turns=True):
     reaches, the turn is kept as a fixed offset (c4); the others again from ``pos0``
     with eq. 5's yaw; the few chords left, one by one with SLSQP. Where no such
     position exists (a span the hand cannot reach) the chord keeps the position that
-    breaks them least. ``turns`` False looks for no stretch turn (below). Returns
-    (positions, infeasible (n,) bool)."""
+    breaks them least. Returns (positions, infeasible (n,) bool)."""
     pos = pos0.copy()
     target = 1e-3  # aim a little inside, so the check has room
     idx = np.nonzero(worst_margin(problem, pos) < target)[0]
@@ -298,10 +297,10 @@ def make_feasible(problem: Problem, pos0, iterations=200, turns=True):
     # hand turns and tilts (``_stretch_turn``), from where LM left it, else from the
     # initial pose and places near it (LM's end and the turn's depend on rounding);
     # what that cannot reach either is reported.
-    cache: dict = {}  # chords of the same shape (seen from the wrist) take the same turn
-    for i in np.nonzero(infeasible & turns)[0]:
+    turns: dict = {}  # chords of the same shape (seen from the wrist) take the same turn
+    for i in np.nonzero(infeasible)[0]:
         for start in (pos[i], pos0[i], *(pos0[i] + np.array(d) for d in C.STRETCH_RESTARTS)):
-            best = _stretch_turn(problem, i, start, cache)
+            best = _stretch_turn(problem, i, start, turns)
             if best is not None:
                 pos[i], infeasible[i] = best, False
                 break
