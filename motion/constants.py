@@ -19,8 +19,7 @@ MIN_UP_TIME = 0.030
 MIN_HOLD_TIME = 0.010  # the shortest time a key stays on the key bed
 # A key that starts rising more than this before its note's end is not held (a release
 # may begin this early, issue 17's measure): the note is reported with the reason
-# (motion.build, PerformanceMotion.unheld). The key is half way up at the note's end
-# (timing.key_timing), so an ordinary release starts RELEASE_TIME / 2 before it.
+# (motion.build, PerformanceMotion.unheld).
 UNHELD_ALLOWANCE = 0.050
 # Fraction of the onset-to-onset interval of a repeated key left to release, rest up
 # and strike again when the notes are too close for the times above.

@@ -71,9 +71,7 @@ def key_timing(notes, fps=30.0) -> KeyStrokes:
     strike[pair + 1] *= f
     min_hold[pair] = np.minimum(min_hold[pair], (1.0 - C.REPEAT_SQUEEZE) * gap)
     latest_hold_end[pair] = s[pair + 1] - strike[pair + 1] - rest[pair] - release[pair]
-    # The key rises across its note's end: half way up (where the damper meets the string
-    # again) at the end itself.
-    hold_end = np.minimum(np.maximum(e - release / 2, s + min_hold), latest_hold_end)
+    hold_end = np.minimum(np.maximum(e, s + min_hold), latest_hold_end)
     return KeyStrokes(p, v, s - strike, s, hold_end, hold_end + release, stroke_of)
 
 
