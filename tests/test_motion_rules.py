@@ -201,6 +201,8 @@ def test_rolled_chord_strikes_each_key_at_its_own_onset():
 
 
 def test_legato_keys_are_held_to_their_end_unless_the_hand_must_leap():
+    from piano_anim.motion import build as motion_build
+
     _, plan, near = build([(60, 0.0, 1.0, 80, "R"), (62, 1.0, 1.5, 80, "R")])
     assert near.keys[60].times[2] == 1.0  # held to the note's end (the next onset)
     _, plan, far = build([(60, 0.0, 1.0, 80, "R"), (84, 1.0, 1.5, 80, "R")])
@@ -215,6 +217,10 @@ def test_legato_keys_are_held_to_their_end_unless_the_hand_must_leap():
     assert reach == pytest.approx(C.HOLD_REACH, abs=0.005)
     assert far.report["notes_released_early"] == 1
     assert not holds_off(far, plan)
+    # the note is reported as not held, with why and when its key starts rising
+    (note, unheld), *others = far.unheld.items()
+    assert note.pitch == 60 and not others and not near.unheld
+    assert unheld.reason == motion_build.UNHELD_REASONS[1] and unheld.release_s == pytest.approx(rise)
 
 
 def _arrive_at_poses(hp, strokes, size):  # in place of motion.legato.legato_arrivals
