@@ -313,6 +313,13 @@ def _scaled(f: FingerGeometry, s: float) -> FingerGeometry:
     )
 
 
+def _measured(f: FingerGeometry, hand) -> FingerGeometry:
+    """A scaled reference finger with a measured hand's base and chain lengths; its
+    metacarpal keeps its scaled start (it ends at the base: it is only drawn)."""
+    i = f.finger - 1
+    return replace(f, base=tuple(hand.bases[i]), chain_lengths=tuple(hand.chain_lengths[i]))
+
+
 def _mirrored(f: FingerGeometry) -> FingerGeometry:
     return replace(
         f,
@@ -326,12 +333,16 @@ def _mirrored(f: FingerGeometry) -> FingerGeometry:
 
 def hand_geometry(spec="M", side="R") -> HandGeometry:
     """The hand geometry for a hand size (``assets.hand_size.hand_size(spec)``), all
-    lengths and positions multiplied by its ``scale``; ``side`` "R" or "L" (mirrored)."""
+    lengths and positions multiplied by its ``scale`` (a measured hand's own bases and
+    chain lengths, ``assets.measured_hand``); ``side`` "R" or "L" (mirrored)."""
     side = side.upper()
     if side not in ("R", "L"):
         raise ValueError(f"side must be 'R' or 'L', not {side!r}")
-    s = _hand_size(spec).scale
+    size = _hand_size(spec)
+    s = size.scale
     fingers = tuple(_scaled(f, s) for f in _REFERENCE_R.fingers)
+    if size.measured is not None:
+        fingers = tuple(_measured(f, size.measured) for f in fingers)
     if side == "L":
         fingers = tuple(_mirrored(f) for f in fingers)
     return HandGeometry(side, s, REFERENCE_HAND_LENGTH * s, fingers)

@@ -7,9 +7,15 @@ playing", 2015). The reference hand (scale 1.0) is the medium one; every length 
 every span table is multiplied by ``scale``.
 """
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from ..score.errors import OptionsError
+
+if TYPE_CHECKING:
+    from .measured_hand import MeasuredHand
 
 REFERENCE_SPAN_CM = 21.5
 MIN_SPAN_CM, MAX_SPAN_CM = 14.0, 30.0  # beyond the adult range of the survey above
@@ -17,7 +23,11 @@ MIN_SPAN_CM, MAX_SPAN_CM = 14.0, 30.0  # beyond the adult range of the survey ab
 
 @dataclass(frozen=True)
 class HandSize:
+    """``measured``: a character's own hand (its bases and segment lengths,
+    ``assets.measured_hand``), None for the reference proportions scaled to the span."""
+
     span_cm: float
+    measured: MeasuredHand | None = None
 
     @property
     def scale(self) -> float:

@@ -488,6 +488,89 @@ def evaluate_loaded(result, record, grid_step=1, keep_notes=20) -> FileReport:
     return rep
 
 
+def character_tips(char, record, depsgraph_frames=None):
+    """The character's pads (tails of its tip bones, ``blender.bone_map``) at every note's
+    onset, in the keyboard frame: {side: (notes, 5, 3)}, and the keys' angles (notes, 88)
+    and hinges (88, 3) there."""
+    import bpy
+
+    from piano_anim.assets.hand_geometry import RIG_NAMES
+
+    pitches = np.arange(21, 109)
+    g_inv = np.linalg.inv(char.placement) if char.load.objects.collection.objects.get("Piano Place") else np.eye(4)
+    arm, scene = char.armature, bpy.context.scene
+    names = [b.name for b in arm.pose.bones]
+    tips = {s: [names.index(char.bone_map.tip(f, s)) for f in RIG_NAMES] for s in ("R", "L")}
+    keys = [char.load.objects.piano.keys[int(p)] for p in pitches]
+    frames = [n["start_frame"] for n in record["notes"]]
+    out = {s: np.zeros((len(frames), 5, 3)) for s in tips}
+    angles = np.zeros((len(frames), len(keys)))
+    hinges = None
+    buf = np.empty(len(names) * 3, np.float32)
+    for k, f in enumerate(frames):
+        fi = int(np.floor(f))
+        scene.frame_set(fi, subframe=float(f - fi))
+        dg = bpy.context.evaluated_depsgraph_get()
+        ev = arm.evaluated_get(dg)
+        to_kb = g_inv @ np.array(ev.matrix_world)
+        ev.pose.bones.foreach_get("tail", buf)
+        t = buf.reshape(-1, 3).astype(float)
+        for s, idx in tips.items():
+            out[s][k] = t[idx] @ to_kb[:3, :3].T + to_kb[:3, 3]
+        m = np.array([g_inv @ np.array(key.evaluated_get(dg).matrix_world) for key in keys])
+        angles[k] = np.arctan2(m[:, 2, 1], m[:, 1, 1])
+        hinges = m[:, :3, 3]
+    return out, angles, hinges
+
+
+def evaluate_character(char, record) -> FileReport:
+    """The onset check of ``evaluate_loaded`` on the character's own pads
+    (``blender.character.CharacterResult``): each note's planned finger on its key's top
+    face at its onset."""
+    from piano_anim.assets import keyboard as kb
+
+    t0 = time.perf_counter()
+    pitches, rects, top = _key_tables()
+    tips, angles, hinges = character_tips(char, record)
+    rep = FileReport(char.load.filepath, notes=len(record["notes"]))
+    for k, n in enumerate(record["notes"]):
+        hand, finger, p = n["hand"], int(n["finger"]), int(n["pitch"])
+        ki = p - int(pitches[0])
+        if finger not in range(1, 6):
+            kind = "no finger"
+        else:
+            q, off, dz = _against_top(tips[hand][k, finger - 1], angles[k, ki], hinges[ki], rects[ki], top[ki])
+            off, dz = float(off), float(dz)
+            rep.max_offkey_mm = max(rep.max_offkey_mm, off * 1e3)
+            rep.max_height_mm = max(rep.max_height_mm, abs(dz) * 1e3)
+            kind = (
+                "key not down"
+                if angles[k, ki] < DOWN_SHARE * kb.KEY_PRESS_ANGLE
+                else "off key"
+                if off > TOL_XY
+                else "height"
+                if abs(dz) > TOL_Z
+                else None
+            )
+            if kind is not None and len(rep.failed_notes) < 20:
+                rep.failed_notes.append(
+                    (
+                        kind,
+                        kb.pitch_name(p),
+                        hand,
+                        finger,
+                        n["start_s"],
+                        f"{off * 1e3:.1f} mm off, dz {dz * 1e3:+.1f} mm",
+                    )
+                )
+        if kind is None:
+            rep.correct += 1
+        else:
+            rep.failures[kind] = rep.failures.get(kind, 0) + 1
+    rep.seconds["checks"] = time.perf_counter() - t0
+    return rep
+
+
 def animate_file(path, hand_size="M", fps=30, optimise_poses=True):
     """Animate ``path`` in an empty scene: (load result, its piano_performance.json record)."""
     import bpy

@@ -337,6 +337,7 @@ def load(
     sound_file="",
     scene=None,
     verbose=None,
+    after=None,
 ) -> LoadResult:
     """Animate the MIDI file ``filepath`` in ``scene`` (default: the context's). Raises one
     of USER_ERRORS for bad input; the file is then left as it was. ``optimise_poses``
@@ -344,7 +345,10 @@ def load(
     is one of ``view_presets.VIEWS``; ``finger_numbers`` shows each note's finger above the
     fingertip (``blender.finger_numbers``). ``sound`` puts the played notes on
     ``soundfont`` (.sf2; default the bundled piano) in the scene as a sound strip, its WAV
-    at ``sound_file`` (default next to the .blend): blender.sound_strip."""
+    at ``sound_file`` (default next to the .blend): blender.sound_strip. ``after(objects,
+    result, scene)``, if given, is one more stage inside the rollback, once all is written
+    (blender.character puts the performance on the user's rig there); ``result``'s
+    ``objects``, ``pipeline`` and frame range are filled in by then."""
     scene = scene or context.scene
     verbose = bpy.app.background if verbose is None else verbose
     if not filepath:
@@ -397,6 +401,23 @@ def load(
             scene.frame_start, scene.frame_end = start_frame, frame_end
             scene.frame_current = start_frame
             audio = sound_strip.update(scene, perf, start_frame, filepath, sound, soundfont, sound_file)
+            result = LoadResult(
+                filepath,
+                len(perf.notes),
+                perf.duration,
+                frame_rate,
+                start_frame,
+                frame_end,
+                size.span_cm,
+                stats,
+                progress.timings,
+                objs,
+                pure,
+                audio,
+            )
+            if after is not None:
+                progress.step("character")
+                after(objs, result, scene)
             aside.remove(objs.collection)
         except BaseException:
             first.undo()
@@ -405,20 +426,6 @@ def load(
     finally:
         progress.end()
     scene.frame_set(start_frame)
-    result = LoadResult(
-        filepath,
-        len(perf.notes),
-        perf.duration,
-        frame_rate,
-        start_frame,
-        frame_end,
-        size.span_cm,
-        stats,
-        progress.timings,
-        objs,
-        pure,
-        audio,
-    )
     if verbose:
         log.info("%s", result.summary())
     return result
