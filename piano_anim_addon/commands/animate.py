@@ -24,6 +24,28 @@ def add_animation_arguments(parser, output_help):
     parser.add_argument(
         "--soundfont", metavar="FILE.sf2", help="play the notes on this SoundFont 2 file (default: the bundled piano)"
     )
+    add_rig_arguments(parser)
+
+
+def add_rig_arguments(parser):
+    """Your own character plays (blender.character)."""
+    parser.add_argument(
+        "--rig",
+        metavar="CHARACTER.blend:ARMATURE",
+        help="play on this character: an armature appended from a .blend (the objects parented to it come along); "
+        "its hands are measured and the fingering planned for them (--hand-size is then ignored)",
+    )
+    parser.add_argument(
+        "--bone-map",
+        metavar="PRESET",
+        help="the character's bone names: RIGIFY, METARIG, MIXAMO or MPFB (default: detected from its bones)",
+    )
+    parser.add_argument(
+        "--place",
+        choices=("piano", "character"),
+        default="piano",
+        help="what moves so the hands reach the keys from the shoulders (default: the piano)",
+    )
 
 
 def add_arguments(parser):
@@ -49,10 +71,18 @@ def animate(args, sound_file):
     from ..blender import performance
 
     bpy.ops.wm.read_homefile(use_empty=True)
-    return performance.load(
+    if getattr(args, "rig", None):
+        if ".blend:" not in args.rig:
+            raise PianoAnimError(f"--rig takes CHARACTER.blend:ARMATURE, not {args.rig!r}")
+        from ..blender import character
+
+        load, rig = character.play_on_rig, {"rig": args.rig, "bone_map": args.bone_map, "place": args.place}
+    else:
+        load, rig = performance.load, {"hand_size": args.hand_size}
+    result = load(
         bpy.context,
         args.midi,
-        hand_size=args.hand_size,
+        **rig,
         frame_rate=args.fps,
         tempo_scale=args.tempo_scale,
         start_frame=args.start_frame,
@@ -67,6 +97,7 @@ def animate(args, sound_file):
         sound_file=sound_file,
         verbose=True,  # the stages in the log at INFO (-v)
     )
+    return result.load if getattr(args, "rig", None) else result
 
 
 def run(args) -> int:

@@ -1,0 +1,272 @@
+"""Your own character plays (blender.character): the performance on a Rigify-generated rig
+(Rigify ships with Blender), its metarig and a plain Mixamo-named skeleton built here with
+rolls of its own, each checked in the evaluated scene: the character's own fingertips (the
+tails of its tip bones: Rigify's DEF- bones) on the planned keys at every onset
+(scripts/evaluate_performance.py's key tables and tolerances), the same as our hands'
+pads, and no constraint added. Bad input: an armature without hand bones is told which
+bones are missing, and the file is left as it was."""
+
+import importlib.util
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.blender
+
+REPO = Path(__file__).resolve().parent.parent
+PIECE = "beringer/midi/scales_c_major.mid"  # two octaves up and down, both hands: thumb under, finger over
+
+
+def _evaluator():
+    spec = importlib.util.spec_from_file_location("evaluate_performance", REPO / "scripts" / "evaluate_performance.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="module")
+def ev():
+    pytest.importorskip("bpy")
+    return _evaluator()
+
+
+@pytest.fixture(scope="module")
+def rigify_blend(tmp_path_factory):
+    """A .blend with Rigify's human metarig and the rig generated from it (about 6 s)."""
+    bpy = pytest.importorskip("bpy")
+    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.preferences.addon_enable(module="rigify")
+    bpy.ops.object.armature_human_metarig_add()
+    bpy.ops.pose.rigify_generate()
+    path = tmp_path_factory.mktemp("rigify") / "character.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    return path
+
+
+def _open(path):
+    import bpy
+
+    bpy.ops.wm.open_mainfile(filepath=str(path))
+    return bpy
+
+
+def _constraints(arm):
+    return sum(len(pb.constraints) for pb in arm.pose.bones)
+
+
+def _pads_match(char, frames):
+    """Largest distance (m) between the character's tips and our hands' pads at ``frames``."""
+    import bpy
+
+    from piano_anim.assets.hand_geometry import RIG_NAMES
+
+    objs, arm, scene = char.load.objects, char.armature, bpy.context.scene
+    for r in objs.hands.values():
+        r.armature.hide_viewport = False
+    worst = 0.0
+    for f in frames:
+        scene.frame_set(int(f), subframe=float(f - int(f)))
+        dg = bpy.context.evaluated_depsgraph_get()
+        ea = arm.evaluated_get(dg)
+        for s, rig in objs.hands.items():
+            ours = rig.fingertips_world(dg)
+            theirs = np.array([ea.matrix_world @ ea.pose.bones[char.bone_map.tip(f_, s)].tail for f_ in RIG_NAMES])
+            worst = max(worst, float(np.linalg.norm(ours - theirs, axis=1).max()))
+    for r in objs.hands.values():
+        r.armature.hide_viewport = True
+    return worst
+
+
+def _play(bpy, shared_data, rig, **options):
+    from piano_anim.blender import character
+
+    char = character.play_on_rig(bpy.context, str(shared_data / PIECE), rig, sound=False, **options)
+    record = json.loads(bpy.data.texts["piano_performance.json"].as_string())
+    return char, record
+
+
+def test_rigify_generated_rig_plays_with_its_deform_fingertips_on_the_keys(rigify_blend, shared_data, ev):
+    bpy = _open(rigify_blend)
+    arm = bpy.data.objects["rig"]
+    before = _constraints(arm)
+    char, record = _play(bpy, shared_data, "rig")
+    assert char.bone_map.name == "RIGIFY"
+    rep = ev.evaluate_character(char, record)
+    print(
+        f"Rigify: {rep.correct}/{rep.notes} max off key {rep.max_offkey_mm:.2f} mm, height {rep.max_height_mm:.2f} mm"
+    )
+    assert rep.share >= 0.99, rep.failed_notes
+    assert char.bone_map.tip("f_index", "R") == "DEF-f_index.03.R"
+    # the controls are keyed (FK finger controls, the hand's IK control), the switch at IK
+    paths = {fc.data_path for fc in _fcurves(arm)}
+    assert 'pose.bones["f_index.01.R"].rotation_quaternion' in paths
+    assert 'pose.bones["hand_ik.L"].location' in paths
+    assert not any("DEF-" in p or "ORG-" in p for p in paths)
+    assert arm.pose.bones["upper_arm_parent.R"]["IK_FK"] == 0.0
+    # baked: plain keys, no constraint added, the pads where our hands' are
+    assert _constraints(arm) == before
+    frames = np.round(np.linspace(record["frame_start"], record["frame_end"], 25))  # on its keys
+    assert _pads_match(char, frames) < 0.001
+
+
+def _fcurves(arm):
+    action = arm.animation_data.action
+    if hasattr(action, "layers") and action.layers:
+        return [fc for bag in action.layers[0].strips[0].channelbags for fc in bag.fcurves]
+    return list(action.fcurves)
+
+
+def test_rigify_metarig_plays(rigify_blend, shared_data, ev):
+    bpy = _open(rigify_blend)
+    bpy.data.objects.remove(bpy.data.objects["rig"])
+    char, record = _play(bpy, shared_data, "metarig", place="character")
+    assert char.bone_map.name == "METARIG"
+    rep = ev.evaluate_character(char, record)
+    print(
+        f"metarig: {rep.correct}/{rep.notes} max off key {rep.max_offkey_mm:.2f} mm, height {rep.max_height_mm:.2f} mm"
+    )
+    assert rep.share >= 0.99, rep.failed_notes
+    assert char.out_of_reach == 0
+
+
+# --- a plain skeleton with Mixamo's names -----------------------------------------------------
+MIXAMO_FINGERS = ("Thumb", "Index", "Middle", "Ring", "Pinky")
+# hand frame (x towards the little finger, y along the fingers, z the back), metres: the
+# base of each finger, its direction and its three segment lengths
+HAND = {
+    "Thumb": ((-0.020, 0.015, -0.016), (-0.40, 0.82, -0.40), (0.044, 0.034, 0.026)),
+    "Index": ((-0.021, 0.084, 0.0), (-0.08, 1.0, 0.0), (0.047, 0.026, 0.019)),
+    "Middle": ((0.0, 0.087, 0.003), (0.0, 1.0, 0.0), (0.050, 0.030, 0.020)),
+    "Ring": ((0.019, 0.082, 0.0), (0.06, 1.0, 0.0), (0.046, 0.029, 0.019)),
+    "Pinky": ((0.034, 0.073, -0.006), (0.14, 1.0, 0.0), (0.037, 0.021, 0.016)),
+}
+
+
+def build_mixamo(bpy, name="Mixamo", scale=0.01):
+    """A humanoid in T-pose facing -y with Mixamo's bone names, in centimetres under an
+    object scaled by ``scale`` (as Mixamo's FBX files come in), every bone with a roll of
+    its own."""
+    from mathutils import Vector
+
+    data = bpy.data.armatures.new(name)
+    obj = bpy.data.objects.new(name, data)
+    bpy.context.scene.collection.objects.link(obj)
+    obj.scale = (scale,) * 3
+    obj.location = (1.5, 0.7, 0.0)
+    bpy.context.view_layer.objects.active = obj
+    bpy.ops.object.mode_set(mode="EDIT")
+    eb = data.edit_bones
+    k = 1.0 / scale
+    rolls = iter(np.radians(np.arange(0, 7000, 37) % 360 - 180))
+
+    def bone(n, head, tail, parent=None, connect=False):
+        b = eb.new("mixamorig:" + n)
+        b.head, b.tail = Vector(head) * k, Vector(tail) * k
+        b.roll = float(next(rolls))
+        if parent:
+            b.parent = eb["mixamorig:" + parent]
+            b.use_connect = connect
+        return b
+
+    bone("Hips", (0, 0, 1.0), (0, 0, 1.1))
+    bone("Spine", (0, 0, 1.1), (0, 0, 1.25), "Hips", True)
+    bone("Spine2", (0, 0, 1.25), (0, 0, 1.42), "Spine", True)
+    for side, sx in (("Right", -1.0), ("Left", 1.0)):
+        bone(f"{side}Shoulder", (0.03 * sx, 0, 1.42), (0.17 * sx, 0, 1.45), "Spine2")
+        bone(f"{side}Arm", (0.17 * sx, 0, 1.45), (0.47 * sx, 0, 1.45), f"{side}Shoulder", True)
+        bone(f"{side}ForeArm", (0.47 * sx, 0, 1.45), (0.73 * sx, 0, 1.45), f"{side}Arm", True)
+        wrist = np.array([0.73 * sx, 0, 1.45])
+        bone(f"{side}Hand", wrist, wrist + (0.08 * sx, 0, 0), f"{side}ForeArm", True)
+        # the right hand frame in the world: fingers out along the arm (-x), palm down,
+        # thumb forward (-y); the left hand its mirror image in x
+        frame = np.diag([sx, 1.0, 1.0]) @ np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1]], float)
+        for finger in MIXAMO_FINGERS:
+            base, d, lengths = HAND[finger]
+            p = wrist + frame @ np.asarray(base)
+            dw = frame @ (np.asarray(d) / np.linalg.norm(d))
+            parent = f"{side}Hand"
+            for i, ln in enumerate(lengths):
+                n = f"{side}Hand{finger}{i + 1}"
+                bone(n, p, p + ln * dw, parent, i > 0)
+                p, parent = p + ln * dw, n
+            bone(f"{side}Hand{finger}4", p, p + 0.01 * dw, parent, True)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    return obj
+
+
+def test_mixamo_skeleton_plays(bpy_empty, shared_data, ev):
+    bpy = bpy_empty
+    arm = build_mixamo(bpy)
+    char, record = _play(bpy, shared_data, arm)
+    assert char.bone_map.name == "MIXAMO"
+    rep = ev.evaluate_character(char, record)
+    print(
+        f"Mixamo: {rep.correct}/{rep.notes} max off key {rep.max_offkey_mm:.2f} mm, height {rep.max_height_mm:.2f} mm"
+    )
+    assert rep.share >= 0.99, rep.failed_notes
+    assert char.out_of_reach == 0
+    # the measured hand is the one built (index: 47 + 26 + 19 mm)
+    assert np.allclose(char.measured.chain_lengths[1], HAND["Index"][2], atol=1e-5)
+    assert _constraints(arm) == 0
+    paths = {fc.data_path for fc in _fcurves(arm)}
+    assert 'pose.bones["mixamorig:RightForeArm"].rotation_quaternion' in paths
+    frames = np.round(np.linspace(record["frame_start"], record["frame_end"], 25))  # on its keys
+    assert _pads_match(char, frames) < 0.001
+
+
+def test_an_armature_without_hands_is_told_what_is_missing_and_the_file_is_kept(bpy_empty, shared_data):
+    bpy = bpy_empty
+    from piano_anim.blender import bone_map, character
+
+    data = bpy.data.armatures.new("Robot")
+    arm = bpy.data.objects.new("Robot", data)
+    bpy.context.scene.collection.objects.link(arm)
+    bpy.context.view_layer.objects.active = arm
+    bpy.ops.object.mode_set(mode="EDIT")
+    b = data.edit_bones.new("claw.R")
+    b.tail = (0, 0.1, 0)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    before = {s: sorted(i.name for i in getattr(bpy.data, s)) for s in ("objects", "actions", "armatures", "texts")}
+    with pytest.raises(bone_map.BoneMapError, match="missing hand.R, thumb.01.R"):
+        character.play_on_rig(bpy.context, str(shared_data / PIECE), arm, sound=False)
+    with pytest.raises(bone_map.BoneMapError, match="mixamorig:RightHand"):
+        character.play_on_rig(bpy.context, str(shared_data / PIECE), arm, bone_map="mixamo", sound=False)
+    assert {s: sorted(i.name for i in getattr(bpy.data, s)) for s in before} == before
+    assert arm.animation_data is None
+
+
+def test_a_failure_while_keying_the_character_leaves_the_file_as_it_was(bpy_empty, shared_data, monkeypatch):
+    bpy = bpy_empty
+    from piano_anim.blender import character
+
+    arm = build_mixamo(bpy)
+    before = {s: sorted(i.name for i in getattr(bpy.data, s)) for s in ("objects", "actions", "collections", "texts")}
+    matrix = [list(r) for r in arm.matrix_world]
+
+    def broken(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(character, "write_keys", broken)
+    with pytest.raises(OSError, match="disk full"):
+        character.play_on_rig(bpy.context, str(shared_data / PIECE), arm, place="character", sound=False)
+    assert {s: sorted(i.name for i in getattr(bpy.data, s)) for s in before} == before
+    assert [list(r) for r in arm.matrix_world] == matrix
+    assert arm.animation_data is None
+
+
+def test_command_line_plays_on_a_character_from_a_blend(rigify_blend, shared_data, tmp_path):
+    out = tmp_path / "out.blend"
+    argv = ["animate", str(shared_data / PIECE), "--rig", f"{rigify_blend}:rig", "-o", str(out), "--no-audio"]
+    proc = subprocess.run([sys.executable, "-m", "piano_anim.cli", *argv], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert out.is_file()
+    bad = subprocess.run(
+        [sys.executable, "-m", "piano_anim.cli", *argv[:3], f"{rigify_blend}:nobody", "-o", str(out)],
+        capture_output=True,
+        text=True,
+    )
+    assert bad.returncode == 2 and "no object named 'nobody'" in bad.stderr
