@@ -270,3 +270,25 @@ def test_command_line_plays_on_a_character_from_a_blend(rigify_blend, shared_dat
         text=True,
     )
     assert bad.returncode == 2 and "no object named 'nobody'" in bad.stderr
+
+
+def test_operator_and_panel_bone_map(addon, small):
+    bpy = addon
+    bpy.ops.wm.read_homefile(use_empty=True)
+    from piano_anim.blender import character
+
+    arm = build_mixamo(bpy)
+    bpy.context.scene.piano_character = arm
+    assert bpy.ops.piano.bone_map_fill() == {"FINISHED"}
+    rows = {i.role: i.bone for i in arm.piano_bone_map}
+    assert rows["f_index.01.R"] == "mixamorig:RightHandIndex1" and rows["hand_control.R"] == ""
+    assert character.resolve_bone_map(arm).name == "CUSTOM"  # the edited map is the one used
+    assert bpy.ops.piano.animate_character(filepath=str(small), sound=False) == {"FINISHED"}
+    assert arm.animation_data.action.name == "Mixamo Piano Performance"
+    # a map naming a bone the armature lacks: told, and the file kept as it was
+    next(i for i in arm.piano_bone_map if i.role == "f_index.02.L").bone = "Index2.L"
+    actions = sorted(a.name for a in bpy.data.actions)
+    with pytest.raises(RuntimeError, match="no bones named Index2.L"):
+        bpy.ops.piano.animate_character(filepath=str(small), sound=False)
+    assert sorted(a.name for a in bpy.data.actions) == actions
+    assert hasattr(bpy.types, "PIANO_PT_character")

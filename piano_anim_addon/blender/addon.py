@@ -15,6 +15,9 @@ Cameras > Piano View and the panel's view buttons) re-frames the Piano Camera fr
 view (``blender.views``) and makes it the scene camera; ``PIANO_OT_finger_numbers``
 (``piano.finger_numbers``, the panel's checkbox and Object > Animation) shows or hides the
 finger numbers (``blender.finger_numbers``).
+
+Your own character playing (``blender.character``): ``blender.character_ui``, registered
+with these.
 """
 
 import logging
@@ -376,10 +379,16 @@ def register():
         getattr(bpy.types, menu).append(func)
     for when, handler in SAVE_HANDLERS:
         getattr(bpy.app.handlers, when).append(handler)
+    from . import character_ui  # its panel sits in ours
+
+    character_ui.register()
 
 
 def unregister():
+    from . import character_ui
     from .sound_strip import SAVE_HANDLERS
+
+    character_ui.unregister()
 
     for when, handler in SAVE_HANDLERS:
         if handler in getattr(bpy.app.handlers, when):
