@@ -1,6 +1,7 @@
 """Shared fixtures. Blender tests run in the real bpy module, never a mock: the whole suite in
 Blender 5.0.1 (.venv), the smoke set (-m smoke) also in 4.2, 4.5 and 5.3 (make test-blenders)."""
 
+import importlib.util
 from pathlib import Path
 
 import pytest
@@ -14,6 +15,16 @@ def shared_data():
     if not SHARED_DATA.is_dir():
         pytest.skip(f"shared data not found at {SHARED_DATA}")
     return SHARED_DATA
+
+
+@pytest.fixture(scope="module")
+def ev():
+    """scripts/evaluate_performance.py, the evaluator (real bpy)."""
+    pytest.importorskip("bpy")
+    spec = importlib.util.spec_from_file_location("evaluate_performance", REPO / "scripts" / "evaluate_performance.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
 
 
 @pytest.fixture

@@ -6,32 +6,16 @@ tails of its tip bones: Rigify's DEF- bones) on the planned keys at every onset
 pads, and no constraint added. Bad input: an armature without hand bones is told which
 bones are missing, and the file is left as it was."""
 
-import importlib.util
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 pytestmark = pytest.mark.blender
 
-REPO = Path(__file__).resolve().parent.parent
 PIECE = "beringer/midi/scales_c_major.mid"  # two octaves up and down, both hands: thumb under, finger over
-
-
-def _evaluator():
-    spec = importlib.util.spec_from_file_location("evaluate_performance", REPO / "scripts" / "evaluate_performance.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-@pytest.fixture(scope="module")
-def ev():
-    pytest.importorskip("bpy")
-    return _evaluator()
 
 
 @pytest.fixture(scope="module")
@@ -81,6 +65,13 @@ def _pads_match(char, frames):
     return worst
 
 
+def _on_keys(ev, char, record, label):
+    """The onset check on the character's pads: at least 99% of the notes on their keys."""
+    rep = ev.evaluate_character(char, record)
+    print(f"{label}: {rep.correct}/{rep.notes}, off key {rep.max_offkey_mm:.2f} mm, height {rep.max_height_mm:.2f} mm")
+    assert rep.share >= 0.99, rep.failed_notes
+
+
 def _play(bpy, shared_data, rig, **options):
     from piano_anim.blender import character
 
@@ -95,11 +86,7 @@ def test_rigify_generated_rig_plays_with_its_deform_fingertips_on_the_keys(rigif
     before = _constraints(arm)
     char, record = _play(bpy, shared_data, "rig")
     assert char.bone_map.name == "RIGIFY"
-    rep = ev.evaluate_character(char, record)
-    print(
-        f"Rigify: {rep.correct}/{rep.notes} max off key {rep.max_offkey_mm:.2f} mm, height {rep.max_height_mm:.2f} mm"
-    )
-    assert rep.share >= 0.99, rep.failed_notes
+    _on_keys(ev, char, record, "Rigify")
     assert char.bone_map.tip("f_index", "R") == "DEF-f_index.03.R"
     # the controls are keyed (FK finger controls, the hand's IK control), the switch at IK
     paths = {fc.data_path for fc in _fcurves(arm)}
@@ -125,11 +112,7 @@ def test_rigify_metarig_plays(rigify_blend, shared_data, ev):
     bpy.data.objects.remove(bpy.data.objects["rig"])
     char, record = _play(bpy, shared_data, "metarig", place="character")
     assert char.bone_map.name == "METARIG"
-    rep = ev.evaluate_character(char, record)
-    print(
-        f"metarig: {rep.correct}/{rep.notes} max off key {rep.max_offkey_mm:.2f} mm, height {rep.max_height_mm:.2f} mm"
-    )
-    assert rep.share >= 0.99, rep.failed_notes
+    _on_keys(ev, char, record, "metarig")
     assert char.out_of_reach == 0
 
 
@@ -203,11 +186,7 @@ def test_mixamo_skeleton_plays(bpy_empty, shared_data, ev):
     arm = build_mixamo(bpy)
     char, record = _play(bpy, shared_data, arm)
     assert char.bone_map.name == "MIXAMO"
-    rep = ev.evaluate_character(char, record)
-    print(
-        f"Mixamo: {rep.correct}/{rep.notes} max off key {rep.max_offkey_mm:.2f} mm, height {rep.max_height_mm:.2f} mm"
-    )
-    assert rep.share >= 0.99, rep.failed_notes
+    _on_keys(ev, char, record, "Mixamo")
     assert char.out_of_reach == 0
     # the measured hand is the one built (index: 47 + 26 + 19 mm)
     assert np.allclose(char.measured.chain_lengths[1], HAND["Index"][2], atol=1e-5)

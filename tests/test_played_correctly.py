@@ -4,32 +4,17 @@ Booster chord piece. scripts/evaluate_performance.py is the check (and runs it o
 shared file); see its docstring for what is read and the tolerances."""
 
 import copy
-import importlib.util
 from pathlib import Path
 
 import pytest
 
 pytestmark = pytest.mark.blender
 
-REPO = Path(__file__).resolve().parent.parent
 FILES = (
     "beringer/midi/scales_c_major.mid",  # two octaves up and down: thumb under, finger over
     "beringer/midi/broken_chords_c_major.mid",
     "midi/pianobooster/BeginnerCourse__02-ChordOfCMajor.mid",
 )  # three-note chords, both hands
-
-
-def _evaluator():
-    spec = importlib.util.spec_from_file_location("evaluate_performance", REPO / "scripts" / "evaluate_performance.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-@pytest.fixture(scope="module")
-def ev():
-    pytest.importorskip("bpy")
-    return _evaluator()
 
 
 # the scale is the smoke set's shared piece: every check on it runs on each Blender CI tests

@@ -46,6 +46,13 @@ def _picked(context):
     return obj if obj is not None and not obj.get("piano_anim") else None
 
 
+def _picked_or_report(operator, context):
+    arm = _picked(context)
+    if arm is None:
+        operator.report({"ERROR"}, f"{operator.bl_label}: pick an armature in the panel (or make one active)")
+    return arm
+
+
 class PIANO_OT_animate_character(bpy.types.Operator, ImportHelper):
     """Animate your character playing the piano from a MIDI file: its hands measured, the
     fingering planned for them, keys on its finger and hand bones"""
@@ -78,9 +85,10 @@ class PIANO_OT_animate_character(bpy.types.Operator, ImportHelper):
     def execute(self, context):
         from . import character, performance
 
-        rig = bpy.data.objects.get(self.rig) if self.rig else _picked(context)
+        rig = bpy.data.objects.get(self.rig) if self.rig else _picked_or_report(self, context)
         if rig is None:
-            self.report({"ERROR"}, "Animate Character: pick an armature in the panel (or make one active)")
+            if self.rig:
+                self.report({"ERROR"}, f"{self.bl_label}: no object named {self.rig!r}")
             return {"CANCELLED"}
         try:
             result = character.play_on_rig(
@@ -117,9 +125,8 @@ class PIANO_OT_bone_map_fill(bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context):
-        arm = _picked(context)
+        arm = _picked_or_report(self, context)
         if arm is None:
-            self.report({"ERROR"}, "Fill Bone Map: pick an armature first")
             return {"CANCELLED"}
         names = [b.name for b in arm.data.bones]
         preset = context.scene.piano_character_bone_map
@@ -145,9 +152,8 @@ class PIANO_OT_bone_map_clear(bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context):
-        arm = _picked(context)
+        arm = _picked_or_report(self, context)
         if arm is None:
-            self.report({"ERROR"}, "Clear Bone Map: pick an armature first")
             return {"CANCELLED"}
         arm.piano_bone_map.clear()
         return {"FINISHED"}
