@@ -488,21 +488,20 @@ def evaluate_loaded(result, record, grid_step=1, keep_notes=20) -> FileReport:
     return rep
 
 
-def character_tips(char, record, depsgraph_frames=None):
-    """The character's pads (tails of its tip bones, ``blender.bone_map``) at every note's
-    onset, in the keyboard frame: {side: (notes, 5, 3)}, and the keys' angles (notes, 88)
-    and hinges (88, 3) there."""
+def character_tips(char, frames):
+    """The character's pads (tails of its tip bones, ``blender.bone_map``) at ``frames``,
+    in the keyboard frame: {side: (frames, 5, 3)}, and the keys' angles (frames, 88) and
+    hinges (88, 3) there."""
     import bpy
 
     from piano_anim.assets.hand_geometry import RIG_NAMES
 
     pitches = np.arange(21, 109)
-    g_inv = np.linalg.inv(char.placement) if char.load.objects.collection.objects.get("Piano Place") else np.eye(4)
+    g_inv = np.linalg.inv(char.placement) if char.place == "piano" else np.eye(4)
     arm, scene = char.armature, bpy.context.scene
     names = [b.name for b in arm.pose.bones]
     tips = {s: [names.index(char.bone_map.tip(f, s)) for f in RIG_NAMES] for s in ("R", "L")}
     keys = [char.load.objects.piano.keys[int(p)] for p in pitches]
-    frames = [n["start_frame"] for n in record["notes"]]
     out = {s: np.zeros((len(frames), 5, 3)) for s in tips}
     angles = np.zeros((len(frames), len(keys)))
     hinges = None
@@ -525,48 +524,47 @@ def character_tips(char, record, depsgraph_frames=None):
 
 def evaluate_character(char, record) -> FileReport:
     """The onset check of ``evaluate_loaded`` on the character's own pads
-    (``blender.character.CharacterResult``): each note's planned finger on its key's top
-    face at its onset."""
+    (``blender.character.CharacterResult``): the planned finger on its key's top face, the
+    key down (``correct``, ``failures``). The same at each note's middle where its key is
+    still down goes to ``causes`` ("... (hold)"), not counted: our own motion lifts some
+    fingers and keys before a note's end (the motion's ``notes_released_early``)."""
     from piano_anim.assets import keyboard as kb
 
     t0 = time.perf_counter()
     pitches, rects, top = _key_tables()
-    tips, angles, hinges = character_tips(char, record)
-    rep = FileReport(char.load.filepath, notes=len(record["notes"]))
-    for k, n in enumerate(record["notes"]):
+    notes = record["notes"]
+    onsets = [n["start_frame"] for n in notes]
+    middles = [(n["start_frame"] + n["end_frame"]) / 2 for n in notes]
+    tips, angles, hinges = character_tips(char, onsets + middles)
+    rep = FileReport(char.load.filepath, notes=len(notes))
+    for k, n in enumerate(notes):
         hand, finger, p = n["hand"], int(n["finger"]), int(n["pitch"])
         ki = p - int(pitches[0])
-        if finger not in range(1, 6):
-            kind = "no finger"
-        else:
-            q, off, dz = _against_top(tips[hand][k, finger - 1], angles[k, ki], hinges[ki], rects[ki], top[ki])
+        kinds = []
+        for row, phase in ((k, ""), (k + len(notes), " (hold)")):
+            if finger not in range(1, 6):
+                kinds.append("no finger")
+                break
+            _, off, dz = _against_top(tips[hand][row, finger - 1], angles[row, ki], hinges[ki], rects[ki], top[ki])
             off, dz = float(off), float(dz)
-            rep.max_offkey_mm = max(rep.max_offkey_mm, off * 1e3)
-            rep.max_height_mm = max(rep.max_height_mm, abs(dz) * 1e3)
-            kind = (
-                "key not down"
-                if angles[k, ki] < DOWN_SHARE * kb.KEY_PRESS_ANGLE
-                else "off key"
-                if off > TOL_XY
-                else "height"
-                if abs(dz) > TOL_Z
-                else None
-            )
-            if kind is not None and len(rep.failed_notes) < 20:
-                rep.failed_notes.append(
-                    (
-                        kind,
-                        kb.pitch_name(p),
-                        hand,
-                        finger,
-                        n["start_s"],
-                        f"{off * 1e3:.1f} mm off, dz {dz * 1e3:+.1f} mm",
-                    )
-                )
-        if kind is None:
+            if not phase:
+                rep.max_offkey_mm = max(rep.max_offkey_mm, off * 1e3)
+                rep.max_height_mm = max(rep.max_height_mm, abs(dz) * 1e3)
+            if angles[row, ki] < DOWN_SHARE * kb.KEY_PRESS_ANGLE:
+                if not phase:
+                    kinds.append("key not down")
+            elif off > TOL_XY:
+                kinds.append("off key" + phase)
+            elif abs(dz) > TOL_Z:
+                kinds.append("height" + phase)
+            if kinds and len(rep.failed_notes) < 20 and not kinds[-1].startswith("no"):
+                detail = f"{off * 1e3:.1f} mm off, dz {dz * 1e3:+.1f} mm"
+                rep.failed_notes.append((kinds[-1], kb.pitch_name(p), hand, finger, n["start_s"], detail))
+        if not [kind for kind in kinds if not kind.endswith("(hold)")]:
             rep.correct += 1
-        else:
-            rep.failures[kind] = rep.failures.get(kind, 0) + 1
+        for kind in kinds:
+            store = rep.causes if kind.endswith("(hold)") else rep.failures
+            store[kind] = store.get(kind, 0) + 1
     rep.seconds["checks"] = time.perf_counter() - t0
     return rep
 

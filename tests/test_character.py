@@ -68,7 +68,10 @@ def _pads_match(char, frames):
 def _on_keys(ev, char, record, label):
     """The onset check on the character's pads: at least 99% of the notes on their keys."""
     rep = ev.evaluate_character(char, record)
-    print(f"{label}: {rep.correct}/{rep.notes}, off key {rep.max_offkey_mm:.2f} mm, height {rep.max_height_mm:.2f} mm")
+    print(
+        f"{label}: {rep.correct}/{rep.notes} at the onsets, worst off key {rep.max_offkey_mm:.2f} mm, "
+        f"height {rep.max_height_mm:.2f} mm; mid-note, key down: {rep.causes or 'all on their keys'}"
+    )
     assert rep.share >= 0.99, rep.failed_notes
 
 

@@ -58,6 +58,7 @@ class CharacterResult:
     bone_map: bm.BoneMap
     measured: mh.MeasuredHand
     placement: np.ndarray  # (4, 4) keyboard frame -> world
+    place: str = "piano"  # what moved: the piano (under the Piano Place empty) or the character
     samples: int = 0
     keys: int = 0
     out_of_reach: int = 0  # samples where a plain arm could not reach our wrist
@@ -566,7 +567,7 @@ def play_on_rig(context, filepath, rig, *, bone_map=None, place="piano", **load_
         if created:
             bpy.data.batch_remove(created)
         raise
-    return CharacterResult(arm, result, bmap, measured, **box)
+    return CharacterResult(arm, result, bmap, measured, place=place, **box)
 
 
 def apply_to_rig(context, filepath, rig, **options):
