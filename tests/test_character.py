@@ -132,10 +132,37 @@ HAND = {
 }
 
 
-def build_mixamo(bpy, name="Mixamo", scale=0.01):
-    """A humanoid in T-pose facing -y with Mixamo's bone names, in centimetres under an
-    object scaled by ``scale`` (as Mixamo's FBX files come in), every bone with a roll of
-    its own."""
+MIXAMO = {
+    "prefix": "mixamorig:",
+    "side": lambda s: "Right" if s == "R" else "Left",
+    "name": lambda part, s: f"{s}{part}",
+    "spine": ("Hips", "Spine", "Spine2"),
+    "shoulder": "Shoulder",
+    "upper_arm": ("Arm",),
+    "forearm": ("ForeArm",),
+    "hand": "Hand",
+    "metacarpal": None,
+    "finger": lambda f, k: f"Hand{f}{k}",
+}
+MPFB = {  # with the default rig's twist bones and the metacarpals between
+    "prefix": "",
+    "side": lambda s: s,
+    "name": lambda part, s: f"{part}.{s}",
+    "spine": ("root", "spine03", "spine01"),
+    "shoulder": "clavicle",
+    "upper_arm": ("upperarm01", "upperarm02"),
+    "forearm": ("lowerarm01", "lowerarm02"),
+    "hand": "wrist",
+    "metacarpal": lambda i: f"metacarpal{i}",
+    "finger": lambda f, k: f"finger{MIXAMO_FINGERS.index(f) + 1}-{k}",
+}
+
+
+def build_skeleton(bpy, naming, name, scale=1.0, turn=0.0):
+    """A humanoid in T-pose (facing -y, then turned by ``turn`` radians about z) with
+    ``naming``'s bone names (MIXAMO, MPFB), in units of ``scale`` metres under an object
+    scaled by ``scale`` (Mixamo's FBX files come in centimetres under 0.01), every bone with
+    a roll of its own."""
     from mathutils import Vector
 
     data = bpy.data.armatures.new(name)
@@ -143,45 +170,59 @@ def build_mixamo(bpy, name="Mixamo", scale=0.01):
     bpy.context.scene.collection.objects.link(obj)
     obj.scale = (scale,) * 3
     obj.location = (1.5, 0.7, 0.0)
+    obj.rotation_euler = (0.0, 0.0, turn)
     bpy.context.view_layer.objects.active = obj
     bpy.ops.object.mode_set(mode="EDIT")
     eb = data.edit_bones
     k = 1.0 / scale
-    rolls = iter(np.radians(np.arange(0, 7000, 37) % 360 - 180))
+    rolls = iter(np.radians(np.arange(0, 9000, 37) % 360 - 180))
+    pre = naming["prefix"]
 
     def bone(n, head, tail, parent=None, connect=False):
-        b = eb.new("mixamorig:" + n)
+        b = eb.new(pre + n)
         b.head, b.tail = Vector(head) * k, Vector(tail) * k
         b.roll = float(next(rolls))
         if parent:
-            b.parent = eb["mixamorig:" + parent]
+            b.parent = eb[pre + parent]
             b.use_connect = connect
-        return b
+        return n
 
-    bone("Hips", (0, 0, 1.0), (0, 0, 1.1))
-    bone("Spine", (0, 0, 1.1), (0, 0, 1.25), "Hips", True)
-    bone("Spine2", (0, 0, 1.25), (0, 0, 1.42), "Spine", True)
-    for side, sx in (("Right", -1.0), ("Left", 1.0)):
-        bone(f"{side}Shoulder", (0.03 * sx, 0, 1.42), (0.17 * sx, 0, 1.45), "Spine2")
-        bone(f"{side}Arm", (0.17 * sx, 0, 1.45), (0.47 * sx, 0, 1.45), f"{side}Shoulder", True)
-        bone(f"{side}ForeArm", (0.47 * sx, 0, 1.45), (0.73 * sx, 0, 1.45), f"{side}Arm", True)
+    def chain(names, start, end, parent):
+        """Bones splitting start-end into len(names) connected segments."""
+        pts = np.linspace(start, end, len(names) + 1)
+        for i, n in enumerate(names):
+            parent = bone(n, pts[i], pts[i + 1], parent, i > 0)
+        return parent
+
+    spine = chain(naming["spine"], (0, 0, 1.0), (0, 0, 1.42), None)
+    for side, sx in (("R", -1.0), ("L", 1.0)):
+        nm = lambda part, side=side: naming["name"](part, naming["side"](side))  # noqa: E731
+        parent = bone(nm(naming["shoulder"]), (0.03 * sx, 0, 1.42), (0.17 * sx, 0, 1.45), spine)
+        parent = chain([nm(n) for n in naming["upper_arm"]], (0.17 * sx, 0, 1.45), (0.47 * sx, 0, 1.45), parent)
+        eb[pre + nm(naming["upper_arm"][0])].use_connect = True
+        parent = chain([nm(n) for n in naming["forearm"]], (0.47 * sx, 0, 1.45), (0.73 * sx, 0, 1.45), parent)
         wrist = np.array([0.73 * sx, 0, 1.45])
-        bone(f"{side}Hand", wrist, wrist + (0.08 * sx, 0, 0), f"{side}ForeArm", True)
+        hand = bone(nm(naming["hand"]), wrist, wrist + (0.08 * sx, 0, 0), parent, True)
         # the right hand frame in the world: fingers out along the arm (-x), palm down,
         # thumb forward (-y); the left hand its mirror image in x
         frame = np.diag([sx, 1.0, 1.0]) @ np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1]], float)
-        for finger in MIXAMO_FINGERS:
+        for fi, finger in enumerate(MIXAMO_FINGERS):
             base, d, lengths = HAND[finger]
             p = wrist + frame @ np.asarray(base)
             dw = frame @ (np.asarray(d) / np.linalg.norm(d))
-            parent = f"{side}Hand"
+            parent = hand
+            if naming["metacarpal"] and fi > 0:
+                parent = bone(nm(naming["metacarpal"](fi)), wrist + 0.3 * (p - wrist), p, hand)
             for i, ln in enumerate(lengths):
-                n = f"{side}Hand{finger}{i + 1}"
-                bone(n, p, p + ln * dw, parent, i > 0)
-                p, parent = p + ln * dw, n
-            bone(f"{side}Hand{finger}4", p, p + 0.01 * dw, parent, True)
+                parent = bone(nm(naming["finger"](finger, i + 1)), p, p + ln * dw, parent, i > 0)
+                p = p + ln * dw
+            bone(nm(naming["finger"](finger, 4)), p, p + 0.01 * dw, parent, True)
     bpy.ops.object.mode_set(mode="OBJECT")
     return obj
+
+
+def build_mixamo(bpy):
+    return build_skeleton(bpy, MIXAMO, "Mixamo", scale=0.01)
 
 
 def test_mixamo_skeleton_plays(bpy_empty, shared_data, ev):
@@ -197,6 +238,20 @@ def test_mixamo_skeleton_plays(bpy_empty, shared_data, ev):
     paths = {fc.data_path for fc in _fcurves(arm)}
     assert 'pose.bones["mixamorig:RightForeArm"].rotation_quaternion' in paths
     frames = np.round(np.linspace(record["frame_start"], record["frame_end"], 25))  # on its keys
+    assert _pads_match(char, frames) < 0.001
+
+
+def test_mpfb_skeleton_with_twist_bones_and_metacarpals_plays_turned(bpy_empty, shared_data, ev):
+    bpy = bpy_empty
+    arm = build_skeleton(bpy, MPFB, "Human", turn=np.radians(70))
+    char, record = _play(bpy, shared_data, arm)
+    assert char.bone_map.name == "MPFB"
+    _on_keys(ev, char, record, "MPFB")
+    assert char.out_of_reach == 0
+    # the twist bones and metacarpals stay at rest: not keyed
+    paths = {fc.data_path for fc in _fcurves(arm)}
+    assert not any("upperarm02" in p or "lowerarm02" in p or "metacarpal" in p for p in paths)
+    frames = np.round(np.linspace(record["frame_start"], record["frame_end"], 25))
     assert _pads_match(char, frames) < 0.001
 
 
