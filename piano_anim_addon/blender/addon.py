@@ -347,6 +347,7 @@ def menu_func_import(self, context):
 
 def menu_func_animation(self, context):
     self.layout.operator(PIANO_OT_animate_from_midi.bl_idname, text="Animate from MIDI", icon="FILE_SOUND")
+    self.layout.operator("piano.animate_character", text="Animate Character from MIDI", icon="ARMATURE_DATA")
     self.layout.operator(PIANO_OT_finger_numbers.bl_idname, text="Show Finger Numbers").show = True
     self.layout.operator(PIANO_OT_finger_numbers.bl_idname, text="Hide Finger Numbers").show = False
 

@@ -43,7 +43,6 @@ from . import keyframes, performance
 PLACES = ("piano", "character")  # what moves so the hands reach the keys
 PLACE_EMPTY = "Piano Place"  # the parent of the performance's objects when the piano moves
 ACTION_SUFFIX = " Piano Performance"
-PADS_ACTION_GROUP = "Piano Performance"
 INTERPOLATION_LINEAR = 1
 
 
@@ -155,7 +154,7 @@ def hand_size_of(measured: mh.MeasuredHand) -> HandSize:
 
 # --- where the piano goes ------------------------------------------------------------------------
 def _shoulder(arm, bmap, side):
-    """World point of the shoulder joint (the upper arm's head; else the hand's parent chain's top)."""
+    """World point of the shoulder joint: the upper arm's head."""
     name = bmap.get("upper_arm", side)
     if name is None:
         raise CharacterError(f"the bone map has no upper_arm.{side}: the piano cannot be placed before the shoulders")
@@ -213,7 +212,7 @@ def _our_bones(rig):
     return [rig.wrist] + [f"{f}.{rig.side}" for f in bm.CHAIN_ROLES]
 
 
-def sample_times(result, scene):
+def sample_times(result):
     """Frames (sub-frames) to key: every frame of the performance, each note's onset and end."""
     fps, start = result.fps, result.frame_start
     notes = result.pipeline.performance.notes
@@ -502,7 +501,7 @@ def _stage(arm, bmap, place, result_box):
             g = placement(arm, bmap, size.scale)
             _place(objs, arm, g, place, scene)
             bpy.context.view_layer.update()
-            frames = sample_times(result, scene)
+            frames = sample_times(result)
             hidden = [o for o in [arm, *arm.children_recursive] if not o.hide_viewport]
             for o in hidden:
                 o.hide_viewport = True

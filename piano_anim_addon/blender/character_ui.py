@@ -1,7 +1,7 @@
 """The add-on's side of "your own character plays" (``blender.character``).
 
 ``PIANO_OT_animate_character`` (``piano.animate_character``; Object > Animation > Animate
-Character from MIDI, found by F3 menu search, and the sidebar's Piano > Animate from MIDI >
+Character from MIDI, the entry ``blender.addon``'s menu adds, found by F3 menu search, and the sidebar's Piano > Animate from MIDI >
 Your Character panel): a MIDI file played by the armature picked in the panel
 (``Scene.piano_character``, else the active armature), thin over
 ``character.play_on_rig``. The panel also holds where the piano goes and the bone names:
@@ -189,10 +189,6 @@ class PIANO_PT_character(bpy.types.Panel):
                 col.prop_search(item, "bone", arm.data, "bones", text=item.role)
 
 
-def menu_func_animation(self, context):
-    self.layout.operator(PIANO_OT_animate_character.bl_idname, text="Animate Character from MIDI", icon="ARMATURE_DATA")
-
-
 CLASSES = (
     PIANO_PG_bone_map_item,
     PIANO_OT_animate_character,
@@ -211,11 +207,9 @@ def register():
     )
     bpy.types.Scene.piano_character_place = EnumProperty(name="Place", items=PLACE_ITEMS, default="piano")
     bpy.types.Scene.piano_character_bone_map = EnumProperty(name="Bone Names", items=PRESET_ITEMS, default="AUTO")
-    bpy.types.VIEW3D_MT_object_animation.append(menu_func_animation)
 
 
 def unregister():
-    bpy.types.VIEW3D_MT_object_animation.remove(menu_func_animation)
     for name in ("piano_character", "piano_character_place", "piano_character_bone_map"):
         delattr(bpy.types.Scene, name)
     del bpy.types.Object.piano_bone_map
