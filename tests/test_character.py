@@ -297,10 +297,17 @@ def test_a_failure_while_keying_the_character_leaves_the_file_as_it_was(bpy_empt
 
 def test_command_line_plays_on_a_character_from_a_blend(rigify_blend, shared_data, tmp_path):
     out = tmp_path / "out.blend"
+    glb = tmp_path / "out.glb"
     argv = ["animate", str(shared_data / PIECE), "--rig", f"{rigify_blend}:rig", "-o", str(out), "--no-audio"]
-    proc = subprocess.run([sys.executable, "-m", "piano_anim.cli", *argv], capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "piano_anim.cli", *argv, "--export", str(glb)], capture_output=True, text=True
+    )
     assert proc.returncode == 0, proc.stderr
     assert out.is_file()
+    from piano_anim.export_files import read_json
+
+    nodes = {n["name"] for n in read_json(glb)["nodes"]}
+    assert "DEF-f_index.03.R" in nodes and "f_index.03.R" not in nodes  # the character's deform bones, not ours
     bad = subprocess.run(
         [sys.executable, "-m", "piano_anim.cli", *argv[:3], f"{rigify_blend}:nobody", "-o", str(out)],
         capture_output=True,

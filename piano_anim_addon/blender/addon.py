@@ -6,15 +6,19 @@ only when it runs, like glTF's and FBX's importers). Bad input ends in ``self.re
 ERROR + ``{'CANCELLED'}``, which script callers receive as a RuntimeError with the
 message.
 
-Where it shows up: File > Import > Piano Performance from MIDI (.mid), Object > Animation >
-Animate from MIDI (both found by F3 menu search), View3D > Sidebar > Piano > "Animate from
-MIDI", and dropping a .mid/.midi file on the 3D viewport (``PIANO_FH_midi``).
+It reads MIDI files and MusicXML scores alike (``score.importer.load_performance`` tells
+them apart). Where it shows up: File > Import > Piano Performance (.mid, .musicxml, .mxl),
+Object > Animation > Animate from MIDI (both found by F3 menu search), View3D > Sidebar >
+Piano > "Animate from MIDI", and dropping a .mid/.midi/.musicxml/.xml/.mxl file on the 3D
+viewport (``PIANO_FH_midi``).
 
 Once a performance is in the file: ``PIANO_OT_set_view`` (``piano.set_view``, View >
 Cameras > Piano View and the panel's view buttons) re-frames the Piano Camera from another
 view (``blender.views``) and makes it the scene camera; ``PIANO_OT_finger_numbers``
 (``piano.finger_numbers``, the panel's checkbox and Object > Animation) shows or hides the
-finger numbers (``blender.finger_numbers``).
+finger numbers (``blender.finger_numbers``); ``PIANO_OT_export_performance``
+(``piano.export_performance``, File > Export > Piano Performance (.glb/.gltf/.fbx) and the
+panel's Export button) writes it to glTF or FBX (``blender.export``).
 
 Your own character playing (``blender.character``): ``blender.character_ui``, registered
 with these.
@@ -24,9 +28,10 @@ import logging
 
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
-from bpy_extras.io_utils import ImportHelper
+from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..assets.hand_size import MAX_SPAN_CM, MIN_SPAN_CM, PRESETS, REFERENCE_SPAN_CM
+from ..export_files import MAX_SAMPLES_PER_FRAME
 from .view_presets import DEFAULT_VIEW, VIEWS
 
 log = logging.getLogger(__name__)
@@ -34,6 +39,10 @@ log = logging.getLogger(__name__)
 # The root package (``piano_anim`` outside Blender, ``bl_ext.<repo>.piano_anim`` inside):
 # preferences are keyed by it, and this module lives in its ``blender`` subpackage.
 ROOT_PACKAGE = __package__.rpartition(".")[0]
+
+# What the file browser shows and what can be dropped on the viewport: MIDI files and
+# MusicXML scores (score.musicxml.SUFFIXES).
+FILE_GLOB = "*.mid;*.midi;*.musicxml;*.xml;*.mxl"
 
 HAND_SIZES = tuple(
     (key, name, f"Span {PRESETS[key].span_cm:g} cm (thumb to little finger)")
@@ -105,14 +114,14 @@ class PIANO_AP_preferences(bpy.types.AddonPreferences):
 
 
 class PIANO_OT_animate_from_midi(bpy.types.Operator, ImportHelper):
-    """Animate two hands playing the piano from a MIDI file (replaces an earlier performance)"""
+    """Animate two hands playing the piano from a MIDI file or a MusicXML score (replaces an earlier performance)"""
 
     bl_idname = "piano.animate_from_midi"
     bl_label = "Animate from MIDI"
     bl_options = {"REGISTER", "UNDO"}
 
     filename_ext = ".mid"
-    filter_glob: StringProperty(default="*.mid;*.midi", options={"HIDDEN"})
+    filter_glob: StringProperty(default=FILE_GLOB, options={"HIDDEN"})
 
     hand_size: _hand_size_property("Size of the pianist's hands (the fingering and the rig follow it)")
     hand_span: _hand_span_property("Thumb to little finger span, when the hand size is 'Span'")
@@ -134,7 +143,15 @@ class PIANO_OT_animate_from_midi(bpy.types.Operator, ImportHelper):
         "'channel:1=R,channel:2=L' or 'split:C4' (empty: from the file)",
     )
     tracks: StringProperty(
-        name="Tracks", default="", description="Only these tracks, e.g. '1,2' (empty: every piano track)"
+        name="Tracks",
+        default="",
+        description="Only these tracks (a score's parts), e.g. '1,2' (empty: every piano track or part)",
+    )
+    fingers: StringProperty(
+        name="Fixed Fingers",
+        default="",
+        description="Fingers to keep on single notes: '[R:|L:]PITCH@SECONDS=FINGER,...', e.g. "
+        "'R:C4@0.5=1,L:48@1.5=5' (1 thumb .. 5 little; empty: the planner chooses every finger)",
     )
     optimise_poses: BoolProperty(
         name="Optimise Poses", default=True, description="Smooth the hands' key poses (slower; off for a quick preview)"
@@ -176,6 +193,7 @@ class PIANO_OT_animate_from_midi(bpy.types.Operator, ImportHelper):
         layout.prop(self, "start_frame")
         layout.prop(self, "hands")
         layout.prop(self, "tracks")
+        layout.prop(self, "fingers")
         layout.prop(self, "optimise_poses")
         layout.prop(self, "view")
         layout.prop(self, "finger_numbers")
@@ -244,6 +262,7 @@ class PIANO_PT_animate_from_midi(bpy.types.Panel):
             sound = strips[0].sound if strips and getattr(strips[0], "sound", None) else None
             col.label(text=f"Sound: {bpy.path.basename(sound.filepath)}" if sound else "Sound: none", icon="SPEAKER")
             _draw_view_and_numbers(layout, coll)
+            layout.operator(PIANO_OT_export_performance.bl_idname, text="Export...", icon="EXPORT")
 
 
 def _draw_view_and_numbers(layout, coll):
@@ -330,11 +349,78 @@ class PIANO_OT_finger_numbers(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class PIANO_OT_export_performance(bpy.types.Operator, ExportHelper):
+    """Export the piano performance (hands, arms, keys and pedals, one animation) to glTF 2.0 or FBX"""
+
+    bl_idname = "piano.export_performance"
+    bl_label = "Export Piano Performance"
+    bl_options = {"REGISTER"}
+
+    filename_ext = ".glb"
+    filter_glob: StringProperty(default="*.glb;*.gltf;*.fbx", options={"HIDDEN"})
+    file_format: EnumProperty(
+        name="Format",
+        items=(
+            (".glb", "glTF Binary (.glb)", "One file, for game engines and the web"),
+            (".gltf", "glTF Separate (.gltf + .bin)", "JSON with the data in a .bin beside it"),
+            (".fbx", "FBX (.fbx)", "For other 3D packages"),
+        ),
+        default=".glb",
+        description="File format (the file's extension follows it)",
+    )
+    samples_per_frame: IntProperty(
+        name="Samples per Frame",
+        default=1,
+        min=1,
+        max=MAX_SAMPLES_PER_FRAME,
+        description="How often a frame the animation is sampled (more: keys and pads closer between frames, "
+        "a larger file)",
+    )
+    scenery: BoolProperty(name="Piano Case and Bench", default=True, description="Also the piano's case and the bench")
+
+    def check(self, context):
+        """The file name's extension follows the chosen format (glTF's exporter does the same)."""
+        self.filename_ext = self.file_format
+        return ExportHelper.check(self, context)
+
+    def invoke(self, context, event):
+        if bpy.app.background:  # no file browser without a UI: run (an empty path is an error)
+            return self.execute(context)
+        from . import export
+
+        self.filename_ext = self.file_format
+        if not self.filepath:  # named after the piece (ExportHelper would name it after the .blend)
+            try:
+                self.filepath = export.piece_name(export.performance_objects(context.scene)) + self.file_format
+            except export.ExportError:
+                pass
+        return ExportHelper.invoke(self, context, event)
+
+    def execute(self, context):
+        from . import export
+
+        if not self.filepath:
+            self.report({"ERROR"}, "Export Piano Performance: no file given")
+            return {"CANCELLED"}
+        try:
+            result = export.export_performance(
+                context, self.filepath, samples_per_frame=self.samples_per_frame, scenery=self.scenery
+            )
+        except export.ExportError as exc:
+            self.report({"ERROR"}, f"Export Piano Performance: {exc}")
+            return {"CANCELLED"}
+        except OSError as exc:
+            self.report({"ERROR"}, f"Export Piano Performance: cannot write {self.filepath}: {exc}")
+            return {"CANCELLED"}
+        self.report({"INFO"}, result.summary())
+        return {"FINISHED"}
+
+
 class PIANO_FH_midi(bpy.types.FileHandler):
     bl_idname = "PIANO_FH_midi"
     bl_label = "Animate from MIDI"
     bl_import_operator = "piano.animate_from_midi"
-    bl_file_extensions = ".mid;.midi"
+    bl_file_extensions = ";".join(FILE_GLOB.replace("*", "").split(";"))
 
     @classmethod
     def poll_drop(cls, context):
@@ -342,7 +428,11 @@ class PIANO_FH_midi(bpy.types.FileHandler):
 
 
 def menu_func_import(self, context):
-    self.layout.operator(PIANO_OT_animate_from_midi.bl_idname, text="Piano Performance from MIDI (.mid)")
+    self.layout.operator(PIANO_OT_animate_from_midi.bl_idname, text="Piano Performance (.mid, .musicxml, .mxl)")
+
+
+def menu_func_export(self, context):
+    self.layout.operator(PIANO_OT_export_performance.bl_idname, text="Piano Performance (.glb/.gltf/.fbx)")
 
 
 def menu_func_animation(self, context):
@@ -361,11 +451,13 @@ CLASSES = (
     PIANO_OT_animate_from_midi,
     PIANO_OT_set_view,
     PIANO_OT_finger_numbers,
+    PIANO_OT_export_performance,
     PIANO_PT_animate_from_midi,
     PIANO_FH_midi,
 )
 MENUS = (
     ("TOPBAR_MT_file_import", menu_func_import),
+    ("TOPBAR_MT_file_export", menu_func_export),
     ("VIEW3D_MT_object_animation", menu_func_animation),
     ("VIEW3D_MT_view_cameras", menu_func_view),
 )

@@ -8,7 +8,7 @@
        the piano placed before the character's shoulders (or the character moved to it),
        our hands sampled at every frame and at every note's onset and end, and each of
        the character's mapped bones keyed (plain FK keys, linear, bulk API) so that it
-       points where ours does; our hands, body and bench are hidden.
+       points where ours does; our hands are hidden, our pianist's body and bench removed.
 
 Why this matches fingertips: the character's fingers have our hands' segment lengths
 and bases (measured), so a bone turned to point along ours ends where ours ends. Each
@@ -482,11 +482,14 @@ def _new_action(arm, state):
     return action, (old if old is not None and old.get("piano_anim") else None)
 
 
-def _hide_ours(objs):
-    for o in [r.armature for r in objs.hands.values()] + list(objs.meshes.values()) + [objs.body, objs.bench]:
-        if o is not None:
-            o.hide_viewport = o.hide_render = True
-            o.hide_set(True)
+def _make_way(objs):
+    """Our hands hidden (kept: they are what the character's keys were made from); our
+    pianist's body and bench removed (the character has its own)."""
+    for o in [r.armature for r in objs.hands.values()] + list(objs.meshes.values()):
+        o.hide_viewport = o.hide_render = True
+        o.hide_set(True)
+    bpy.data.batch_remove([o for o in (objs.body, objs.bench) if o is not None])
+    objs.body = objs.bench = None
 
 
 # --- the entry points ---------------------------------------------------------------------------
@@ -523,7 +526,7 @@ def _stage(arm, bmap, place, result_box):
                     arm.pose.bones[bone][prop] = value
             if previous is not None:
                 bpy.data.actions.remove(previous)
-            _hide_ours(objs)
+            _make_way(objs)
             result_box.update(
                 placement=g,
                 samples=len(frames),
@@ -567,6 +570,20 @@ def play_on_rig(context, filepath, rig, *, bone_map=None, place="piano", **load_
             bpy.data.batch_remove(created)
         raise
     return CharacterResult(arm, result, bmap, measured, place=place, **box)
+
+
+def characters(scene) -> list:
+    """The armatures of ``scene`` a performance plays on (their action is one of ours, the
+    armature is not): what the exporters export in place of our hands."""
+    return [
+        o
+        for o in scene.objects
+        if o.type == "ARMATURE"
+        and not o.get("piano_anim")
+        and o.animation_data is not None
+        and o.animation_data.action is not None
+        and o.animation_data.action.get("piano_anim")
+    ]
 
 
 def apply_to_rig(context, filepath, rig, **options):

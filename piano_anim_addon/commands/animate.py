@@ -5,7 +5,7 @@ import os
 from .midi_options import add_hand_size_argument, add_midi_arguments, add_view_arguments
 
 HELP = (
-    "animate a MIDI file (hands, keys, pedals, camera, its sound as OUT.piano.wav) and save the scene "
+    "animate a MIDI file or MusicXML score (hands, keys, pedals, camera, its sound as OUT.piano.wav) and save the scene "
     "as a .blend, without rendering"
 )
 
@@ -23,6 +23,18 @@ def add_animation_arguments(parser, output_help):
     parser.add_argument("--no-audio", action="store_true", help="no sound (no synthesised sound strip)")
     parser.add_argument(
         "--soundfont", metavar="FILE.sf2", help="play the notes on this SoundFont 2 file (default: the bundled piano)"
+    )
+    parser.add_argument(
+        "--export",
+        metavar="OUT.glb|OUT.fbx",
+        help="also export the performance (hands, arms, keys, pedals: one animation) to glTF (.glb, .gltf) or FBX",
+    )
+    parser.add_argument(
+        "--export-samples",
+        type=int,
+        default=1,
+        metavar="N",
+        help="samples a frame of the exported animation (default 1; more: closer between frames, larger)",
     )
     add_rig_arguments(parser)
 
@@ -59,6 +71,33 @@ def check_sound_font(args):
         raise OptionsError(f"no such sound font: {args.soundfont}")
 
 
+def check_export(args):
+    """An --export the exporter cannot write fails before the work."""
+    if args.export:
+        from ..export_files import check_samples_per_frame, export_format
+
+        export_format(args.export)
+        check_samples_per_frame(args.export_samples)
+
+
+def export(args):
+    """The animated scene exported to --export, if given (blender.export)."""
+    if args.export:
+        import bpy
+
+        from ..blender.export import export_performance
+
+        armatures = None
+        if getattr(args, "rig", None):  # the character plays, not our hands
+            from ..blender.character import characters
+
+            armatures = characters(bpy.context.scene)
+        result = export_performance(
+            bpy.context, args.export, samples_per_frame=args.export_samples, armatures=armatures
+        )
+        print(result.summary())
+
+
 def animate(args, sound_file):
     """The performance of ``args`` animated into Blender's empty file, its sound (unless
     --no-audio) written to ``sound_file``: the ``blender.performance.LoadResult``."""
@@ -89,6 +128,7 @@ def animate(args, sound_file):
         hands=args.hands or "",
         tracks=args.tracks or "",
         chord_tolerance=args.chord_tolerance,
+        fingers=args.fix or "",
         optimise_poses=not args.no_optimise,
         view=args.view,
         finger_numbers=args.finger_numbers,
@@ -107,6 +147,7 @@ def run(args) -> int:
     if not args.output.lower().endswith(".blend"):
         raise OptionsError(f"the output must be a .blend file, not {args.output!r}")
     check_sound_font(args)
+    check_export(args)
     out = os.path.abspath(args.output)
     result = animate(args, os.path.splitext(out)[0] + ".piano.wav")  # beside the .blend, found when it is opened
     import bpy
@@ -116,4 +157,5 @@ def run(args) -> int:
     print(f"{result.summary()}")
     log_notices(result.warnings, "in the .blend's piano_performance.json (notices)")
     print(f"saved {out}" + (f" and its sound {result.audio.path}" if result.audio is not None else ""))
+    export(args)
     return 0
