@@ -34,6 +34,7 @@ from piano_anim.blender.evaluate import (  # noqa: F401  (the tests use these th
     evaluate_loaded,
     figures,
 )
+from piano_anim.blender.evaluate_character import evaluate_character  # noqa: F401  (tests/test_character.py)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SHARED = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "data"))

@@ -19,6 +19,9 @@ view (``blender.views``) and makes it the scene camera; ``PIANO_OT_finger_number
 finger numbers (``blender.finger_numbers``); ``PIANO_OT_export_performance``
 (``piano.export_performance``, File > Export > Piano Performance (.glb/.gltf/.fbx) and the
 panel's Export button) writes it to glTF or FBX (``blender.export``).
+
+Your own character playing (``blender.character``): ``blender.character_ui``, registered
+with these.
 """
 
 import logging
@@ -434,6 +437,7 @@ def menu_func_export(self, context):
 
 def menu_func_animation(self, context):
     self.layout.operator(PIANO_OT_animate_from_midi.bl_idname, text="Animate from MIDI", icon="FILE_SOUND")
+    self.layout.operator("piano.animate_character", text="Animate Character from MIDI", icon="ARMATURE_DATA")
     self.layout.operator(PIANO_OT_finger_numbers.bl_idname, text="Show Finger Numbers").show = True
     self.layout.operator(PIANO_OT_finger_numbers.bl_idname, text="Hide Finger Numbers").show = False
 
@@ -468,10 +472,16 @@ def register():
         getattr(bpy.types, menu).append(func)
     for when, handler in SAVE_HANDLERS:
         getattr(bpy.app.handlers, when).append(handler)
+    from . import character_ui  # its panel sits in ours
+
+    character_ui.register()
 
 
 def unregister():
+    from . import character_ui
     from .sound_strip import SAVE_HANDLERS
+
+    character_ui.unregister()
 
     for when, handler in SAVE_HANDLERS:
         if handler in getattr(bpy.app.handlers, when):
