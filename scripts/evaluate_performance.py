@@ -3,6 +3,7 @@
     .venv/bin/python scripts/evaluate_performance.py FILE.mid [FILE.mid ...]
     .venv/bin/python scripts/evaluate_performance.py --all          # the shared MIDI files and our studies
     .venv/bin/python scripts/evaluate_performance.py --studies      # our studies only (tests/data/studies)
+    .venv/bin/python scripts/evaluate_performance.py OUT.blend      # a saved scene (piano-anim animate -o)
     options: --hand-size M  --fps 30  --no-optimise  --json OUT.json  --grid-step 1  --subframes 4  --details
 
 Each file is animated with ``piano_anim.blender.performance.load`` (the whole pipeline, as
@@ -30,6 +31,7 @@ from piano_anim.blender.evaluate import (  # noqa: F401  (the tests use these th
     FileReport,
     _Sampler,
     animate_file,
+    evaluate_blend,
     evaluate_file,
     evaluate_loaded,
     figures,
@@ -181,7 +183,10 @@ def main(argv=None):
         ap.error("give MIDI files, --all or --studies")
     reports = []
     for path in files:
-        rep = evaluate_file(path, args.hand_size, args.fps, args.grid_step, not args.no_optimise, args.subframes)
+        if path.endswith(".blend"):
+            rep = evaluate_blend(path, args.grid_step, args.subframes)
+        else:
+            rep = evaluate_file(path, args.hand_size, args.fps, args.grid_step, not args.no_optimise, args.subframes)
         reports.append(rep)
         g = rep.figures()
         print(

@@ -2,7 +2,8 @@
 
 ``evaluate_loaded(result, record)`` reads a scene ``performance.load`` animated (the
 ``LoadResult`` and its ``piano_performance.json`` record) and returns a ``FileReport``;
-``evaluate_file(path)`` animates a MIDI file in an empty scene first.
+``evaluate_file(path)`` animates a MIDI file in an empty scene first; ``evaluate_blend(path)``
+opens a saved scene (``piano-anim animate -o``) and reads its record from the file.
 ``scripts/evaluate_performance.py`` is the command line.
 
 Sampling. The scene is evaluated with ``scene.frame_set(frame, subframe=...)`` on a grid
@@ -85,6 +86,7 @@ Definitions (the tolerances are the constants below):
 import json
 import time
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -939,6 +941,23 @@ def animate_file(path, hand_size="M", fps=30, optimise_poses=True):
         bpy.context, str(path), hand_size=hand_size, frame_rate=fps, optimise_poses=optimise_poses, verbose=False
     )
     return result, json.loads(bpy.data.texts[performance.TEXT_JSON].as_string())
+
+
+def evaluate_blend(path, grid_step=1, subframes=4) -> FileReport:
+    """Open the saved scene ``path`` (made by ``performance.load``) and check it; without the
+    pipeline's motion at hand its target jumps are not counted."""
+    import bpy
+
+    from . import performance
+    from .scene import scene_objects
+
+    t0 = time.perf_counter()
+    bpy.ops.wm.open_mainfile(filepath=str(path))
+    record = json.loads(bpy.data.texts[performance.TEXT_JSON].as_string())
+    saved = SimpleNamespace(filepath=str(path), objects=scene_objects(), pipeline=None)
+    rep = evaluate_loaded(saved, record, grid_step=grid_step, subframes=subframes)
+    rep.seconds = {"open": time.perf_counter() - t0 - sum(rep.seconds.values()), **rep.seconds}
+    return rep
 
 
 def evaluate_file(path, hand_size="M", fps=30, grid_step=1, optimise_poses=True, subframes=4) -> FileReport:
