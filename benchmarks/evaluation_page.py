@@ -6,8 +6,9 @@
 
 Figures: fingering against Beringer & Dunhill (closest published alternative), the automatic
 hand split against the files' hands, the wrist optimisation on the paper's 28-chord excerpt,
-and the played notes checked in the evaluated Blender scene (scripts/evaluate_performance.py)
-over every shared MIDI file.
+and the performance measured in the evaluated Blender scene (scripts/evaluate_performance.py,
+the measures defined in piano_anim.blender.evaluate) over every shared MIDI file and over our
+studies (tests/data/studies), with a row for each study.
 """
 
 import argparse
@@ -143,6 +144,34 @@ def played_sets(reports):
     return rows
 
 
+STUDY_HEAD = (
+    "| study | notes | pad on key: onset / mid / hold | key P / R / F1 exact | R / F1 50 ms "
+    "| sinks own / other (mm) | keys moving alone | palm mm | pads mm | lead ms | jerk pads / wrists |"
+)
+
+
+def study_table(reports):
+    """One row per study (tests/data/studies) and the studies together."""
+    from evaluate_performance import collection
+
+    studies = [r for r in reports if collection(r["path"]) == "studies"]
+    if not studies:
+        return ""
+    lines = ["", STUDY_HEAD, "|---|" + "---:|" * 10]
+    for name, rs in [(Path(r["path"]).stem, [r]) for r in studies] + [("all studies", studies)]:
+        g = _summed(rs)
+        sink, other = sum(r["sink_samples"] for r in rs), sum(r["sink_other_key"] for r in rs)
+        lines.append(
+            f"| {name} | {sum(r['notes'] for r in rs):,} | {g['onset_share']:.1%} / {g['mid_share']:.1%} / "
+            f"{g['hold_share']:.1%} | {g['key_precision_exact']:.3f} / {g['key_recall_exact']:.3f} / "
+            f"{g['key_f1_exact']:.3f} | {g['key_recall_50ms']:.3f} / {g['key_f1_50ms']:.3f} | {sink - other} / "
+            f"{other} ({max(r['max_sink_mm'] for r in rs):.1f}) | {sum(r['keys_moving_alone'] for r in rs):,} | "
+            f"{min(r['min_palm_clearance_mm'] for r in rs):.1f} | {min(r['min_tip_distance_mm'] for r in rs):.1f} | "
+            f"{g['median_lead_ms']:.0f} | {g['jerk_tip_rms']:,.0f} / {g['jerk_wrist_rms']:,.0f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def table(rows):
     when = datetime.date.today().isoformat()
     head = [
@@ -159,8 +188,9 @@ def main(argv=None):
     ap.add_argument("--reports", help="scripts/evaluate_performance.py --all --json output to reuse")
     ap.add_argument("--print", action="store_true", help="print the table instead of writing the page")
     args = ap.parse_args(argv)
-    rows = fingering_rows() + [hand_split_row(), excerpt_row()] + played_sets(played_reports(args.reports))
-    text = table(rows)
+    reports = played_reports(args.reports)
+    rows = fingering_rows() + [hand_split_row(), excerpt_row()] + played_sets(reports)
+    text = table(rows) + study_table(reports)
     if args.print:
         print(text)
         return 0
