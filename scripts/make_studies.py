@@ -16,6 +16,9 @@ from pathlib import Path
 
 import mido
 
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+from midi_builder import track, write  # the tests' MIDI writer
+
 OUT = Path(__file__).resolve().parent.parent / "tests" / "data" / "studies"
 TPB = 480
 S16 = TPB // 4  # a sixteenth, in ticks
@@ -41,18 +44,13 @@ class Study:
         self.notes[hand].append((int(pitch), int(start), int(start + length), velocity))
 
     def write(self, path):
-        mid = mido.MidiFile(type=1, ticks_per_beat=TPB)
-        mid.tracks.append(mido.MidiTrack([mido.MetaMessage("set_tempo", tempo=mido.bpm2tempo(self.bpm), time=0)]))
+        tempo = track([(0, "set_tempo", {"tempo": mido.bpm2tempo(self.bpm)})])
+        hands = []
         for channel, (name, notes) in enumerate(self.notes.items()):
-            events = [(e, 0, mido.Message("note_off", channel=channel, note=p)) for p, _, e, _ in notes]
-            events += [(s, 1, mido.Message("note_on", channel=channel, note=p, velocity=v)) for p, s, _, v in notes]
-            track = mido.MidiTrack([mido.MetaMessage("track_name", name=name, time=0)])
-            now = 0
-            for tick, _, msg in sorted(events, key=lambda e: (e[0], e[1])):
-                track.append(msg.copy(time=tick - now))
-                now = tick
-            mid.tracks.append(track)
-        mid.save(path)
+            events = [(e, "note_off", {"note": p, "channel": channel}) for p, _, e, _ in notes]
+            events += [(s, "note_on", {"note": p, "velocity": v, "channel": channel}) for p, s, _, v in notes]
+            hands.append(track(events, name))  # stable by tick: a key's note-off before its next note-on
+        write(path, [tempo, *hands], ticks_per_beat=TPB)
 
 
 def sixteenth_runs():
