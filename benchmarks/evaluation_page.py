@@ -103,28 +103,34 @@ def played_rows(reports, label):
             f"{g['onset_share']:.2%}; {g['mid_share']:.2%}; {g['hold_share']:.2%}",
         ),
         (
-            "  key-press precision / recall / F1, exact; recall / F1 with 50 ms",
+            f"{label}: key-press precision / recall / F1, exact; recall / F1 with 50 ms",
             f"{g['key_precision_exact']:.3f} / {g['key_recall_exact']:.3f} / {g['key_f1_exact']:.3f}; "
             f"{g['key_recall_50ms']:.3f} / {g['key_f1_50ms']:.3f}",
         ),
-        ("  keys that start rising before their note's end (the motion's count)", f"{total('released_early'):,}"),
-        ("  notes the plan marks as not holdable", f"{total('not_holdable'):,} ({g['not_holdable_share']:.2%})"),
         (
-            "  samples of a key down without a note; moving with no finger; of a joint beyond its limits by > 1 deg",
+            f"{label}: keys that start rising before their note's end (the motion's count)",
+            f"{total('released_early'):,}",
+        ),
+        (
+            f"{label}: notes the plan marks as not holdable",
+            f"{total('not_holdable'):,} ({g['not_holdable_share']:.2%})",
+        ),
+        (
+            f"{label}: samples of a key down without a note; moving with no finger; of a joint beyond its limits by > 1 deg",
             f"{total('keys_without_note')}; {total('keys_moving_alone')}; {total('limit_samples')}",
         ),
         (
-            "  pad samples more than 2 mm inside a key: own key; another key (deepest)",
+            f"{label}: pad samples more than 2 mm inside a key: own key; another key (deepest)",
             f"{sink - total('sink_other_key')}; {total('sink_other_key')} ({max(r['max_sink_mm'] for r in reports):.1f} mm)",
         ),
         (
-            "  closest two pads of a hand; the two hands; lowest palm above the key tops",
+            f"{label}: closest two pads of a hand; the two hands; lowest palm above the key tops",
             f"{least('min_tip_distance_mm'):.1f} mm; {least('min_between_hands_mm'):.1f} mm; "
             f"{least('min_palm_clearance_mm'):.1f} mm",
         ),
-        ("  median anticipation (pad over its key before the strike)", f"{g['median_lead_ms']:.0f} ms"),
+        (f"{label}: median anticipation (pad over its key before the strike)", f"{g['median_lead_ms']:.0f} ms"),
         (
-            "  RMS jerk of the pads; the wrists (m/s^3); fast frames; target jumps; fast turns",
+            f"{label}: RMS jerk of the pads; the wrists (m/s^3); fast frames; target jumps; fast turns",
             f"{g['jerk_tip_rms']:,.0f}; {g['jerk_wrist_rms']:,.0f}; {total('fast_frames'):,}; "
             f"{total('target_jumps'):,}; {total('fast_turns'):,}",
         ),
