@@ -316,12 +316,24 @@ def test_command_line_plays_on_a_character_from_a_blend(rigify_blend, shared_dat
     assert bad.returncode == 2 and "no object named 'nobody'" in bad.stderr
 
 
-def test_operator_and_panel_bone_map(addon, small):
+def _skin(bpy, arm, bone):
+    """A triangle the armature deforms with ``bone`` (the character's body)."""
+    body = bpy.data.objects.new(arm.name + "Body", bpy.data.meshes.new(arm.name + "Body"))
+    body.data.from_pydata([(0, 0, 1.0), (0, 0, 1.4), (0.1, 0, 1.2)], [], [(0, 1, 2)])
+    body.vertex_groups.new(name=bone).add([0, 1, 2], 1.0, "REPLACE")
+    body.modifiers.new("Armature", "ARMATURE").object = arm
+    bpy.context.scene.collection.objects.link(body)
+    return body
+
+
+def test_operator_and_panel_bone_map(addon, small, tmp_path):
     bpy = addon
     bpy.ops.wm.read_homefile(use_empty=True)
     from piano_anim.blender import character
+    from piano_anim.export_files import read_json
 
     arm = build_mixamo(bpy)
+    _skin(bpy, arm, "mixamorig:Spine")
     bpy.context.scene.piano_character = arm
     assert bpy.ops.piano.bone_map_fill() == {"FINISHED"}
     rows = {i.role: i.bone for i in arm.piano_bone_map}
@@ -329,6 +341,15 @@ def test_operator_and_panel_bone_map(addon, small):
     assert character.resolve_bone_map(arm).name == "CUSTOM"  # the edited map is the one used
     assert bpy.ops.piano.animate_character(filepath=str(small), sound=False) == {"FINISHED"}
     assert arm.animation_data.action.name == "Mixamo Piano Performance"
+    # the panel's Export exports the character (and its body) in place of our hidden hands
+    assert character.characters(bpy.context.scene) == [arm]
+    assert bpy.ops.piano.export_performance(filepath=str(tmp_path / "c.glb")) == {"FINISHED"}
+    doc = read_json(tmp_path / "c.glb")
+    names = [n.get("name", "") for n in doc["nodes"]]
+    assert {"Mixamo", "MixamoBody", "mixamorig:RightHandIndex3", "Key.060"} <= set(names)
+    assert not {"Hand.R", "Hand.L", "f_index.03.R", "Hand.R.Mesh"} & set(names)
+    animated = {names[c["target"]["node"]] for c in doc["animations"][0]["channels"]}
+    assert "mixamorig:RightHandIndex1" in animated
     # a map naming a bone the armature lacks: told, and the file kept as it was
     next(i for i in arm.piano_bone_map if i.role == "f_index.02.L").bone = "Index2.L"
     actions = sorted(a.name for a in bpy.data.actions)

@@ -1,8 +1,9 @@
 """The performance in the scene -> a glTF 2.0 (.glb / .gltf) or FBX file, through
 Blender's own exporters (glTF-style ``export_performance``; the operator is thin).
 
-What is exported (``performers``): the armatures that perform (by default the hands
-``Hand.R`` / ``Hand.L``; a character's armature slots in through ``armatures``) with the
+What is exported (``performers``): the armatures that perform (by default the characters
+the performance plays on, ``character.characters``, else the hands ``Hand.R`` /
+``Hand.L``; ``armatures`` names them otherwise) with the
 meshes they deform (the hands and arms, the pianist's body), the piano's ``Piano`` root
 with its 88 keys and 3 pedals, and with ``scenery`` the piano's case and the bench. Not
 the camera, lights, floor or finger numbers.
@@ -254,6 +255,10 @@ def export_performance(
     kind, file_format = export_format(filepath)
     samples = check_samples_per_frame(samples_per_frame)
     objs = performance_objects(scene)
+    if armatures is None:
+        from .character import characters
+
+        armatures = characters(scene) or None
     objects = performers(objs, armatures, scenery)
     operator = ensure_exporter(kind)
     if context.mode != "OBJECT":

@@ -87,14 +87,8 @@ def export(args):
 
         from ..blender.export import export_performance
 
-        armatures = None
-        if getattr(args, "rig", None):  # the character plays, not our hands
-            from ..blender.character import characters
-
-            armatures = characters(bpy.context.scene)
-        result = export_performance(
-            bpy.context, args.export, samples_per_frame=args.export_samples, armatures=armatures
-        )
+        # with --rig the character plays: export_performance exports it in place of our hands
+        result = export_performance(bpy.context, args.export, samples_per_frame=args.export_samples)
         print(result.summary())
 
 
