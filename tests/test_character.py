@@ -70,7 +70,8 @@ def _on_keys(ev, char, record, label):
     rep = ev.evaluate_character(char, record)
     print(
         f"{label}: {rep.correct}/{rep.notes} at the onsets, worst off key {rep.max_offkey_mm:.2f} mm, "
-        f"height {rep.max_height_mm:.2f} mm; mid-note, key down: {rep.causes or 'all on their keys'}"
+        f"height {rep.max_height_mm:.2f} mm; mid-note, key down: {rep.causes or 'all on their keys'}; "
+        f"{char.clamped} samples clamped into joint limits"
     )
     assert rep.share >= 0.99, rep.failed_notes
 
@@ -232,6 +233,7 @@ def test_mixamo_skeleton_plays(bpy_empty, shared_data, ev):
     assert char.bone_map.name == "MIXAMO"
     _on_keys(ev, char, record, "Mixamo")
     assert char.out_of_reach == 0
+    assert char.clamped == 0 and char.limits_warning() == ""  # no joint limits: nothing clamped
     # the measured hand is the one built (index: 47 + 26 + 19 mm)
     assert np.allclose(char.measured.chain_lengths[1], HAND["Index"][2], atol=1e-5)
     assert _constraints(arm) == 0
@@ -239,6 +241,49 @@ def test_mixamo_skeleton_plays(bpy_empty, shared_data, ev):
     assert 'pose.bones["mixamorig:RightForeArm"].rotation_quaternion' in paths
     frames = np.round(np.linspace(record["frame_start"], record["frame_end"], 25))  # on its keys
     assert _pads_match(char, frames) < 0.001
+
+
+def _key_eulers(arm, bone, order):
+    """(K, 3) the bone's quaternion keys as Euler angles of ``order``."""
+    from mathutils import Quaternion
+
+    path = f'pose.bones["{bone}"].rotation_quaternion'
+    curves = sorted((fc for fc in _fcurves(arm) if fc.data_path == path), key=lambda fc: fc.array_index)
+    q = np.array([[k.co[1] for k in fc.keyframe_points] for fc in curves]).T
+    return np.array([tuple(Quaternion(v).to_euler(order)) for v in q])
+
+
+def test_the_characters_joint_limits_clamp_its_keys_and_are_reported(bpy_empty, small, ev):
+    """A tight Limit Rotation on one finger bone, IK limits on another: their keys stay in
+    the limits, the clamps counted; the bones without limits keep their pads on ours."""
+    bpy = bpy_empty
+    from piano_anim.blender import character
+
+    arm = build_mixamo(bpy)
+    limited, ik, free = "mixamorig:RightHandIndex2", "mixamorig:LeftHandMiddle1", "mixamorig:RightHandRing3"
+    c = arm.pose.bones[limited].constraints.new("LIMIT_ROTATION")
+    c.owner_space = "LOCAL"
+    c.euler_order = "YXZ"
+    for a in "xyz":
+        setattr(c, f"use_limit_{a}", True)
+        setattr(c, f"min_{a}", -0.05)
+        setattr(c, f"max_{a}", 0.02)
+    pb = arm.pose.bones[ik]
+    pb.use_ik_limit_x = pb.use_ik_limit_z = True
+    pb.ik_min_x, pb.ik_max_x, pb.ik_min_z, pb.ik_max_z = -0.03, 0.03, -0.03, 0.03
+    char = character.play_on_rig(bpy.context, str(small), arm, sound=False)
+    rep = ev.evaluate_character(char, json.loads(bpy.data.texts["piano_performance.json"].as_string()))
+    print(
+        f"joint limits: {char.clamped} samples clamped, up to {char.clamped_deg:.1f} deg; "
+        f"{rep.correct}/{rep.notes} at the onsets"
+    )
+    assert char.clamped > 0 and char.clamped_deg > 1.0
+    assert "clamped into the character's joint limits" in char.limits_warning()
+    e = _key_eulers(arm, limited, "YXZ")  # the angles about x, y, z of the YXZ decomposition
+    assert (e >= -0.05 - 1e-4).all() and (e <= 0.02 + 1e-4).all()
+    e = _key_eulers(arm, ik, "XYZ")
+    assert (np.abs(e[:, [0, 2]]) <= 0.03 + 1e-4).all()
+    assert np.abs(_key_eulers(arm, free, "XYZ")).max() > 0.1  # a bone without limits moves freely
 
 
 def test_mpfb_skeleton_with_twist_bones_and_metacarpals_plays_turned(bpy_empty, shared_data, ev):

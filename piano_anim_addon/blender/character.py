@@ -24,6 +24,11 @@ the IK/FK switch at IK, so the user's layers and NLA keep working (an action alr
 the armature is pushed down to the NLA); plain skeletons (metarig, Mixamo, MPFB2) get keys
 on their deform bones, the arm posed by a two-bone IK solve (the elbow out and down,
 ``assets.pianist.ELBOW_OUT``). No constraint is added: the keys play anywhere.
+
+Joint limits the character has are kept: a keyed bone's rotations are clamped into its
+Limit Rotation constraints (local space) and its IK limits (per Euler XYZ axis of its
+local rotation); a clamped finger may leave its key, so the samples clamped are counted
+(``CharacterResult.clamped``) and reported.
 """
 
 import math
@@ -31,7 +36,7 @@ from dataclasses import dataclass, field
 
 import bpy
 import numpy as np
-from mathutils import Matrix
+from mathutils import Euler, Matrix
 
 from ..assets import measured_hand as mh
 from ..assets import pianist
@@ -61,7 +66,18 @@ class CharacterResult:
     samples: int = 0
     keys: int = 0
     out_of_reach: int = 0  # samples where a plain arm could not reach our wrist
+    clamped: int = 0  # bone samples turned back into the character's joint limits
+    clamped_deg: float = 0.0  # the largest of those turns
     timings: dict = field(default_factory=dict)
+
+    def limits_warning(self) -> str:
+        """What the joint limits changed, for the operator's and the command line's warning."""
+        if not self.clamped:
+            return ""
+        return (
+            f"{self.clamped} bone samples clamped into the character's joint limits (up to "
+            f"{self.clamped_deg:.1f} degrees): those fingers may leave their keys"
+        )
 
 
 # --- the armature ------------------------------------------------------------------------
@@ -373,6 +389,59 @@ def local_poses(arm, poses, keyed):
     return out
 
 
+# --- the character's joint limits ---------------------------------------------------------------------
+EULER_ORDERS = ("XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX")
+
+
+def joint_limits(pb) -> list:
+    """[(Euler order, ((use, min, max) for x, y, z))] of the pose bone: its Limit Rotation
+    constraints in local space, then its IK limits."""
+    out = []
+    for c in pb.constraints:
+        if c.type != "LIMIT_ROTATION" or c.mute or c.influence <= 0 or c.owner_space != "LOCAL":
+            continue
+        order = getattr(c, "euler_order", "AUTO")
+        if order not in EULER_ORDERS:  # AUTO: the bone's own order
+            order = pb.rotation_mode if pb.rotation_mode in EULER_ORDERS else "XYZ"
+        out.append(
+            (
+                order,
+                tuple((getattr(c, f"use_limit_{a}"), getattr(c, f"min_{a}"), getattr(c, f"max_{a}")) for a in "xyz"),
+            )
+        )
+    ik = tuple(
+        (getattr(pb, f"use_ik_limit_{a}"), getattr(pb, f"ik_min_{a}"), getattr(pb, f"ik_max_{a}")) for a in "xyz"
+    )
+    if any(use for use, _, _ in ik):
+        out.append(("XYZ", ik))
+    return out
+
+
+def clamp_to_limits(arm, basis):
+    """Each keyed bone's rotations (``basis``: bone -> (N, 4, 4), changed in place) clamped
+    into its ``joint_limits``; (bone samples clamped, the largest turn in degrees)."""
+    count, worst = 0, 0.0
+    for name, m in basis.items():
+        limits = joint_limits(arm.pose.bones[name])
+        if not limits:
+            continue
+        r = m[:, :3, :3].copy()
+        for order, axes in limits:
+            for i in range(len(r)):
+                e = tuple(Matrix(r[i].tolist()).to_euler(order))
+                v = [min(max(x, lo), hi) if use else x for x, (use, lo, hi) in zip(e, axes)]
+                if any(abs(a - b) > 1e-9 for a, b in zip(v, e)):
+                    r[i] = np.array(Euler(v, order).to_matrix())
+        cos = (np.einsum("nji,nji->n", m[:, :3, :3], r) - 1) / 2
+        turn = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+        moved = turn > 1e-4
+        if moved.any():
+            count += int(moved.sum())
+            worst = max(worst, float(turn.max()))
+            m[:, :3, :3] = r
+    return count, worst
+
+
 # --- keys ---------------------------------------------------------------------------------------------
 def _quaternions(r):
     """(N, 3, 3) -> (N, 4) w x y z, each on the side of the one before (no flips)."""
@@ -515,11 +584,14 @@ def _stage(arm, bmap, place, result_box):
                     o.hide_viewport = False
             t1 = time.perf_counter()
             action, previous = _new_action(arm, state)
-            keys = miss = 0
+            keys = miss = clamped = 0
+            clamped_deg = 0.0
             for side in bm.SIDES:
                 poses, keyed, short = target_poses(arm, bmap, side, ours[side], objs.hands[side].geometry, g)
                 miss += short
                 basis = local_poses(arm, poses, keyed)
+                n, deg = clamp_to_limits(arm, basis)
+                clamped, clamped_deg = clamped + n, max(clamped_deg, deg)
                 keys += write_keys(arm, action, basis, frames, {bmap.control(side)})
                 if side in bmap.switch:
                     bone, prop, value = bmap.switch[side]
@@ -532,6 +604,8 @@ def _stage(arm, bmap, place, result_box):
                 samples=len(frames),
                 keys=keys,
                 out_of_reach=miss,
+                clamped=clamped,
+                clamped_deg=clamped_deg,
                 timings={"sampling": t1 - t0, "retarget": time.perf_counter() - t1},
             )
         except BaseException:

@@ -113,6 +113,8 @@ class PIANO_OT_animate_character(bpy.types.Operator, ImportHelper):
             return {"CANCELLED"}
         if result.out_of_reach:
             self.report({"WARNING"}, f"{result.out_of_reach} samples where the arm could not reach the wrist")
+        if result.clamped:
+            self.report({"WARNING"}, result.limits_warning())
         self.report({"INFO"}, f"{rig.name}: {result.load.summary()}, {result.keys} keys on the character")
         return {"FINISHED"}
 

@@ -1,5 +1,6 @@
 """piano-anim animate: build the animated performance and save it as a .blend (no render)."""
 
+import logging
 import os
 
 from .midi_options import add_hand_size_argument, add_midi_arguments, add_view_arguments
@@ -131,7 +132,11 @@ def animate(args, sound_file):
         sound_file=sound_file,
         verbose=True,  # the stages in the log at INFO (-v)
     )
-    return result.load if getattr(args, "rig", None) else result
+    if getattr(args, "rig", None):
+        if result.clamped:
+            logging.getLogger(__name__).warning("%s", result.limits_warning())
+        return result.load
+    return result
 
 
 def run(args) -> int:
