@@ -300,6 +300,20 @@ def test_mpfb_skeleton_with_twist_bones_and_metacarpals_plays_turned(bpy_empty, 
     assert _pads_match(char, frames) < 0.001
 
 
+def test_a_scaled_character_appended_from_a_blend_is_measured_in_the_world(bpy_empty, tmp_path):
+    """Mixamo's FBX files come in centimetres under a 0.01 scale: appended, its hands measure
+    the hand built (the object's matrix_world evaluated, not the identity it has when read)."""
+    bpy = bpy_empty
+    from piano_anim.blender import character
+
+    build_mixamo(bpy)
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "mixamo.blend"))
+    bpy.ops.wm.read_homefile(use_empty=True)
+    arm = character.resolve_rig(f"{tmp_path / 'mixamo.blend'}:Mixamo", bpy.context.scene)
+    measured = character.measure_hand(arm, character.resolve_bone_map(arm))
+    assert np.allclose(measured.chain_lengths[1], HAND["Index"][2], atol=1e-5)
+
+
 def test_an_armature_without_hands_is_told_what_is_missing_and_the_file_is_kept(bpy_empty, shared_data):
     bpy = bpy_empty
     from piano_anim.blender import bone_map, character

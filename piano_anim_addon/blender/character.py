@@ -113,6 +113,7 @@ def _append(path, name, scene):
     bpy.data.batch_remove([o for o in objs if o not in keep])
     for o in keep:
         scene.collection.objects.link(o)
+    bpy.context.view_layer.update()  # an appended object's matrix_world is identity until evaluated
     return arm
 
 
