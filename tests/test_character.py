@@ -70,7 +70,8 @@ def _on_keys(ev, char, record, label):
     rep = ev.evaluate_character(char, record)
     print(
         f"{label}: {rep.correct}/{rep.notes} at the onsets, worst off key {rep.max_offkey_mm:.2f} mm, "
-        f"height {rep.max_height_mm:.2f} mm; mid-note, key down: {rep.causes or 'all on their keys'}"
+        f"height {rep.max_height_mm:.2f} mm; mid-note, key down: {rep.causes or 'all on their keys'}; "
+        f"{char.clamped} samples clamped into joint limits"
     )
     assert rep.share >= 0.99, rep.failed_notes
 
@@ -232,6 +233,7 @@ def test_mixamo_skeleton_plays(bpy_empty, shared_data, ev):
     assert char.bone_map.name == "MIXAMO"
     _on_keys(ev, char, record, "Mixamo")
     assert char.out_of_reach == 0
+    assert char.clamped == 0 and char.limits_warning() == ""  # no joint limits: nothing clamped
     # the measured hand is the one built (index: 47 + 26 + 19 mm)
     assert np.allclose(char.measured.chain_lengths[1], HAND["Index"][2], atol=1e-5)
     assert _constraints(arm) == 0
@@ -239,6 +241,49 @@ def test_mixamo_skeleton_plays(bpy_empty, shared_data, ev):
     assert 'pose.bones["mixamorig:RightForeArm"].rotation_quaternion' in paths
     frames = np.round(np.linspace(record["frame_start"], record["frame_end"], 25))  # on its keys
     assert _pads_match(char, frames) < 0.001
+
+
+def _key_eulers(arm, bone, order):
+    """(K, 3) the bone's quaternion keys as Euler angles of ``order``."""
+    from mathutils import Quaternion
+
+    path = f'pose.bones["{bone}"].rotation_quaternion'
+    curves = sorted((fc for fc in _fcurves(arm) if fc.data_path == path), key=lambda fc: fc.array_index)
+    q = np.array([[k.co[1] for k in fc.keyframe_points] for fc in curves]).T
+    return np.array([tuple(Quaternion(v).to_euler(order)) for v in q])
+
+
+def test_the_characters_joint_limits_clamp_its_keys_and_are_reported(bpy_empty, small, ev):
+    """A tight Limit Rotation on one finger bone, IK limits on another: their keys stay in
+    the limits, the clamps counted; the bones without limits keep their pads on ours."""
+    bpy = bpy_empty
+    from piano_anim.blender import character
+
+    arm = build_mixamo(bpy)
+    limited, ik, free = "mixamorig:RightHandIndex2", "mixamorig:LeftHandMiddle1", "mixamorig:RightHandRing3"
+    c = arm.pose.bones[limited].constraints.new("LIMIT_ROTATION")
+    c.owner_space = "LOCAL"
+    c.euler_order = "YXZ"
+    for a in "xyz":
+        setattr(c, f"use_limit_{a}", True)
+        setattr(c, f"min_{a}", -0.05)
+        setattr(c, f"max_{a}", 0.02)
+    pb = arm.pose.bones[ik]
+    pb.use_ik_limit_x = pb.use_ik_limit_z = True
+    pb.ik_min_x, pb.ik_max_x, pb.ik_min_z, pb.ik_max_z = -0.03, 0.03, -0.03, 0.03
+    char = character.play_on_rig(bpy.context, str(small), arm, sound=False)
+    rep = ev.evaluate_character(char, json.loads(bpy.data.texts["piano_performance.json"].as_string()))
+    print(
+        f"joint limits: {char.clamped} samples clamped, up to {char.clamped_deg:.1f} deg; "
+        f"{rep.correct}/{rep.notes} at the onsets"
+    )
+    assert char.clamped > 0 and char.clamped_deg > 1.0
+    assert "clamped into the character's joint limits" in char.limits_warning()
+    e = _key_eulers(arm, limited, "YXZ")  # the angles about x, y, z of the YXZ decomposition
+    assert (e >= -0.05 - 1e-4).all() and (e <= 0.02 + 1e-4).all()
+    e = _key_eulers(arm, ik, "XYZ")
+    assert (np.abs(e[:, [0, 2]]) <= 0.03 + 1e-4).all()
+    assert np.abs(_key_eulers(arm, free, "XYZ")).max() > 0.1  # a bone without limits moves freely
 
 
 def test_mpfb_skeleton_with_twist_bones_and_metacarpals_plays_turned(bpy_empty, shared_data, ev):
@@ -253,6 +298,20 @@ def test_mpfb_skeleton_with_twist_bones_and_metacarpals_plays_turned(bpy_empty, 
     assert not any("upperarm02" in p or "lowerarm02" in p or "metacarpal" in p for p in paths)
     frames = np.round(np.linspace(record["frame_start"], record["frame_end"], 25))
     assert _pads_match(char, frames) < 0.001
+
+
+def test_a_scaled_character_appended_from_a_blend_is_measured_in_the_world(bpy_empty, tmp_path):
+    """Mixamo's FBX files come in centimetres under a 0.01 scale: appended, its hands measure
+    the hand built (the object's matrix_world evaluated, not the identity it has when read)."""
+    bpy = bpy_empty
+    from piano_anim.blender import character
+
+    build_mixamo(bpy)
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "mixamo.blend"))
+    bpy.ops.wm.read_homefile(use_empty=True)
+    arm = character.resolve_rig(f"{tmp_path / 'mixamo.blend'}:Mixamo", bpy.context.scene)
+    measured = character.measure_hand(arm, character.resolve_bone_map(arm))
+    assert np.allclose(measured.chain_lengths[1], HAND["Index"][2], atol=1e-5)
 
 
 def test_an_armature_without_hands_is_told_what_is_missing_and_the_file_is_kept(bpy_empty, shared_data):
@@ -316,12 +375,24 @@ def test_command_line_plays_on_a_character_from_a_blend(rigify_blend, shared_dat
     assert bad.returncode == 2 and "no object named 'nobody'" in bad.stderr
 
 
-def test_operator_and_panel_bone_map(addon, small):
+def _skin(bpy, arm, bone):
+    """A triangle the armature deforms with ``bone`` (the character's body)."""
+    body = bpy.data.objects.new(arm.name + "Body", bpy.data.meshes.new(arm.name + "Body"))
+    body.data.from_pydata([(0, 0, 1.0), (0, 0, 1.4), (0.1, 0, 1.2)], [], [(0, 1, 2)])
+    body.vertex_groups.new(name=bone).add([0, 1, 2], 1.0, "REPLACE")
+    body.modifiers.new("Armature", "ARMATURE").object = arm
+    bpy.context.scene.collection.objects.link(body)
+    return body
+
+
+def test_operator_and_panel_bone_map(addon, small, tmp_path):
     bpy = addon
     bpy.ops.wm.read_homefile(use_empty=True)
     from piano_anim.blender import character
+    from piano_anim.export_files import read_json
 
     arm = build_mixamo(bpy)
+    _skin(bpy, arm, "mixamorig:Spine")
     bpy.context.scene.piano_character = arm
     assert bpy.ops.piano.bone_map_fill() == {"FINISHED"}
     rows = {i.role: i.bone for i in arm.piano_bone_map}
@@ -329,6 +400,15 @@ def test_operator_and_panel_bone_map(addon, small):
     assert character.resolve_bone_map(arm).name == "CUSTOM"  # the edited map is the one used
     assert bpy.ops.piano.animate_character(filepath=str(small), sound=False) == {"FINISHED"}
     assert arm.animation_data.action.name == "Mixamo Piano Performance"
+    # the panel's Export exports the character (and its body) in place of our hidden hands
+    assert character.characters(bpy.context.scene) == [arm]
+    assert bpy.ops.piano.export_performance(filepath=str(tmp_path / "c.glb")) == {"FINISHED"}
+    doc = read_json(tmp_path / "c.glb")
+    names = [n.get("name", "") for n in doc["nodes"]]
+    assert {"Mixamo", "MixamoBody", "mixamorig:RightHandIndex3", "Key.060"} <= set(names)
+    assert not {"Hand.R", "Hand.L", "f_index.03.R", "Hand.R.Mesh"} & set(names)
+    animated = {names[c["target"]["node"]] for c in doc["animations"][0]["channels"]}
+    assert "mixamorig:RightHandIndex1" in animated
     # a map naming a bone the armature lacks: told, and the file kept as it was
     next(i for i in arm.piano_bone_map if i.role == "f_index.02.L").bone = "Index2.L"
     actions = sorted(a.name for a in bpy.data.actions)

@@ -1,5 +1,6 @@
 """piano-anim animate: build the animated performance and save it as a .blend (no render)."""
 
+import logging
 import os
 
 from .midi_options import add_hand_size_argument, add_midi_arguments, add_view_arguments
@@ -87,14 +88,8 @@ def export(args):
 
         from ..blender.export import export_performance
 
-        armatures = None
-        if getattr(args, "rig", None):  # the character plays, not our hands
-            from ..blender.character import characters
-
-            armatures = characters(bpy.context.scene)
-        result = export_performance(
-            bpy.context, args.export, samples_per_frame=args.export_samples, armatures=armatures
-        )
+        # with --rig the character plays: export_performance exports it in place of our hands
+        result = export_performance(bpy.context, args.export, samples_per_frame=args.export_samples)
         print(result.summary())
 
 
@@ -137,7 +132,11 @@ def animate(args, sound_file):
         sound_file=sound_file,
         verbose=True,  # the stages in the log at INFO (-v)
     )
-    return result.load if getattr(args, "rig", None) else result
+    if getattr(args, "rig", None):
+        if result.clamped:
+            logging.getLogger(__name__).warning("%s", result.limits_warning())
+        return result.load
+    return result
 
 
 def run(args) -> int:
