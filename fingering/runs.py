@@ -24,6 +24,7 @@ from .constants import (
 from .trellis import OCTAVE, Trellis, hand_units
 
 MAJOR_SCALE = np.array([0, 2, 4, 5, 7, 9, 11])
+_MAJOR_KEYS = [frozenset(((MAJOR_SCALE + t) % OCTAVE).tolist()) for t in range(OCTAVE)]  # pitch classes per tonic
 _BLACK = keyboard.is_black(np.arange(128))
 
 
@@ -65,24 +66,23 @@ def _stepwise(pitches: np.ndarray) -> bool:
     return bool(median <= 2)
 
 
-def _key(pitches: np.ndarray) -> int | None:
-    """The major key of a scale passage: steps, all within one major key (it is fingered
-    as that scale), or None."""
-    if _stepwise(pitches):
-        pcs = set(pitches % OCTAVE)
-        keys = [t for t in range(OCTAVE) if pcs <= set((MAJOR_SCALE + t) % OCTAVE)]
+def _key(pitches: np.ndarray, stepwise: bool) -> int | None:
+    """The major key of a scale passage (``stepwise``, see _stepwise): steps, all within
+    one major key (it is fingered as that scale), or None."""
+    if stepwise:
+        pcs = set((pitches % OCTAVE).tolist())
+        keys = [t for t in range(OCTAVE) if pcs <= _MAJOR_KEYS[t]]
         if len(keys) == 1:
             return keys[0]
     return None
 
 
-def _anchor(pitches: np.ndarray, hand: str) -> int | None:
+def _anchor(pitches: np.ndarray, hand: str, key: int | None) -> int | None:
     """Pitch class the thumb returns to in a run: the tonic of a scale passage, else the
     key the run starts from (an arpeggio is fingered from the chord note it starts on);
     if that is a black key, the first white key of the figure after it in the hand's
     direction (A-flat major: C; the inversion of E7 from G-sharp up: B). None if the
-    figure has no white key."""
-    key = _key(pitches)
+    figure has no white key. ``key``: the run's _key."""
     start = int(pitches[0] % OCTAVE) if key is None else key
     if not _black(start):
         return start
@@ -193,9 +193,10 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
         outer = _outer(pitches)
         if np.abs(np.diff(pitches[outer])).max() <= OCTAVE:
             continue
-        if _stepwise(pitches):
+        stepwise = _stepwise(pitches)
+        if stepwise:
             node[run, :5] += WEAK_FINGER * (fingers[run] == 4)
-        key = _key(pitches)
+        key = _key(pitches, stepwise)
         groups = None if key is None else scale_groups(key, trellis.hand)
         # A finger written against the textbook pattern sets the run's own pattern.
         written = np.array([trellis.layers[i].notes[0].finger for i in run])
@@ -204,7 +205,7 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
             if not ((written > 0) & (want > 0) & (written != want)).any():
                 node[run, :5] += SCALE_GROUP * ((want[:, None] > 0) & (fingers[run] != want[:, None]))
             continue
-        anchor = _anchor(pitches, trellis.hand)
+        anchor = _anchor(pitches, trellis.hand, key)
         if anchor is None:  # all black keys: the black-key rules place the thumb
             continue
         same = pitches % OCTAVE == anchor
