@@ -250,7 +250,7 @@ def chord_figure_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
         if len(steps) < 2:
             continue
         turns = np.flatnonzero(steps[:-1] * steps[1:] < 0) + 1  # the last note of each way
-        for start, end in zip(np.r_[0, turns], np.r_[turns, len(run) - 1]):
+        for start, end in zip([0, *turns.tolist()], [*turns.tolist(), len(run) - 1]):
             if end - start + 1 < 3 or end - start + 1 > 5 or abs(pitches[end] - pitches[start]) > OCTAVE:
                 continue
             moves.append(run[start:end])  # transitions out of these layers
