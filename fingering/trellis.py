@@ -455,8 +455,8 @@ def _breaks_roll(parts: dict) -> np.ndarray:
 
 def _first_of_each(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(index of the first of each distinct row, and per row the number of its distinct
-    row in the order they first come), as np.unique(axis=0) gives them but by hashing the
-    rows' bytes instead of sorting the rows (twenty times faster on 5,000 rows)."""
+    row in the order they first come), as np.unique(axis=0) gives them, but by hashing the
+    rows' bytes instead of sorting the rows."""
     seen: dict[bytes, int] = {}
     raw = np.ascontiguousarray(rows).view(np.dtype((np.void, rows.dtype.itemsize * rows.shape[1])))
     inverse = np.array([seen.setdefault(row, len(seen)) for row in raw.ravel().tolist()], int)
