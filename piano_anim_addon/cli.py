@@ -7,6 +7,7 @@ needs when it runs, so ``--help`` and ``inspect`` start quickly.
 import argparse
 import importlib
 import logging
+import os
 import sys
 
 # Subcommand name -> module in .commands exposing add_arguments(parser), run(args) -> int
@@ -70,5 +71,27 @@ def main(argv=None) -> int:
         return 2
 
 
+def blender_crashes_at_exit() -> bool:
+    """Blender 4.2 as a module (PyPI's bpy 4.2) crashes at interpreter exit once its glTF
+    exporter has run, in any scene (the default cube's too; 4.5 and later do not)."""
+    bpy = sys.modules.get("bpy")
+    return bpy is not None and tuple(bpy.app.version[:2]) == (4, 2)
+
+
+def leave(code: int) -> None:
+    """Exit with ``code``; where Blender would crash on the way out (its work is written by
+    then), flush and leave without Blender's exit."""
+    if blender_crashes_at_exit():
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
+def console() -> None:
+    """The ``piano-anim`` command."""
+    leave(main())
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console()

@@ -8,6 +8,20 @@ import pytest
 
 REPO = Path(__file__).resolve().parent.parent
 SHARED_DATA = REPO.parent / "shared" / "data"
+EXIT_STATUS = pytest.StashKey[int]()
+
+
+def pytest_sessionfinish(session, exitstatus):
+    session.config.stash[EXIT_STATUS] = int(exitstatus)
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_unconfigure(config):
+    """After the summary, leave without Blender 4.2's crash at exit (``cli.leave``)."""
+    from piano_anim.cli import blender_crashes_at_exit, leave
+
+    if EXIT_STATUS in config.stash and blender_crashes_at_exit():
+        leave(config.stash[EXIT_STATUS])
 
 
 @pytest.fixture(scope="session")
