@@ -319,9 +319,16 @@ def _stretch_turn(problem: Problem, i, pos_i, turns):
     ``turns`` caches the answer by the chord's shape relative to ``pos_i``: the margins
     depend only on that shape and the fixed angles, so a repeated (or transposed, same
     white/black pattern) chord reuses a turn found instead of solving again (checked
-    there: the shape is rounded to 0.01 mm)."""
+    there: the shape is rounded to 0.01 mm). A failure is cached by the exact shape and
+    angles only: the same solve from the same numbers fails the same way, so a repeated
+    chord out of reach costs its solves once, while a shape equal only to 0.01 mm may
+    still be reached from its own start."""
     idx = np.array([i])
     yaw0, roll0 = float(problem.yaw_offset[i]), float(problem.roll[i])
+    angles = (yaw0, roll0, float(problem.pitch[i]))
+    failed = ("failed", (problem.tips[i] - pos_i).tobytes(), problem.instructed[i].tobytes(), angles)
+    if failed in turns:
+        return None
 
     def turn(v):  # v: wrist offset (cm, 3), extra yaw and roll (degrees)
         problem.yaw_offset[i] = yaw0 + np.radians(v[3])
@@ -374,8 +381,9 @@ def _stretch_turn(problem: Problem, i, pos_i, turns):
             best = v
         if best is not None and not any(start):
             break  # the plain start found one: the nearest turn
-    if best is None:  # not cached: a shape equal to 0.01 mm may still be reached from its own start
+    if best is None:
         problem.yaw_offset[i], problem.roll[i] = yaw0, roll0
+        turns[failed] = None
         return None
     turns[key] = best
     return turn(best)

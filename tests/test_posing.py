@@ -482,3 +482,25 @@ def test_make_feasible_moves_the_wrist_without_turning_the_hand():
     assert not infeasible[0] and worst_margin(problem, fixed)[0] >= -1e-4
     assert np.linalg.norm(fixed - pos) > 0.005
     np.testing.assert_allclose(problem.rotation(fixed, np.arange(1))[0][0, 2], rot[0, 2], atol=1e-9)
+
+
+def test_a_chord_out_of_reach_is_tried_once(monkeypatch):
+    """The left hand's C# minor triad C#3 E3 G#3 fingered 4 2 1 (black, white, black; as
+    the fingering once gave the Presto study's left hand) is out of the pose's reach,
+    where the same shape on white keys, A2 C3 E3, reaches. A try at a stretch turn is up
+    to five SLSQP solves, from each of six places: the same chord struck again (the same
+    shape, from the same place) is not solved again, so its cost does not grow with the piece."""
+    assert pose_hand(HandPlan("L", (fingered("L", [45, 48, 52], [4, 2, 1], 0.0),)), SIZE, False).infeasible == ()
+    tips, instructed, _ = chord_targets(MODEL, fingered("L", [49, 52, 56], [4, 2, 1], 0.0))
+    tips, instructed = mirror_points(tips[None]), instructed[None]
+    pos, rot = wrist.initial_pose(MODEL, SIZE, tips, instructed)
+    problem = O.Problem(MODEL, tips, instructed, rot[:, 0], rot[:, 1], np.zeros(1), wrist.eq5_weights(SIZE))
+    solves = []
+    real = O.minimize
+    monkeypatch.setattr(O, "minimize", lambda *a, **k: solves.append(1) or real(*a, **k))
+    turns: dict = {}
+    assert O._stretch_turn(problem, 0, pos[0], turns) is None
+    assert len(solves) == 5
+    assert O._stretch_turn(problem, 0, pos[0], turns) is None
+    assert len(solves) == 5
+    assert problem.yaw_offset[0] == 0.0 and problem.roll[0] == rot[0, 1]
