@@ -319,14 +319,14 @@ def _stretch_turn(problem: Problem, i, pos_i, turns):
     ``turns`` caches the answer by the chord's shape relative to ``pos_i``: the margins
     depend only on that shape and the fixed angles, so a repeated (or transposed, same
     white/black pattern) chord reuses a turn found instead of solving again (checked
-    there: the shape is rounded to 0.01 mm). A failure is cached by the exact shape and
-    angles only: the same solve from the same numbers fails the same way, so a repeated
-    chord out of reach costs its solves once, while a shape equal only to 0.01 mm may
-    still be reached from its own start."""
+    there: the shape is rounded to 0.01 mm). A failure is cached only for the exact
+    same targets, start and angles: the same solve from the same numbers fails the same
+    way, so a chord out of reach struck again costs its solves once, while a shape
+    equal only to 0.01 mm (or transposed) may still be reached from its own start."""
     idx = np.array([i])
     yaw0, roll0 = float(problem.yaw_offset[i]), float(problem.roll[i])
     angles = (yaw0, roll0, float(problem.pitch[i]))
-    failed = ("failed", (problem.tips[i] - pos_i).tobytes(), problem.instructed[i].tobytes(), angles)
+    failed = ("failed", problem.tips[i].tobytes(), np.asarray(pos_i).tobytes(), problem.instructed[i].tobytes(), angles)
     if failed in turns:
         return None
 
