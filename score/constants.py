@@ -65,6 +65,15 @@ GRACE_MIN = 0.040
 # within 30-50 ms), bottom-up unless marked down; at most ROLL_TOLERANCE * 0.9 from its
 # first note to its last, so that score.chords still sees one rolled chord.
 ARPEGGIO_STEP = 0.035
+# Ornaments as a pianist plays them (C. P. E. Bach's Versuch, II.2-II.4; modern practice):
+# a trill alternates the note with its upper neighbour from the note, ending on it, about
+# TRILL_STEP apart (12 notes a second, a comfortable pianist's trill; estimate within the
+# 10-16 reported), measured tremolos at their written subdivision; mordents and turns quick,
+# ORNAMENT_STEP a note (estimate, as GRACE_SECONDS), the written note holding the rest. No
+# note of an ornament is shorter than ORNAMENT_MIN_STEP (16 a second; fewer notes then).
+TRILL_STEP = 1 / 12
+ORNAMENT_STEP = 0.070
+ORNAMENT_MIN_STEP = 1 / 16
 # A <pedal type="change"/>: the pedal rises at the mark and goes down again this much later
 # (legato pedalling: down again once the new notes sound; estimate).
 PEDAL_CHANGE_GAP = 0.080

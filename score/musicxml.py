@@ -12,8 +12,10 @@ the beat when slashed (or ``steal-time-previous``), on it otherwise, at least GR
 ``<arpeggiate/>`` chords rolled; tempo from ``<sound tempo>`` and metronome marks; velocity
 from dynamics; repeats with voltas, D.C., D.S., Fine, To Coda and Coda (from the marks'
 ``<sound>`` attributes) played out; pedal marks and ``<sound damper-pedal>`` (also soft and
-sostenuto). Not played: ornaments (trills, turns, tremolos: their written note only),
-jumps written only as words, and swing.
+sostenuto); ornaments played out (trills, mordents, turns, single-note tremolos: their
+auxiliary notes from the key signature, the measure's accidentals and the ornament's own
+``<accidental-mark>``). Not played: two-note tremolos and rarer ornaments (their written
+note only), jumps written only as words, and swing.
 """
 
 import math
@@ -21,6 +23,7 @@ import re
 import zipfile
 import zlib
 from bisect import bisect_left, bisect_right
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -36,8 +39,11 @@ from .constants import (
     GRACE_SECONDS,
     MAX_REPEAT_EXPANSION,
     MAX_SCORE_BYTES,
+    ORNAMENT_MIN_STEP,
+    ORNAMENT_STEP,
     PEDAL_CHANGE_GAP,
     ROLL_TOLERANCE,
+    TRILL_STEP,
 )
 from .errors import ScoreImportError
 from .files import read_input
@@ -47,6 +53,24 @@ from .tempo import tempo_map
 SUFFIXES = (".musicxml", ".xml", ".mxl")
 CONTAINER = "META-INF/container.xml"
 _STEP = {"C": 0, "D": 2, "E": 4, "F": 5, "G": 7, "A": 9, "B": 11}
+_LETTERS = "CDEFGAB"
+_SHARPS, _FLATS = "FCGDAEB", "BEADGCF"  # the key signature's order
+_ACCIDENTAL_ALTER = {
+    "sharp": 1, "natural": 0, "flat": -1, "double-sharp": 2, "sharp-sharp": 2, "flat-flat": -2, "double-flat": -2,
+}  # fmt: skip
+# <ornaments> children played out -> (pitch steps from the written note, in order; the
+# written note is 0, its upper neighbour 1, its lower -1); a trill and a tremolo repeat.
+_FIGURES = {
+    "trill-mark": (0, 1),
+    "inverted-mordent": (0, 1, 0),
+    "mordent": (0, -1, 0),
+    "turn": (1, 0, -1, 0),
+    "inverted-turn": (-1, 0, 1, 0),
+    "delayed-turn": (0, 1, 0, -1, 0),
+    "delayed-inverted-turn": (0, -1, 0, 1, 0),
+    "tremolo": (0,),
+}
+_QUIET_ORNAMENTS = ("wavy-line", "accidental-mark")  # parts of another ornament
 _TYPE_QUARTERS = {
     "maxima": 32, "long": 16, "breve": 8, "whole": 4, "half": 2, "quarter": 1, "eighth": 0.5,
     "16th": 0.25, "32nd": 0.125, "64th": 0.0625, "128th": 0.03125, "256th": 0.015625,
@@ -103,6 +127,7 @@ class ScoreNote:
     finger: int  # written in the score for this pass (0: none)
     element: ET.Element  # the <note> struck (the first of its tie)
     pass_no: int  # how many times this <note> was played before (repeats)
+    ornament: int = 0  # its place among the notes of the <note>'s ornament (0: the written note's first)
 
 
 @dataclass
@@ -215,6 +240,15 @@ class _NoteEvent:
     arpeggio: tuple[str, bool] | None  # (number, downwards)
     fingers: tuple[int, ...]  # by pass
     velocity: int | None  # the note's own dynamics
+    ornament: "_Ornament | None" = None
+
+
+@dataclass(frozen=True, slots=True)
+class _Ornament:
+    kind: str  # a key of _FIGURES
+    upper: int  # the upper and lower neighbours' pitches
+    lower: int
+    marks: int = 0  # a tremolo's strokes through its stem (0: unmeasured); a long mordent: 2
 
 
 @dataclass(slots=True)
@@ -225,7 +259,7 @@ class _Measure:
     dynamics: list[tuple[int, int | None, int | None]] = field(default_factory=list)  # (tick, level, accent)
     pedals: list[tuple[int, str, str]] = field(default_factory=list)  # (tick, pedal, "down"/"up"/"change")
     unpitched: int = 0
-    ornaments: int = 0  # trills, turns, mordents, tremolos: played as their written note
+    ornaments: int = 0  # ornaments not played out (their written note only)
 
 
 @dataclass(slots=True)
@@ -250,6 +284,7 @@ class _PartState:
     divisions: int = 1
     transpose: int = 0
     staves: int = 1
+    fifths: int = 0  # the key signature
 
 
 def fingers_of(text: str) -> tuple[int, ...]:
@@ -271,16 +306,54 @@ def _int(text, default=0) -> float:
         return default
 
 
-def _pitch(note: ET.Element, transpose: int) -> int | None:
+def _spelled(note: ET.Element) -> tuple[str, int, int] | None:
+    """(step, octave, alter) of a <note>'s <pitch>, or None."""
     p = note.find("pitch")
     if p is None:
         return None
     step = (p.findtext("step") or "").strip().upper()
     if step not in _STEP:
         return None
-    alter = round(_int(p.findtext("alter")))
-    octave = int(_int(p.findtext("octave"), 4))
+    return step, int(_int(p.findtext("octave"), 4)), round(_int(p.findtext("alter")))
+
+
+def _midi(step: str, octave: int, alter: int, transpose: int) -> int:
     return 12 * (octave + 1) + _STEP[step] + alter + transpose
+
+
+def _ornament(note: ET.Element, spelled, state: _PartState, alters: dict) -> tuple[_Ornament | None, bool]:
+    """The ornament a note carries to be played out, and whether it carries one that is not
+    (a two-note tremolo, a shake, a schleifer...: played as written)."""
+    orn = note.find("notations/ornaments")
+    if orn is None:
+        return None, False
+    kinds = [c for c in orn if c.tag in _FIGURES and not (c.tag == "tremolo" and c.get("type") in ("start", "stop"))]
+    other = any(c.tag not in _FIGURES and c.tag not in _QUIET_ORNAMENTS for c in orn) or len(kinds) < sum(
+        c.tag == "tremolo" for c in orn
+    )
+    if not kinds:
+        return None, other
+    mark = kinds[0]
+    step, octave, _ = spelled
+    # the ornament's accidentals: placed above for the upper neighbour, below for the lower;
+    # a single unplaced one for the neighbour the figure uses first
+    figure = _FIGURES[mark.tag]
+    first_side = "below" if next((x for x in figure if x), 1) < 0 else "above"
+    marked: dict[str, int] = {}
+    for acc in orn.findall("accidental-mark"):
+        if (acc.text or "").strip() in _ACCIDENTAL_ALTER:
+            marked.setdefault(acc.get("placement") or first_side, _ACCIDENTAL_ALTER[(acc.text or "").strip()])
+
+    def neighbour(direction: int, side: str) -> int:
+        j = _LETTERS.index(step) + direction
+        letter, oct_ = _LETTERS[j % 7], octave + j // 7
+        key = (_SHARPS.index(letter) < state.fifths) - (_FLATS.index(letter) < -state.fifths)
+        return _midi(letter, oct_, marked.get(side, alters.get((letter, oct_), key)), state.transpose)
+
+    marks = 2 if mark.get("long") == "yes" else 0
+    if mark.tag == "tremolo":
+        marks = 0 if mark.get("type") == "unmeasured" else max(1, round(_int(mark.text, 3)))
+    return _Ornament(mark.tag, neighbour(1, "above"), neighbour(-1, "below"), marks), other
 
 
 def _type_duration(note: ET.Element, tpb: int) -> int:
@@ -396,6 +469,7 @@ def _read_measure(content: ET.Element, state: _PartState, tpb: int, bar: _Bar) -
     # grace notes waiting for their principal, by (staff, voice); those still waiting at the
     # measure's end follow the note before them (no principal)
     pending: dict[tuple[int, str], list[_Grace]] = {}
+    alters: dict[tuple[str, int], int] = {}  # (step, octave) -> the alter last written in the measure
     for el in content:
         tag = el.tag
         if tag == "note":
@@ -414,17 +488,21 @@ def _read_measure(content: ET.Element, state: _PartState, tpb: int, bar: _Bar) -
             if el.find("unpitched") is not None:
                 m.unpitched += 1
                 continue
-            pitch = _pitch(el, state.transpose)
-            if pitch is None:
+            spelled = _spelled(el)
+            if spelled is None:
                 continue
+            pitch = _midi(*spelled, state.transpose)
+            alters[spelled[:2]] = spelled[2]
             staff = max(1, int(_int(el.findtext("staff"), 1)))
             state.staves = max(state.staves, staff)
             voice = (el.findtext("voice") or "1").strip()
             key = (staff, voice)
             tie_start, tie_stop, arpeggio, fingers = _note_flags(el)
-            m.ornaments += el.find("notations/ornaments") is not None
+            ornament, unplayed = _ornament(el, spelled, state, alters)
+            m.ornaments += unplayed
             velocity = _sound_velocity(el.get("dynamics")) if el.get("dynamics") else None
             ev = _NoteEvent(onset, dur, pitch, staff, voice, el, tie_start, tie_stop, None, arpeggio, fingers, velocity)
+            ev.ornament = ornament if grace_el is None else None
             if grace_el is not None:
                 graces = pending.setdefault(key, [])
                 slot = graces[-1].slot + (not chord) if graces else 0
@@ -450,6 +528,8 @@ def _read_measure(content: ET.Element, state: _PartState, tpb: int, bar: _Bar) -
                 state.divisions = max(1, round(_int(el.findtext("divisions"), 1)))
             if el.findtext("staves"):
                 state.staves = max(state.staves, int(_int(el.findtext("staves"), 1)))
+            if el.findtext("key/fifths"):
+                state.fifths = max(-7, min(7, round(_int(el.findtext("key/fifths")))))
             tr = el.find("transpose")
             if tr is not None:
                 state.transpose = round(_int(tr.findtext("chromatic"))) + 12 * round(_int(tr.findtext("octave-change")))
@@ -714,6 +794,11 @@ def _play(path, root, prolog, archive, infos, measures, order, starts, bars, tpb
             levels[p][1].append(level)
         if accent is not None:
             accents[(p, tick)] = accent
+    # a quarter note's seconds at each ornamented strike (a measured tremolo's subdivision)
+    ornamented = [s for s in kept if s.ev.ornament is not None]
+    quarter = to_seconds([x for s in ornamented for x in (s.tick, s.tick + tpb)]) if ornamented else []
+    beats = {id(s): float(quarter[2 * i + 1] - quarter[2 * i]) for i, s in enumerate(ornamented)}
+    played: Counter = Counter()
     notes = []
     for s in kept:
         ev = s.ev
@@ -724,24 +809,36 @@ def _play(path, root, prolog, archive, infos, measures, order, starts, bars, tpb
             velocity = values[j] if j >= 0 else DEFAULT_VELOCITY
         finger = ev.fingers[min(s.pass_no, len(ev.fingers) - 1)] if ev.fingers else 0
         info = infos[s.part]
-        notes.append(
-            ScoreNote(
-                ev.pitch,
-                s.start,
-                max(s.end, s.start),
-                velocity,
-                info.number,
-                info.first_staff + ev.staff - 1,
-                finger,
-                ev.element,
-                s.pass_no,
+        figure = _ornament_notes(ev, s.start, max(s.end, s.start), beats.get(id(s), 0.0))
+        played[ev.ornament.kind if len(figure) > 1 and ev.ornament is not None else ""] += 1
+        for k, (pitch, start, end) in enumerate(figure):
+            notes.append(
+                ScoreNote(
+                    pitch,
+                    start,
+                    end,
+                    velocity,
+                    info.number,
+                    info.first_staff + ev.staff - 1,
+                    finger if k == 0 else 0,
+                    ev.element,
+                    s.pass_no,
+                    k,
+                )
             )
-        )
     end_s = max((n.end for n in notes), default=0.0)
+    del played[""]
+    if played:
+        told = ", ".join(f"{n} {kind.replace('-mark', '')}" for kind, n in sorted(played.items()))
+        notices.append(Notice("ornament", f"ornaments played out: {told}", sum(played.values())))
     ornaments = sum(m.ornaments for ms in measures for m in ms)
     if ornaments:
         notices.append(
-            Notice("ornament", f"{ornaments} ornamented notes (trills, turns, tremolos) played as written", ornaments)
+            Notice(
+                "ornament",
+                f"{ornaments} ornaments not played out (two-note tremolos, shakes...): their written note only",
+                ornaments,
+            )
         )
     if any(b.jump_words for b in bars) and not any(b.dacapo or b.dalsegno or b.tocoda or b.fine for b in bars):
         notices.append(Notice("jump_words", "jumps written only as words (D.C., D.S., To Coda) are not followed"))
@@ -757,6 +854,43 @@ def _play(path, root, prolog, archive, infos, measures, order, starts, bars, tpb
         tpb,
         notices,
     )
+
+
+def _ornament_notes(ev: _NoteEvent, start: float, end: float, beat: float) -> list[tuple[int, float, float]]:
+    """(pitch, start, end) of the notes a strike plays: its written note, or its ornament
+    played out within it (constants.TRILL_STEP, ORNAMENT_STEP, ORNAMENT_MIN_STEP); as
+    written where the note is too short for the ornament's notes."""
+    orn = ev.ornament
+    whole = [(ev.pitch, start, end)]
+    length = end - start
+    if orn is None:
+        return whole
+    pitch = {0: ev.pitch, 1: orn.upper, -1: orn.lower}
+    figure = _FIGURES[orn.kind]
+    if orn.kind in ("trill-mark", "tremolo"):
+        if orn.kind == "tremolo":
+            step = beat / 2**orn.marks if orn.marks else ORNAMENT_MIN_STEP
+            count = round(length / max(step, ORNAMENT_MIN_STEP))
+        else:  # alternating, beginning and ending on the written note
+            count = int(length / TRILL_STEP) // 2 * 2 + 1
+            count = min(max(count, 3), int(length / ORNAMENT_MIN_STEP) // 2 * 2 + 1)
+        if count < 2:
+            return whole
+        step = length / count
+        steps = [figure[k % len(figure)] for k in range(count)]
+        return [(pitch[x], start + k * step, start + (k + 1) * step) for k, x in enumerate(steps)]
+    if orn.marks == 2:  # a long mordent: the alternation twice
+        figure = figure[:2] * 2 + figure[-1:]
+    quick = len(figure) - 1  # the quick notes; the written note holds the rest
+    delayed = orn.kind.startswith("delayed")  # the written note first, the turn at its end
+    step = min(ORNAMENT_STEP, length / (2 * quick if delayed else quick + 1))
+    if step < ORNAMENT_MIN_STEP:
+        return whole
+    if delayed:
+        times = [start] + [end - (quick - k) * step for k in range(quick)] + [end]
+    else:
+        times = [start + k * step for k in range(quick + 1)] + [end]
+    return [(pitch[x], times[k], times[k + 1]) for k, x in enumerate(figure)]
 
 
 def _place_graces(strikes: list[_Strike], by_event, merged, notices) -> None:

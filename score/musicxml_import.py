@@ -117,13 +117,16 @@ def load_score(path, options: ImportOptions | None = None) -> ScoreImport:
 
 def _sources(notes, read) -> dict[Note, tuple[tuple[ET.Element, int], ...]]:
     """Each played note's strikes: a strike belongs to the note of its key struck last at
-    or before it (a unison merges into the note struck first; a fix keeps the onset)."""
+    or before it (a unison merges into the note struck first; a fix keeps the onset). An
+    ornament's notes after its first are the <note>'s own, not written: they have none."""
     by_pitch: dict[int, list[Note]] = {}
     for n in notes:  # in onset order
         by_pitch.setdefault(n.pitch, []).append(n)
     starts = {p: [n.start for n in ns] for p, ns in by_pitch.items()}
     out: dict[Note, list] = {}
     for note, strike in read:
+        if strike.ornament:
+            continue
         j = bisect_right(starts[note.pitch], note.start) - 1
         out.setdefault(by_pitch[note.pitch][j], []).append((strike.element, strike.pass_no))
     return {n: tuple(s) for n, s in out.items()}

@@ -67,6 +67,20 @@ def test_fingers_go_on_the_struck_note_of_a_tie_a_grace_note_and_each_chord_note
     assert placements <= {"above", "below"}
 
 
+def test_a_trilled_note_gets_the_finger_of_its_first_note_only(tmp_path):
+    trill = note("E4", 8, notations="<ornaments><trill-mark/></ornaments>")
+    src = write(tmp_path / "t.musicxml", score(note("C4", 4) + trill + note("G4", 4), staves=1))
+    imported, fingers = _planned(src)
+    e4 = [n for n in imported.performance.notes if n.pitch == 64]
+    assert len(e4) >= 5 and {fingers[n][1] for n in e4} != {0}
+    out = tmp_path / "out.musicxml"
+    assert main(["finger", str(src), "-o", str(out)]) == 0
+    written = [n.findtext("notations/technical/fingering") for n in ET.parse(out).getroot().iter("note")]
+    assert written == [
+        str(fingers[n][1]) for n in (imported.performance.notes[0], e4[0], imported.performance.notes[-1])
+    ]
+
+
 def test_a_note_played_twice_gets_each_pass_finger(tmp_path):
     # the same C played by the thumb, then (fixed) by the fourth finger: "1, 4"; its twin,
     # fingered alike on both passes, one number

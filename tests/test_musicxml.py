@@ -1,5 +1,5 @@
 """MusicXML in: the shared scores against their MIDI files, each notation a pianist plays
-(ties, grace notes, arpeggios, repeats, pedals, dynamics, tempo, written fingers), hands
+(ties, grace notes, arpeggios, ornaments, repeats, pedals, dynamics, tempo, written fingers), hands
 from the staves, and bad or unsupported scores refused in one line."""
 
 import subprocess
@@ -11,7 +11,7 @@ import pytest
 from musicxml_builder import backup, barline, direction, note, score, voltas, write
 
 from piano_anim.score import MidiImportError, PianoAnimError, load_performance
-from piano_anim.score.constants import ARPEGGIO_STEP, GRACE_MIN, ROLL_TOLERANCE
+from piano_anim.score.constants import ARPEGGIO_STEP, GRACE_MIN, ORNAMENT_MIN_STEP, ROLL_TOLERANCE
 from piano_anim.score.errors import ScoreImportError
 from piano_anim.score.importer import ImportOptions, parse_import_options
 
@@ -278,6 +278,46 @@ def test_written_fingerings_are_the_notes_fingers(tmp_path):
         staves=1,
     )
     assert [n.finger for n in _load(tmp_path, repeated).notes] == [2, 4]
+
+
+def _ornamented(pitch, inner, duration=8, **kw):
+    return note(pitch, duration, notations=f"<ornaments>{inner}</ornaments>", **kw)
+
+
+def test_ornaments_are_played_out_with_the_key_and_the_measure_accidentals(tmp_path):
+    in_f = "<key><fifths>-1</fifths></key>"  # F major: B flat
+
+    def played(*notes):
+        text = score("".join(notes), staves=1).replace("</divisions>", "</divisions>" + in_f, 1)
+        return _load(tmp_path, text)
+
+    # a trill on A4 (a half note, 1 s): A and B flat alternating, from A to A, in its time
+    trill = _played(played(_ornamented("A4", "<trill-mark/>"), note("C5", 8)))
+    assert [p for p, _, _ in trill[:-1]] == [69, 70] * (len(trill[:-1]) // 2) + [69]
+    assert trill[0][1] == 0.0 and trill[-2][2] == 1.0 and trill[-1] == (72, 1.0, 2.0)
+    steps = [e - s for _, s, e in trill[:-1]]
+    assert len(steps) >= 9 and min(steps) >= ORNAMENT_MIN_STEP - 1e-3
+    # the measure's B natural before it, or the ornament's own sharp, change the neighbour
+    natural = played(note("B4", 4, extra=""), _ornamented("A4", "<trill-mark/>", 4))
+    assert {n.pitch for n in natural.notes} == {71, 69}
+    sharp = played(_ornamented("E4", "<trill-mark/><accidental-mark>sharp</accidental-mark>"))
+    assert {n.pitch for n in sharp.notes} == {64, 66}
+    # mordents quick, then the written note; a turn from above; a delayed turn at the end
+    assert _played(played(_ornamented("E4", "<mordent/>"))) == [(64, 0.0, 0.07), (62, 0.07, 0.14), (64, 0.14, 1.0)]
+    assert [p for p, _, _ in _played(played(_ornamented("A4", "<inverted-mordent/>")))] == [69, 70, 69]
+    assert [p for p, _, _ in _played(played(_ornamented("E4", "<turn/>")))] == [65, 64, 62, 64]
+    delayed = _played(played(_ornamented("E4", "<delayed-turn/>")))
+    assert [p for p, _, _ in delayed] == [64, 65, 64, 62, 64] and delayed[0][2] >= 0.5 and delayed[-1][2] == 1.0
+    # a measured tremolo: a half note with two strokes is eight sixteenths (120 bpm)
+    tremolo = _played(played(_ornamented("G4", '<tremolo type="single">2</tremolo>')))
+    assert tremolo == [(67, k * 0.125, (k + 1) * 0.125) for k in range(8)]
+    # too short for its notes: as written; an ornament not played out is told
+    short = played(note("C4", 0, grace=" "), _ornamented("E4", "<turn/>", 1))
+    assert [n.pitch for n in short.notes] == [60, 64]
+    shake = played(_ornamented("E4", "<shake/>"))
+    assert [n.pitch for n in shake.notes] == [64]
+    assert any(n.kind == "ornament" and "not played out" in n.message for n in shake.notices)
+    assert any(n.kind == "ornament" and "1 trill" in n.message for n in sharp.notices)
 
 
 def test_a_timewise_score_reads_as_its_partwise_twin(tmp_path):
