@@ -11,11 +11,11 @@ What a pianist plays from the page: ties merged into one note; grace notes short
 the beat when slashed (or ``steal-time-previous``), on it otherwise, at least GRACE_MIN;
 ``<arpeggiate/>`` chords rolled; tempo from ``<sound tempo>`` and metronome marks; velocity
 from dynamics; repeats with voltas, D.C., D.S., Fine, To Coda and Coda (from the marks'
-``<sound>`` attributes) played out; pedal marks and ``<sound damper-pedal>`` (also soft and
-sostenuto); ornaments played out (trills, mordents, turns, single-note tremolos: their
+``<sound>`` attributes, or from their words where the score has no such marks) played out;
+pedal marks and ``<sound damper-pedal>`` (also soft and sostenuto); ornaments played out (trills, mordents, turns, single-note tremolos: their
 auxiliary notes from the key signature, the measure's accidentals and the ornament's own
 ``<accidental-mark>``). Not played: two-note tremolos and rarer ornaments (their written
-note only), jumps written only as words, and swing.
+note only), and swing.
 """
 
 import math
@@ -77,7 +77,14 @@ _TYPE_QUARTERS = {
 }  # fmt: skip
 _PIANO_NAME = re.compile(r"piano|klavier|clavier|keyboard|harpsichord|cembalo|clavecin|fortepiano|fl[uü]gel", re.I)
 _PERCUSSION_SOUND = ("drum.", "metal.", "wood.", "effect.")
-_JUMP_WORDS = re.compile(r"\b(d\.\s?c\.|d\.\s?s\.|da capo|dal segno|to coda)", re.I)
+# Jumps written as words (followed where the score has no playback marks for them)
+_WORDS = (
+    ("dacapo", re.compile(r"\b(d\.\s?c\.|da\s+capo\b)", re.I)),
+    ("dalsegno", re.compile(r"\b(d\.\s?s\.|dal\s+segno\b)", re.I)),
+    ("tocoda", re.compile(r"\bto\s+coda\b", re.I)),
+    ("fine", re.compile(r"^\W*fine\W*$", re.I)),
+    ("coda", re.compile(r"^\W*coda\W*$", re.I)),
+)
 
 
 def is_musicxml(path) -> bool:
@@ -276,7 +283,7 @@ class _Bar:
     dacapo: bool = False
     dalsegno: str | None = None
     fine: bool = False
-    jump_words: bool = False
+    words: set = field(default_factory=set)  # jumps and targets written as words, a <coda/> sign as "sign"
 
 
 @dataclass(slots=True)
@@ -549,8 +556,10 @@ def _read_measure(content: ET.Element, state: _PartState, tpb: int, bar: _Bar) -
                             m.tempos.append((tick, bpm))
                     elif mark.tag == "segno":
                         bar.segno.add("")
-                    elif mark.tag == "words" and _JUMP_WORDS.search(mark.text or ""):
-                        bar.jump_words = True
+                    elif mark.tag == "coda":
+                        bar.words.add("sign")
+                    elif mark.tag == "words":
+                        bar.words.update(kind for kind, words in _WORDS if words.search(mark.text or ""))
             level, accent = _dynamics(el)
             if sound is not None and sound.get("dynamics"):
                 level = _sound_velocity(sound.get("dynamics"))
@@ -721,6 +730,7 @@ def read_score(path) -> ScoreFile:
         infos.append(PartInfo(number, pid, name, kind, state.staves, first_staff, unpitched))
         first_staff += state.staves
 
+    told = _follow_words(bars)
     order = play_order(bars, path)
     lengths = [max(ms[k].length for ms in measures) for k in range(n_measures)]
     starts = []
@@ -728,7 +738,38 @@ def read_score(path) -> ScoreFile:
     for k, _ in order:
         starts.append(t)
         t += lengths[k]
-    return _play(path, root, prolog, archive, tuple(infos), measures, order, starts, bars, tpb)
+    played = _play(path, root, prolog, archive, tuple(infos), measures, order, starts, tpb)
+    if told:
+        played.notices.append(Notice("jump_words", f"jumps written only as words followed: {told}"))
+    return played
+
+
+def _follow_words(bars: list[_Bar]) -> str:
+    """Where no measure has a playback jump (<sound dacapo, dalsegno, tocoda, fine>), the
+    jumps written as words become them: D.C., D.S., To Coda, Fine, and the Coda they go to
+    (the word, or a <coda/> sign; two signs and no words: the first is To Coda). What was
+    followed, or ''."""
+    if any(b.dacapo or b.dalsegno is not None or b.tocoda is not None or b.fine for b in bars):
+        return ""
+    signs = [b for b in bars if "sign" in b.words]
+    if len(signs) >= 2 and not any("tocoda" in b.words for b in bars):
+        signs[0].words.add("tocoda")
+    names = {"dacapo": "D.C.", "dalsegno": "D.S.", "tocoda": "To Coda", "fine": "Fine", "coda": "Coda"}
+    seen: set[str] = set()
+    for b in bars:
+        if not b.words & {"dacapo", "dalsegno", "tocoda", "fine", "coda", "sign"}:
+            continue
+        b.dacapo |= "dacapo" in b.words
+        if "dalsegno" in b.words:
+            b.dalsegno = ""
+        if "tocoda" in b.words:
+            b.tocoda = ""
+        elif b.words & {"coda", "sign"}:
+            b.coda.add("")
+        b.fine |= "fine" in b.words
+        seen |= b.words
+    jumps = any(b.dacapo or b.dalsegno is not None for b in bars)
+    return ", ".join(name for kind, name in names.items() if kind in seen) if jumps else ""
 
 
 @dataclass(slots=True, eq=False)
@@ -743,7 +784,7 @@ class _Strike:
     end: float = 0.0
 
 
-def _play(path, root, prolog, archive, infos, measures, order, starts, bars, tpb) -> ScoreFile:
+def _play(path, root, prolog, archive, infos, measures, order, starts, tpb) -> ScoreFile:
     strikes: list[_Strike] = []
     by_event: dict[tuple[int, int], _Strike] = {}  # (play, id(event)) -> its strike
     tempos: list[tuple[int, float]] = []
@@ -840,8 +881,6 @@ def _play(path, root, prolog, archive, infos, measures, order, starts, bars, tpb
                 ornaments,
             )
         )
-    if any(b.jump_words for b in bars) and not any(b.dacapo or b.dalsegno or b.tocoda or b.fine for b in bars):
-        notices.append(Notice("jump_words", "jumps written only as words (D.C., D.S., To Coda) are not followed"))
     return ScoreFile(
         str(path),
         root,

@@ -206,11 +206,31 @@ def test_da_capo_al_fine_and_dal_segno_al_coda(tmp_path):
     assert [n.pitch for n in _load(tmp_path, score(*segno, staves=1)).notes] == [60, 62, 64, 62, 65]
 
 
-def test_jumps_written_only_as_words_are_told(tmp_path):
-    text = score(note("C4", 16), note("E4", 16) + direction("<words>D.C. al Fine</words>"), staves=1)
-    perf = _load(tmp_path, text)
-    assert [n.pitch for n in perf.notes] == [60, 64]
-    assert any(n.kind == "jump_words" for n in perf.notices)
+def test_jumps_written_only_as_words_are_followed_and_told(tmp_path):
+    fine = (
+        note("C4", 16) + note("D4", 16) + direction("<words>Fine</words>"),
+        note("E4", 16) + direction("<words>D.C. al Fine</words>"),
+    )
+    perf = _load(tmp_path, score(*fine, staves=1))
+    assert [n.pitch for n in perf.notes] == [60, 62, 64, 60, 62]
+    assert any(n.kind == "jump_words" and "D.C., Fine" in n.message for n in perf.notices)
+    # D.S. al Coda with signs only: the segno, the first coda sign (To Coda), the second (the Coda)
+    segno = [
+        note("C4", 16),
+        direction("<segno/>") + note("D4", 16) + direction("<coda/>"),
+        note("E4", 16) + direction("<words>D.S. al Coda</words>"),
+        direction("<coda/>") + note("F4", 16),
+    ]
+    assert [n.pitch for n in _load(tmp_path, score(*segno, staves=1)).notes] == [60, 62, 64, 62, 65]
+    # a score with playback marks is played by them, its words aside; words that are no jump
+    marked = score(
+        note("C4", 16) + direction("<words>Fine</words>", 'fine="yes"'),
+        note("E4", 16) + direction("<words>D.C. al Fine</words>"),
+        staves=1,
+    )
+    assert [n.pitch for n in _load(tmp_path, marked).notes] == [60, 64]
+    prose = score(note("C4", 16) + direction("<words>fine legato, dolce</words>"), staves=1)
+    assert [n.pitch for n in _load(tmp_path, prose).notes] == [60]
 
 
 def test_pedal_marks_are_sustain_intervals(tmp_path):
