@@ -584,7 +584,20 @@ def _read_measure(content: ET.Element, state: _PartState, tpb: int, bar: _Bar) -
                     bar.ending_stop = True
             for sound in el.findall("sound"):
                 _sound(cursor, sound, m, bar, True, True)
+    _tremolo_chords(m.notes)
     return m
+
+
+def _tremolo_chords(notes: list[_NoteEvent]) -> None:
+    """A tremolo marked on one note of a chord (as MuseScore writes it) repeats the chord."""
+    marked = {
+        (ev.tick, ev.staff, ev.voice): ev.ornament
+        for ev in notes
+        if ev.ornament is not None and ev.ornament.kind == "tremolo"
+    }
+    for ev in notes:
+        if ev.ornament is None and ev.grace is None:
+            ev.ornament = marked.get((ev.tick, ev.staff, ev.voice))
 
 
 # --- the order of play --------------------------------------------------------------------

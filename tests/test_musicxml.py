@@ -331,6 +331,9 @@ def test_ornaments_are_played_out_with_the_key_and_the_measure_accidentals(tmp_p
     # a measured tremolo: a half note with two strokes is eight sixteenths (120 bpm)
     tremolo = _played(played(_ornamented("G4", '<tremolo type="single">2</tremolo>')))
     assert tremolo == [(67, k * 0.125, (k + 1) * 0.125) for k in range(8)]
+    # marked on the first note of a chord, the tremolo repeats the chord
+    chord = _ornamented("C4", '<tremolo type="single">1</tremolo>') + note("E4", 8, chord=True)
+    assert sorted(_played(played(chord))) == sorted((p, k * 0.25, (k + 1) * 0.25) for p in (60, 64) for k in range(4))
     # too short for its notes: as written; an ornament not played out is told
     short = played(note("C4", 0, grace=" "), _ornamented("E4", "<turn/>", 1))
     assert [n.pitch for n in short.notes] == [60, 64]
