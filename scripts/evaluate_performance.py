@@ -3,6 +3,7 @@
     .venv/bin/python scripts/evaluate_performance.py FILE.mid [FILE.mid ...]
     .venv/bin/python scripts/evaluate_performance.py --all          # the shared MIDI files and our studies
     .venv/bin/python scripts/evaluate_performance.py --studies      # our studies only (tests/data/studies)
+    .venv/bin/python scripts/evaluate_performance.py --scores [DIR] # real piano scores of music21's corpus
     .venv/bin/python scripts/evaluate_performance.py OUT.blend      # a saved scene (piano-anim animate -o)
     options: --hand-size M  --fps 30  --no-optimise  --json OUT.json  --grid-step 1  --subframes 4  --details
 
@@ -19,6 +20,7 @@ writes every report with its derived figures (benchmarks/evaluation_page.py read
 
 import argparse
 import glob
+import importlib.util
 import json
 import os
 import sys
@@ -43,6 +45,30 @@ SHARED = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "data"))
 STUDIES = os.path.normpath(os.path.join(HERE, "..", "tests", "data", "studies"))
 
 
+# Real piano scores (MusicXML) of music21's corpus: a prelude, a sonata movement, ornamented
+# C. P. E. Bach, a rag's leaps, polonaises (one in tremolos), free atonality. Not shipped with
+# piano-anim (the encodings have their own licences): `pip install music21`, or give the corpus.
+REAL_SCORES = (
+    "bach/bwv846.mxl",
+    "mozart/k545/movement1_exposition.mxl",
+    "cpebach/h186.mxl",
+    "joplin/maple_leaf_rag.mxl",
+    "schumann_clara/polonaise_op1n1.mxl",
+    "schumann_clara/polonaise_op1n4.mxl",
+    "schoenberg/opus19/movement2.mxl",
+)
+
+
+def score_files(corpus=""):
+    """REAL_SCORES in ``corpus`` (a music21/corpus folder; "": the installed music21's)."""
+    if not corpus:
+        spec = importlib.util.find_spec("music21")
+        if spec is None or not spec.submodule_search_locations:
+            sys.exit("--scores needs music21's corpus: pip install music21, or give its corpus folder")
+        corpus = os.path.join(list(spec.submodule_search_locations)[0], "corpus")
+    return [os.path.join(corpus, name) for name in REAL_SCORES]
+
+
 def shared_files():
     return sorted(glob.glob(os.path.join(SHARED, "**", "*.mid"), recursive=True))
 
@@ -64,6 +90,8 @@ def collection(path):
         return "Piano Booster"
     if "pianoplayer" in path:
         return "pianoplayer"
+    if "corpus" in path and path.endswith(REAL_SCORES):
+        return "music21 scores"
     return "other"
 
 
@@ -169,6 +197,9 @@ def main(argv=None):
         "--all", action="store_true", help="every shared MIDI file (../shared/data/**/*.mid) and the studies"
     )
     ap.add_argument("--studies", action="store_true", help="our studies (tests/data/studies/*.mid)")
+    ap.add_argument(
+        "--scores", nargs="?", const="", metavar="DIR", help="real piano scores of music21's corpus (REAL_SCORES)"
+    )
     ap.add_argument("--hand-size", default="M")
     ap.add_argument("--fps", type=int, default=30)
     ap.add_argument("--grid-step", type=int, default=1, help="frames between grid samples")
@@ -178,10 +209,13 @@ def main(argv=None):
     ap.add_argument("--details", action="store_true", help="print failed notes, sinks and limits per file")
     args = ap.parse_args(argv)
     files = (
-        list(args.files) + (shared_files() if args.all else []) + (study_files() if args.all or args.studies else [])
+        list(args.files)
+        + (shared_files() if args.all else [])
+        + (study_files() if args.all or args.studies else [])
+        + (score_files(args.scores) if args.scores is not None else [])
     )
     if not files:
-        ap.error("give MIDI files, --all or --studies")
+        ap.error("give MIDI files, --all, --studies or --scores")
     reports = []
     for path in files:
         if path.endswith(".blend"):
