@@ -10,6 +10,7 @@ from .timing import KeyStrokes
 
 _CROSSING = (THUMB_UNDER, FINGER_OVER)
 _EDGE = 0.002  # contact points are kept this far inside a key's top
+_BACK = np.array([kb.white_key_outline(p)[1] for p in range(kb.LOWEST_PITCH, kb.HIGHEST_PITCH + 1)])
 
 
 @dataclass(frozen=True)
@@ -34,13 +35,19 @@ class PoseArrays:
 
 
 def _on_key(pitch, x, y):
-    """Clamp a contact point into the key's top (front part for white keys)."""
+    """Clamp a contact point into the key's top: a white key's front part, or its narrow
+    back part between the black keys where posing put it there (posing.fingertips'
+    ``between_black``)."""
     c = kb.key_centre_x(pitch)
     black = kb.is_black(pitch)
+    back = ~black & (y >= kb.WHITE_KEY_NOTCH_Y)
     half = np.where(black, kb.BLACK_KEY_WIDTH, kb.WHITE_KEY_WIDTH - kb.WHITE_KEY_GAP) / 2 - _EDGE
-    y_lo = np.where(black, kb.BLACK_KEY_FRONT_Y + _EDGE, _EDGE)
-    y_hi = np.where(black, kb.WHITE_KEY_LENGTH - _EDGE, kb.WHITE_KEY_NOTCH_Y - _EDGE)
-    return np.column_stack([np.clip(x, c - half, c + half), np.clip(y, y_lo, y_hi)])
+    narrow = _BACK[np.asarray(pitch) - kb.LOWEST_PITCH]
+    x_lo = np.where(back, narrow[:, 0] + _EDGE, c - half)
+    x_hi = np.where(back, narrow[:, 1] - _EDGE, c + half)
+    y_lo = np.where(black, kb.BLACK_KEY_FRONT_Y + _EDGE, np.where(back, kb.WHITE_KEY_NOTCH_Y + _EDGE, _EDGE))
+    y_hi = np.where(black | back, kb.WHITE_KEY_LENGTH - _EDGE, kb.WHITE_KEY_NOTCH_Y - _EDGE)
+    return np.column_stack([np.clip(x, x_lo, x_hi), np.clip(y, y_lo, y_hi)])
 
 
 def hand_poses(side, poses, row_of, strokes: KeyStrokes) -> PoseArrays:

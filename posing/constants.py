@@ -19,6 +19,11 @@ WHITE_CONTACT_Y_NEAR_BLACK = keyboard.BLACK_KEY_FRONT_Y - 0.008
 NEAR_BLACK_KEYS = 3.0
 # Black keys are struck on their front part: 1.5 cm behind the front of the key top.
 BLACK_CONTACT_Y = keyboard.BLACK_KEY_FRONT_Y + keyboard.BLACK_KEY_FRONT_SLOPE + 0.015
+# A chord of black and white keys that the hand cannot span so (an octave on black keys
+# with white keys inside: A-flat C E-flat A-flat) is played with those white keys further
+# in, on their narrow part between the black keys, level with the black keys' contact, as
+# pianists do with the whole hand moved in (Sandor 1981, ch. 3, the hand's "in and out").
+WHITE_CONTACT_Y_BETWEEN_BLACK = BLACK_CONTACT_Y
 # A finger that is not on a key waits this far above the key top under it (the paper's
 # non-instructed fingers rest just above their pre-placed keys, section 3.2).
 HOVER_Z = 0.010

@@ -25,8 +25,10 @@ def white_contact_y(model: HandModel):
     return C.WHITE_CONTACT_Y + model.rest_pads[:, 1] - model.rest_pads[0, 1]
 
 
-def contact_points(model: HandModel, pitches, fingers, pressed=True):
-    """Pad targets (n, 3) on the keys ``pitches`` played together by ``fingers`` (1..5)."""
+def contact_points(model: HandModel, pitches, fingers, pressed=True, between_black=False):
+    """Pad targets (n, 3) on the keys ``pitches`` played together by ``fingers`` (1..5);
+    ``between_black``: the white keys near black ones struck between them, on the centre
+    of their narrow back part (C.WHITE_CONTACT_Y_BETWEEN_BLACK)."""
     pitches = np.asarray(pitches, int)
     black = keyboard.is_black(pitches)
     x = keyboard.key_centre_x(pitches)
@@ -35,6 +37,12 @@ def contact_points(model: HandModel, pitches, fingers, pressed=True):
         gap = np.abs(x[:, None] - x[black][None, :]) / keyboard.WHITE_KEY_WIDTH
         near = (gap <= C.NEAR_BLACK_KEYS).any(1)
         y = np.where(near, np.maximum(y, C.WHITE_CONTACT_Y_NEAR_BLACK), y)
+        if between_black:
+            inside = near & ~black
+            y = np.where(inside, C.WHITE_CONTACT_Y_BETWEEN_BLACK, y)
+            back = [sum(keyboard.white_key_outline(int(p))[1]) / 2 for p in pitches[inside]]
+            x = x.astype(float)
+            x[inside] = back
     y = np.where(black, C.BLACK_CONTACT_Y, y)
     return np.column_stack([x, y, keyboard.key_top_z(pitches, y, keyboard.KEY_PRESS_ANGLE if pressed else 0.0)])
 
@@ -51,9 +59,10 @@ def _key_under(x):
     return int(_ALL_PITCHES[~_BLACK][np.argmin(np.abs(_CENTRES[~_BLACK] - x))])
 
 
-def chord_targets(model: HandModel, fc: FingeredChord):
+def chord_targets(model: HandModel, fc: FingeredChord, between_black=False):
     """(tips (5, 3), instructed (5,) bool, pitch per finger or -1) for one fingered
-    chord, thumb first. Held keys count as played (they are down)."""
+    chord, thumb first. Held keys count as played (they are down). ``between_black``: as
+    contact_points."""
     played = dict(zip(fc.fingers, fc.chord.pitches))
     played.update({f: n.pitch for n, f in fc.held if f not in played})
     fingers = sorted(played)
@@ -61,7 +70,7 @@ def chord_targets(model: HandModel, fc: FingeredChord):
     instructed = np.zeros(5, bool)
     pitch = np.full(5, -1)
     if fingers:
-        pts = contact_points(model, [played[f] for f in fingers], fingers)
+        pts = contact_points(model, [played[f] for f in fingers], fingers, between_black=between_black)
         for f, p in zip(fingers, pts):
             tips[f - 1] = p
             instructed[f - 1] = True

@@ -30,6 +30,31 @@ def _key_poses(chords, tips, instructed, pos, rot, technique, left):
     )
 
 
+def _between_black_keys(problem: Problem, size, chords, left, technique, pos, infeasible) -> None:
+    """Chords out of reach (``infeasible``) with white keys near black ones, tried again
+    with those white keys struck further in, between the black keys
+    (fingertips.contact_points' ``between_black``); where that is in reach, its targets,
+    pose and feasibility replace the chord's in ``problem``, ``pos`` and ``infeasible``."""
+    model = problem.model
+    idx = [int(i) for i in np.nonzero(infeasible)[0] if not technique[i]]
+    if not idx:
+        return
+    tips = np.array([chord_targets(model, chords[i], between_black=True)[0] for i in idx])
+    tips = mirror_points(tips) if left else tips
+    moved = np.abs(tips - problem.tips[idx]).max(axis=(1, 2)) > 1e-9
+    idx, tips = [i for i, m in zip(idx, moved) if m], tips[moved]
+    if not idx:
+        return
+    instructed = problem.instructed[idx]
+    pos0, rot = initial_pose(model, size, tips, instructed)
+    trial = Problem(model, tips, instructed, rot[:, 0], rot[:, 1], np.zeros(len(idx)), problem.weights)
+    reached, out = make_feasible(trial, pos0)
+    for k, i in enumerate(idx):
+        if not out[k]:
+            problem.tips[i], pos[i], infeasible[i] = tips[k], reached[k], False
+            problem.pitch[i], problem.roll[i], problem.yaw_offset[i] = rot[k, 0], rot[k, 1], trial.yaw_offset[k]
+
+
 def pose_hand(plan: HandPlan, size: HandSize, optimise_poses=True) -> HandPoses:
     """Initial (section 4) and optimised (section 5) key poses of one hand."""
     model = hand_model(size)
@@ -48,10 +73,11 @@ def pose_hand(plan: HandPlan, size: HandSize, optimise_poses=True) -> HandPoses:
     technique = [""] * len(chords)
     arpeggio.apply(model, chords, tips_r, pos, rot, technique)
     crossover.apply(model, chords, tips_r, instructed, pitch, pos, rot, yaw_offset, technique)
-    tips = mirror_points(tips_r) if left else tips_r
     problem = Problem(model, tips_r, instructed, rot[:, 0], rot[:, 1], yaw_offset, eq5_weights(size))
     every = np.arange(len(chords))
     pos0, infeasible = make_feasible(problem, pos)
+    _between_black_keys(problem, size, chords, left, technique, pos0, infeasible)
+    tips = mirror_points(tips_r) if left else tips_r
     pos1 = optimise(problem, pos0, infeasible) if optimise_poses else pos0
     rot0 = problem.rotation(pos0, every)[0]
     rot1 = problem.rotation(pos1, every)[0]

@@ -180,6 +180,7 @@ def _details(rep):
     for sk in rep.sinks[:6]:
         print("   sink ", sk, file=err)
     print("   closest pads", f"{rep.min_tip_distance_mm:.1f} mm", rep.min_tip_pair, file=err)
+    print("   lowest palm", f"{rep.min_palm_clearance_mm:.1f} mm", rep.min_palm_at, file=err)
     if rep.limit_worst:
         print("   worst joint", rep.limit_worst, file=err)
     if rep.keys_without_note_pitches:

@@ -153,6 +153,7 @@ class FileReport:
     min_tip_pair: str = ""
     min_between_hands_mm: float = float("inf")
     min_palm_clearance_mm: float = float("inf")  # lowest palm point above the key tops under it
+    min_palm_at: str = ""  # its hand and time
     leads_ms: list = field(default_factory=list)  # anticipation of every fingered note
     jerk_tip_sq: float = 0.0  # sum of squared jerk (m^2/s^6) over grid samples and pads
     jerk_tip_n: int = 0
@@ -864,7 +865,11 @@ def _palms(rep, scene):
             top_z = np.where(
                 on_black, btop, np.where((y[..., 0] >= 0) & (y[..., 0] <= kb.WHITE_KEY_LENGTH), 0.0, -np.inf)
             )
-            rep.min_palm_clearance_mm = min(rep.min_palm_clearance_mm, float((palm[..., 2] - top_z).min()) * 1e3)
+            clearance = (palm[..., 2] - top_z).min(-1)
+            k = int(clearance.argmin())
+            if clearance[k] * 1e3 < rep.min_palm_clearance_mm:
+                rep.min_palm_clearance_mm = float(clearance[k]) * 1e3
+                rep.min_palm_at = f"{s} at {scene.t[lo + k]:.3f} s"
 
 
 def sample_times(record, grid_step=1, subframes=4):
