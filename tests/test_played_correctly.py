@@ -203,3 +203,18 @@ def test_notes_moved_to_the_other_hand_are_played_by_it(ev, tmp_path):
     assert any("moved to the L hand" in w.message for w in result.warnings)
     report = ev.evaluate_loaded(result, record)
     assert report.correct == report.notes == 8, (report.failures, report.failed_notes)
+
+
+def test_black_key_octaves_around_white_keys_are_played_and_held(ev, tmp_path):
+    """A-flat, B-flat and C-sharp octave chords in the right hand, B-flat and A-flat ones
+    in the left (the Maple Leaf Rag's): the white keys inside are struck between the black
+    keys, every pad on its key from strike to release, none inside a key."""
+    from midi_builder import notes, track, write
+
+    right = [(68, 72, 75, 80), (70, 74, 77, 82), (73, 76, 85)]
+    left = [(46, 53, 58), (44, 51, 56)]
+    chords = lambda chords: [(p, 960 * k, 960 * k + 480) for k, c in enumerate(chords) for p in c]  # noqa: E731
+    path = write(tmp_path / "octaves.mid", [track(notes(chords(right)), "Right"), track(notes(chords(left)), "Left")])
+    report = ev.evaluate_loaded(*ev.animate_file(path))
+    assert report.correct == report.notes == 17, (report.failures, report.failed_notes)
+    assert report.hold_ok == 17 and report.sink_samples == 0, (report.failed_holds, report.sinks)

@@ -504,3 +504,32 @@ def test_a_chord_out_of_reach_is_tried_once(monkeypatch):
     assert O._stretch_turn(problem, 0, pos[0], turns) is None
     assert len(solves) == 5
     assert problem.yaw_offset[0] == 0.0 and problem.roll[0] == rot[0, 1]
+
+
+@pytest.mark.parametrize(
+    "hand, pitches, fingers",
+    [
+        ("R", [68, 72, 75, 80], [1, 2, 3, 5]),  # A-flat C E-flat A-flat
+        ("R", [70, 74, 77, 82], [1, 2, 3, 5]),  # B-flat D F B-flat
+        ("R", [73, 76, 85], [1, 2, 5]),  # C-sharp E C-sharp
+        ("L", [46, 53, 58], [5, 2, 1]),  # B-flat F B-flat
+    ],
+)
+def test_a_black_key_octave_around_white_keys_plays_them_between_the_black_keys(hand, pitches, fingers):
+    # out of reach with the white keys struck in front of the black keys; in reach with
+    # them struck on their narrow part, between the black keys, as a pianist moves in
+    chord = fingered(hand, pitches, fingers, 0.0)
+    front = pose_hand(HandPlan(hand, (chord,)), SIZE, optimise_poses=False)
+    assert front.infeasible == ()
+    pose = front.optimised[0]
+    assert unmet_fingers(pose, SIZE)[0] == []
+    for pitch, finger in zip(chord.chord.pitches, chord.fingers):
+        x, y, _ = pose.fingertips[finger - 1]
+        x0, x1, y0, y1 = keyboard.key_top_rects(pitch)[1]  # the back part (a black key: its top)
+        assert x0 < x < x1 and y0 < y < y1, (pitch, x, y)
+    # without the second try (every white key in front), the chord is out of reach
+    tips, instructed, _ = chord_targets(MODEL, chord)
+    tips = mirror_points(tips) if hand == "L" else tips
+    pos, rot = wrist.initial_pose(MODEL, SIZE, tips[None], instructed[None])
+    problem = O.Problem(MODEL, tips[None], instructed[None], rot[:, 0], rot[:, 1], np.zeros(1), wrist.eq5_weights(SIZE))
+    assert O.make_feasible(problem, pos)[1][0]
