@@ -12,6 +12,12 @@ stated estimate, and the comment says which.
 # end points below are our estimates for struck touch, interpolated linearly in velocity.
 STRIKE_TIME_SOFT = 0.045  # key travel time at velocity 1
 STRIKE_TIME_LOUD = 0.025  # at velocity 127
+# The finger's force on a struck key grows from the touch, so the key accelerates all the
+# way to the key bed: its angle goes as (t / travel time) ** STRIKE_EASE_POWER (our
+# estimate: a force growing linearly from zero gives t ** 3), keyed at STRIKE_EASE_AT of
+# the travel time (the key passes half its travel 21% of the travel time before the onset).
+STRIKE_EASE_POWER = 3.0
+STRIKE_EASE_AT = (0.5, 0.8)
 RELEASE_TIME = 0.060  # key rising back after release, under its own weight (estimate)
 # A re-struck key must be seen up: at least this long at rest between two strikes (and
 # at least one frame, see timing.key_timing); shortened only if the notes are closer.

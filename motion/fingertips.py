@@ -31,7 +31,7 @@ from .keys import pad_floor
 from .model import LINEAR, Curve, gradual, interp_rows
 from .posing_input import PoseArrays
 from .reaching import minimum_jerk, window_samples
-from .timing import KeyStrokes
+from .timing import KeyStrokes, strike_keys
 from .wrist_arc import WristPath, dedupe, transition_segments
 
 CONTACT, HOVER, WAIT = 0, 1, 2  # kinds of anchor keys
@@ -90,6 +90,9 @@ def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps
 
     top = kb.key_top_z(pitch, xy[:, 1])
     pressed = kb.key_top_z(pitch, xy[:, 1], kb.KEY_PRESS_ANGLE)
+    # on the key top as it goes down (keys.key_curves' profile)
+    down_t, share = strike_keys(strike, onset)
+    down_z = kb.key_top_z(pitch[:, None], xy[:, 1:2], share * kb.KEY_PRESS_ANGLE)
     gap = strike[1:] - up[:-1]
     separate = np.append(gap >= C.APPROACH_TIME + C.LIFTOFF_TIME + C.MIN_FREE_TIME, True)
     approach_from = np.insert(separate[:-1], 0, True)
@@ -109,11 +112,8 @@ def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps
             wi += 1
         if approach_from[k]:
             keys.append((strike[k] - C.APPROACH_TIME, x, y, top[k] + C.APPROACH_LIFT, HOVER, False))
-        keys += [
-            (strike[k], x, y, top[k], CONTACT, False),
-            (onset[k], x, y, pressed[k], CONTACT, False),
-            (hold[k], x, y, pressed[k], CONTACT, False),
-        ]
+        keys += [(tt, x, y, z, CONTACT, False) for tt, z in zip(down_t[k], down_z[k])]
+        keys.append((hold[k], x, y, pressed[k], CONTACT, False))
         # The finger lets go with the hand: where the wrist moves on during the release
         # and lift-off (a shift of position in a run, a leap), the fingertip moves with
         # it, off the rising key (a fingertip left on its key would be dragged by IK
@@ -149,10 +149,13 @@ def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fp
     reaches them; -> {finger: FingerPath} with final (deduplicated) keys."""
     paths = {f: finger_path(poses, f, strokes, wrist, fps) for f in range(1, 6)}
     _keep_apart(paths, poses)
-    final = _spaced_free_moves({f: dedupe(p.times, p.pos, p.kind) for f, p in paths.items()}, poses)
+    spaced, moved = _spaced_free_moves({f: dedupe(p.times, p.pos, p.kind) for f, p in paths.items()}, poses)
+    # a fingertip the spacing moved beside a neighbour that is rising off its key passes over it
+    final = {f: FingerPath(spaced[f][0], spaced[f][1], spaced[f][2], p.influence, p.dropped) for f, p in paths.items()}
+    _keep_apart(final, poses, only=moved)
     out = {}
     for f, p in paths.items():
-        t, pos, kind = final[f]
+        t, pos, kind = final[f].times, final[f].pos, final[f].kind
         t, pos, kind = _within_reach(t, pos, kind, f, wrist, poses.side, size, other)
         pos = _above_keys(pos, kind)  # (where the straight pieces between keys pass over black keys)
         blended = _while_blended(t, p.influence)
@@ -193,7 +196,7 @@ def _spaced_free_moves(curves, poses: PoseArrays):
     place would otherwise pass through one that is still down). A free thumb is held off
     beside the index but holds none off itself, and passes the others where the hand
     crosses over or under. ``curves``: finger -> (times, pos, kind); returns the same
-    with keys added where a target was moved."""
+    with keys added where a target was moved, and finger -> the times it was moved at."""
     sign = 1.0 if poses.side == "R" else -1.0
     T = np.unique(np.concatenate([curves[f][0] for f in range(1, 6)]))
     u = np.zeros((5, len(T)))
@@ -213,8 +216,10 @@ def _spaced_free_moves(curves, poses: PoseArrays):
     held = np.clip(u[0] - (new[1] - C.MIN_MOVING_GAP), 0.0, C.THUMB_HOLD_OFF_MAX)
     new[0] = np.where(free, u[0] - held, u[0])
     out = dict(curves)
+    moved_at = {}
     for f in range(1, 6):
         moved = np.abs(new[f - 1] - u[f - 1]) > 1e-6
+        moved_at[f] = T[moved]
         if not moved.any():
             continue
         tm, xm = T[moved], sign * new[f - 1][moved]
@@ -226,7 +231,7 @@ def _spaced_free_moves(curves, poses: PoseArrays):
         pos = pos.copy()
         pos[own, 0] = np.interp(t[own], tm, xm)
         out[f] = dedupe(t, pos, kind)
-    return out
+    return out, moved_at
 
 
 def _crossing_at(poses: PoseArrays, t):
@@ -269,7 +274,7 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size, other=()):
     return t, pos, kind
 
 
-def _keep_apart(paths, poses: PoseArrays):
+def _keep_apart(paths, poses: PoseArrays, only=None):
     """Fingertips of a hand do not pass through each other. Waiting places are in
     finger order per chord (fingering.free_fingers); but fingers move at different
     times (a finger
@@ -278,23 +283,34 @@ def _keep_apart(paths, poses: PoseArrays):
     passes (or waits) over it, CROSS_CLEARANCE above. The thumb may pass its neighbour
     while the hand crosses over or under, and the thumb and the index wait side by side,
     but an index in the thumb's place (within MIN_FINGERTIP_GAP across and along the
-    keys) rises over it: the thumb lifts off to strike its key again beneath it."""
+    keys) rises over it: the thumb lifts off to strike its key again beneath it.
+    Run again after the spacing with ``only`` (finger -> the times _spaced_free_moves
+    moved it): only a finger's free keys at the times it or a neighbour was moved rise
+    (a fingertip moved beside a neighbour rising off its key goes over it), and a thumb
+    held off over an index rising off its key goes over it (the index stays)."""
     sign = 1.0 if poses.side == "R" else -1.0
     for f in range(1, 6):
         p = paths[f]
-        free = np.flatnonzero(p.kind != CONTACT)
+        free = p.kind != CONTACT
+        if only is not None:
+            free &= np.isin(p.times, np.concatenate([only.get(q, []) for q in (f - 1, f, f + 1)]))
+        free = np.flatnonzero(free)
         waiting = p.kind[free] == WAIT
         t, u = p.times[free], sign * p.pos[free, 0]
         thumb_free = _crossing_at(poses, t)
         z = p.pos[free, 2].copy()
         for q_f, side in ((f - 1, 1.0), (f + 1, -1.0)):
-            if not 1 <= q_f <= 5:
+            if not 1 <= q_f <= 5 or (only is not None and (f, q_f) == (2, 1)):  # (then the thumb goes over)
                 continue
             q = paths[q_f]
             dx = u - sign * np.interp(t, q.times, q.pos[:, 0])
             close = side * dx < C.MIN_FINGERTIP_GAP
             if {f, q_f} == {1, 2}:  # the thumb waits under or beside the index, as it plays
-                close &= ~thumb_free & ~waiting
+                plays = ~thumb_free & ~waiting
+                if only is not None and f == 1:  # (but a thumb the spacing held off over an
+                    # index rising off its key passes over that)
+                    plays |= np.interp(t, q.times, _time_to_contact(q.times, q.kind)) < C.LIFTOFF_TIME
+                close &= plays
                 if f == 2:  # ... except an index right over the thumb: it rises over it
                     dy = p.pos[free, 1] - np.interp(t, q.times, q.pos[:, 1])
                     close |= np.hypot(dx, dy) < C.MIN_FINGERTIP_GAP

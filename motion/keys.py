@@ -10,7 +10,7 @@ import numpy as np
 from ..assets import keyboard as kb
 from . import constants as C
 from .model import LINEAR, Curve
-from .timing import KeyStrokes
+from .timing import KeyStrokes, strike_keys
 
 _BLACK = np.array([p for p in range(kb.LOWEST_PITCH, kb.HIGHEST_PITCH + 1) if kb.is_black(p)])
 _BLACK_X = kb.key_centre_x(_BLACK)  # increasing with pitch
@@ -41,11 +41,13 @@ def pad_floor(x0, x1, y0, y1):
 
 
 def key_curves(strokes: KeyStrokes) -> dict[int, Curve]:
-    """Pitch -> key angle: 0 until the strike, KEY_PRESS_ANGLE from the onset to the end
-    of the hold, 0 again once up. Four keys per stroke, nothing in the holds or rests."""
+    """Pitch -> key angle: 0 until the strike, accelerating down to KEY_PRESS_ANGLE at
+    the onset (timing.strike_keys), held to the end of the hold, 0 again once up. Four
+    keys per stroke and the strike's, nothing in the holds or rests."""
     a = kb.KEY_PRESS_ANGLE
-    times = np.stack([strokes.strike, strokes.onset, strokes.hold_end, strokes.up], axis=1)
-    values = np.tile([0.0, a, a, 0.0], (len(strokes), 1))
+    down, share = strike_keys(strokes.strike, strokes.onset)
+    times = np.column_stack([down, strokes.hold_end, strokes.up])
+    values = np.tile(np.append(share, [1.0, 0.0]) * a, (len(strokes), 1))
     bounds = np.flatnonzero(np.diff(strokes.pitch)) + 1
     return {
         int(p[0]): Curve(t.ravel(), v.ravel(), LINEAR)

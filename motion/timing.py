@@ -1,7 +1,8 @@
 """When each key moves: strike, hold, release and rest, per note, in exact seconds.
 
-A key is fully down at its note's onset (the strike ends there) and starts rising at the
-note's release. Repeated notes on one key are squeezed so the key is always seen at rest
+A key is fully down at its note's onset (the strike ends there) and starts rising half its
+release time before the note's end, so it is half way up (where the damper falls back on
+the string) as the note ends. Repeated notes on one key are squeezed so the key is always seen at rest
 between two strikes, for at least one frame when there is room for it.
 """
 
@@ -20,12 +21,24 @@ class KeyStrokes:
     velocity: np.ndarray
     strike: np.ndarray  # the key starts going down
     onset: np.ndarray  # fully down (the note's start)
-    hold_end: np.ndarray  # starts rising (the note's end, unless the key is re-struck)
+    hold_end: np.ndarray  # starts rising (half its release before the note's end, unless re-struck)
     up: np.ndarray  # back at rest
     stroke_of: np.ndarray  # for each input note (in the given order): its row here
 
     def __len__(self):
         return len(self.pitch)
+
+
+# Shares of the press angle at STRIKE_EASE_AT of a strike (the key accelerates to the key bed).
+STRIKE_SHARES = np.asarray(C.STRIKE_EASE_AT) ** C.STRIKE_EASE_POWER
+
+
+def strike_keys(strike, onset):
+    """(m, 2 + len(STRIKE_EASE_AT)) times of each strike's keys (from ``strike`` to
+    ``onset``), and the shares of the press angle the key has then."""
+    u = np.concatenate([[0.0], C.STRIKE_EASE_AT, [1.0]])
+    times = strike[:, None] + u * (onset - strike)[:, None]
+    return times, np.concatenate([[0.0], STRIKE_SHARES, [1.0]])
 
 
 def strike_time(velocity):
@@ -71,7 +84,7 @@ def key_timing(notes, fps=30.0) -> KeyStrokes:
     strike[pair + 1] *= f
     min_hold[pair] = np.minimum(min_hold[pair], (1.0 - C.REPEAT_SQUEEZE) * gap)
     latest_hold_end[pair] = s[pair + 1] - strike[pair + 1] - rest[pair] - release[pair]
-    hold_end = np.minimum(np.maximum(e, s + min_hold), latest_hold_end)
+    hold_end = np.minimum(np.maximum(e - 0.5 * release, s + min_hold), latest_hold_end)
     return KeyStrokes(p, v, s - strike, s, hold_end, hold_end + release, stroke_of)
 
 

@@ -15,6 +15,7 @@ from piano_anim.motion.wrist_arc import eq17_lift
 from piano_anim.score.model import PedalInterval
 
 A = kb.KEY_PRESS_ANGLE
+HOLD = 2 + len(C.STRIKE_EASE_AT)  # a stroke's keys: strike, the strike's ease keys, onset, hold end, up
 
 
 def build(notes, pedals=(), fps=30.0):
@@ -70,8 +71,9 @@ def test_key_timing_is_exact_seconds_at_any_frame_rate():
     for _fps, k in keys.items():
         np.testing.assert_array_equal(k[60].times, keys[30.0][60].times)
     k = keys[30.0][60]
-    assert at(k, 0.5) == A and at(k, 1.0) == A  # fully down from onset to release
-    assert k.times[2] == 1.0  # starts rising exactly at the note's end
+    assert at(k, 0.5) == A and at(k, 1.0 - C.RELEASE_TIME / 2) == A  # fully down from onset to release
+    assert k.times[HOLD] == 1.0 - C.RELEASE_TIME / 2  # half way up exactly at the note's end
+    assert at(k, 1.0) == pytest.approx(A / 2)
     assert at(k, 1.0 + C.RELEASE_TIME) == 0.0 and at(k, 0.5 - 0.05) == 0.0
 
 
@@ -204,9 +206,9 @@ def test_legato_keys_are_held_to_their_end_unless_the_hand_must_leap():
     from piano_anim.motion import build as motion_build
 
     _, plan, near = build([(60, 0.0, 1.0, 80, "R"), (62, 1.0, 1.5, 80, "R")])
-    assert near.keys[60].times[2] == 1.0  # held to the note's end (the next onset)
+    assert near.keys[60].times[HOLD] == 1.0 - C.RELEASE_TIME / 2  # held to the note's end (the next onset)
     _, plan, far = build([(60, 0.0, 1.0, 80, "R"), (84, 1.0, 1.5, 80, "R")])
-    rise, back_up = far.keys[60].times[2], far.keys[60].times[3]
+    rise, back_up = far.keys[60].times[HOLD], far.keys[60].times[HOLD + 1]
     wrist = far.hands["R"].wrist_location
     moved = np.linalg.norm(wrist.values - wrist.values[0], axis=1)
     leaves = wrist.times[np.argmax(moved > 1e-9)]
@@ -245,15 +247,15 @@ def test_a_held_key_is_let_go_before_the_moving_wrist_takes_its_finger_out_of_re
     first, second = plan.hands["R"].optimised
     assert [kp.source.fingers for kp in (first, second)] == [(1, 4), (2,)]
     motion = build_motion(plan, fps=30.0)
-    assert motion.keys[65].times[2] == 0.5 and motion.report["notes_released_early"] == 0
+    assert motion.keys[65].times[HOLD] == 0.5 - C.RELEASE_TIME / 2 and motion.report["notes_released_early"] == 0
     (x, y, z), rot = second.wrist.position, second.wrist.rotation
     plan = with_poses(plan, "R", [first, replace(second, wrist=WristPose((x - 0.8 * C.HOLD_REACH, y, z), rot))])
     assert build_motion(plan, fps=30.0).report["notes_released_early"] == 0  # arriving short
     monkeypatch.setattr(motion_build, "legato_arrivals", _arrive_at_poses)
     moved = build_motion(plan, fps=30.0)
     assert moved.report["notes_released_early"] == 1
-    assert moved.keys[60].times[2] == 0.5  # the thumb's key, in reach, is held
-    assert moved.keys[65].times[3] < 0.5
+    assert moved.keys[60].times[HOLD] == 0.5 - C.RELEASE_TIME / 2  # the thumb's key, in reach, is held
+    assert moved.keys[65].times[HOLD + 1] < 0.5
 
     # while F4 is down its contact point is (nearly) in the ring finger's reach; until
     # 0.5 s it would not be
@@ -313,7 +315,7 @@ def test_a_key_held_into_a_thumb_under_stays_down_to_its_end_and_the_wrist_moves
     assert poses[3].technique == "thumb_under"
     motion = build_motion(plan, fps=30.0)
     assert motion.report["notes_released_early"] == 0
-    assert motion.keys[64].times[2] == pytest.approx(3 * step)  # E4 starts rising as F4 is down
+    assert motion.keys[64].times[HOLD] == pytest.approx(3 * step - C.RELEASE_TIME / 2)  # E4 half up as F4 is down
 
     def wrist(t, of=motion):
         hand = of.hands["R"]
@@ -338,7 +340,7 @@ def test_a_key_held_into_a_thumb_under_stays_down_to_its_end_and_the_wrist_moves
 
     monkeypatch.setattr(motion_build, "legato_arrivals", _arrive_at_poses)
     plain = build_motion(plan, fps=30.0)
-    assert plain.report["notes_released_early"] >= 1 and plain.keys[64].times[2] < onset - 0.1
+    assert plain.report["notes_released_early"] >= 1 and plain.keys[64].times[HOLD] < onset - 0.1
     np.testing.assert_allclose(wrist(onset, plain)[0][0], f_pose, atol=1e-9)
 
 
@@ -411,7 +413,8 @@ def _assert_kept_keys_in_reach(motion, poses, side):
         if after.source.chord.pitches[0] == pitch:  # struck again: it rises in between
             again += 1
             continue
-        if at(motion.keys[pitch], onset - 1e-4) < A - 1e-9:  # up before the next onset: not kept
+        # rising before it is half way up at the next onset: not kept
+        if at(motion.keys[pitch], onset - C.RELEASE_TIME / 2 - 1e-4) < A - 1e-9:
             continue
         kept += 1
         f_held, f_new = before.source.fingers[0], after.source.fingers[0]

@@ -31,9 +31,10 @@ def test_key_down_and_planned_finger_on_its_key_at_every_onset(played):
 
 
 def early_releases(motion, perf, plan, fps=FPS):
-    """Keystrokes (pitch, key index) of fingered notes whose key starts rising before the
-    note's end, leaving out keys struck again so soon after it that the key timing itself
-    must squeeze the hold (release, rest and strike before the next onset)."""
+    """Keystrokes (pitch, key index) of fingered notes whose key starts rising more than
+    UNHELD_ALLOWANCE before the note's end (issue 17: a release may begin that early),
+    leaving out keys struck again so soon after it that the key timing itself must
+    squeeze the hold (release, rest and strike before the next onset)."""
     starts = {}
     for n in perf.notes:
         starts.setdefault(n.pitch, []).append(n.start)
@@ -42,7 +43,7 @@ def early_releases(motion, perf, plan, fps=FPS):
     for _side, note, _finger in fingered_notes(plan):
         key = motion.keys[note.pitch]
         i = int(np.searchsorted(key.times, note.start))
-        if key.times[i + 1] >= note.end - C.MIN_KEY_STEP:
+        if key.times[i + 1] >= note.end - C.UNHELD_ALLOWANCE:
             continue
         later = [s for s in starts[note.pitch] if s > note.start + C.SAME_STROKE_INTERVAL]
         if later and min(later) < note.end + squeeze:
@@ -83,8 +84,8 @@ def test_scales_pass_the_thumb_under_and_the_fingers_over_it_legato(shared_data)
     """In the white-key major scales (two octaves, both hands, thumb under 3 and 4, 3 and
     4 over the thumb) the crossed finger holds its key until the next one is down: with
     the thumb's opposition (assets.hand_geometry, CMC adduction to 45 deg) at most 10 of
-    their 870 keys rise before their note's end: the thumb reaches its key beyond the
-    held finger's."""
+    their 870 keys rise more than UNHELD_ALLOWANCE before their note's end: the thumb
+    reaches its key beyond the held finger's."""
     early = notes = 0
     for key in ("c", "d", "f", "g", "a"):
         result = pipeline.run(shared_data / f"beringer/midi/scales_{key}_major.mid")
@@ -262,13 +263,13 @@ def test_free_fingertips_keep_clear_of_the_other_hand(shared_data, monkeypatch):
 def test_a_waiting_fingertip_with_no_room_beside_its_neighbours_waits_above_them(shared_data, monkeypatch):
     """The top of D harmonic minor, C#6 D6 C#6 with fingers 3 5 3: the ring finger waits
     where there is no room for it between the middle finger on the black key and the
-    little finger beside it, so it waits CROSS_CLEARANCE above them (its pad 2 mm from
-    the middle finger's when it waited level with them)."""
+    little finger beside it, so it waits CROSS_CLEARANCE above them (its pad 3.3 mm from
+    the middle finger's rising off C#6 when it waited level with them)."""
 
     poses = pipeline.run(shared_data / "beringer/midi/scales_d_minor_harmonic.mid", until="poses").poses
     assert build_motion(poses, fps=FPS).report["min_fingertip_distance_R"] > 0.005
     monkeypatch.setattr(C, "CROSS_CLEARANCE", 0.0)
-    assert build_motion(poses, fps=FPS).report["min_fingertip_distance_R"] < 0.003
+    assert build_motion(poses, fps=FPS).report["min_fingertip_distance_R"] < 0.0035
 
 
 def test_a_free_thumb_keeps_its_side_of_the_index(shared_data, monkeypatch):
@@ -289,7 +290,8 @@ def test_a_free_thumb_keeps_its_side_of_the_index(shared_data, monkeypatch):
         t, pos, kind = curves[1]
         far = pos.copy()
         far[:, 0] -= 1.0 if hand_poses.side == "R" else -1.0
-        return {**spaced({**curves, 1: (t, far, kind)}, hand_poses), 1: curves[1]}
+        out, moved = spaced({**curves, 1: (t, far, kind)}, hand_poses)
+        return {**out, 1: curves[1]}, {**moved, 1: t[:0]}
 
     monkeypatch.setattr(fingertips, "_spaced_free_moves", without_thumb)
     assert build_motion(poses, fps=FPS).report["min_fingertip_distance_L"] < 0.008
