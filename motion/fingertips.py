@@ -304,7 +304,8 @@ def _keep_apart(paths, poses: PoseArrays, only=None):
                 continue
             q = paths[q_f]
             dx = u - sign * np.interp(t, q.times, q.pos[:, 0])
-            close = side * dx < C.MIN_FINGERTIP_GAP
+            # (after the spacing: not where it left a finger at the gap, give or take rounding)
+            close = side * dx < C.MIN_FINGERTIP_GAP - (0.0 if only is None else C.MIN_KEY_STEP)
             if {f, q_f} == {1, 2}:  # the thumb waits under or beside the index, as it plays
                 plays = ~thumb_free & ~waiting
                 if only is not None and f == 1:  # (but a thumb the spacing held off over an

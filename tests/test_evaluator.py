@@ -103,7 +103,8 @@ def test_the_scene_as_animated_is_played(scene):
     )  # 120 samples a second
     assert base.keys_without_note == base.sink_samples == base.keys_moving_alone == base.limit_samples == 0
     g = base.figures()
-    assert g["key_recall_exact"] == 1.0 and g["key_f1_50ms"] == 1.0 and base.key_fp[0] > 0  # keys go down early
+    # the keys pass half their travel within a grid step before the onset and at the note's end
+    assert g["key_recall_exact"] == g["key_precision_exact"] == g["key_f1_50ms"] == 1.0
 
 
 def test_a_key_down_with_its_finger_12_mm_above_is_a_miss_at_onset_and_through_the_hold(ev, scene, edit):
