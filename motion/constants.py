@@ -27,6 +27,13 @@ MIN_HOLD_TIME = 0.010  # the shortest time a key stays on the key bed
 # may begin this early, issue 17's measure): the note is reported with the reason
 # (motion.build, PerformanceMotion.unheld).
 UNHELD_ALLOWANCE = 0.050
+# A grand's double escapement re-strikes a key that has risen only part of the way (the
+# repetition lever resets the jack under the hammer as the key is partly released: "The
+# Piano Deconstructed", repetition lever and spring; a piano maker's action timeline puts
+# it at half way back): a key struck again too soon to rise fully rises this share of its
+# travel (our estimate: a little past the half way the action needs, so a frame sees it
+# more than half up) and is struck from there.
+REPEAT_RISE = 0.6
 # Fraction of the onset-to-onset interval of a repeated key left to release, rest up
 # and strike again when the notes are too close for the times above.
 REPEAT_SQUEEZE = 0.75

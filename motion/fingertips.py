@@ -66,14 +66,24 @@ def _finger_strokes(poses: PoseArrays, f, strokes: KeyStrokes):
     return rows[keep], pitch[keep], xy[keep], int((~keep).sum())
 
 
+def _rides(strokes: KeyStrokes, rows):
+    """(len(rows) - 1,) bool: a finger's next stroke (of its strokes ``rows``) strikes the
+    same key again from part-way up (timing: REPEAT_RISE), so it rides the key up and
+    pushes it down again without letting go."""
+    r0, r1 = rows[:-1], rows[1:]
+    return (r1 == r0 + 1) & (strokes.pitch[r1] == strokes.pitch[r0]) & (strokes.rise[r0] < 1.0)
+
+
 def legato_limits(poses: PoseArrays, strokes: KeyStrokes):
     """(rows, latest key-up time): a finger must be off its key MIN_FREE_TIME before it
-    starts its next stroke, so a key it would still hold rises early, with the finger."""
+    starts its next stroke (unless it strikes the same key again from part-way up), so a
+    key it would still hold rises early, with the finger."""
     rows, latest = [], []
     for f in range(1, 6):
         r = _finger_strokes(poses, f, strokes)[0]
-        rows.append(r[:-1])
-        latest.append(strokes.strike[r[1:]] - C.MIN_FREE_TIME)
+        lets_go = ~_rides(strokes, r)
+        rows.append(r[:-1][lets_go])
+        latest.append(strokes.strike[r[1:]][lets_go] - C.MIN_FREE_TIME)
     return np.concatenate(rows), np.concatenate(latest)
 
 
@@ -84,17 +94,20 @@ def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps
     # Where even the shortest hold (legato_limits) leaves no time, the finger alone lets
     # go early (the key is already rising).
     avail = strike[1:] - onset[:-1]
-    late = up[:-1] > strike[1:] - C.MIN_FREE_TIME
+    rides = _rides(strokes, rows)
+    late = (up[:-1] > strike[1:] - C.MIN_FREE_TIME) & ~rides
     hold[:-1] = np.where(late, np.minimum(hold[:-1], onset[:-1] + 0.5 * avail), hold[:-1])
     up[:-1] = np.where(late, np.minimum(up[:-1], onset[:-1] + 0.75 * avail), up[:-1])
 
     top = kb.key_top_z(pitch, xy[:, 1])
     pressed = kb.key_top_z(pitch, xy[:, 1], kb.KEY_PRESS_ANGLE)
-    # on the key top as it goes down (keys.key_curves' profile)
-    down_t, share = strike_keys(strike, onset)
+    # on the key top as it goes down (keys.key_curves' profile) and at the top of its rise
+    down_t, share = strike_keys(strokes, rows)
     down_z = kb.key_top_z(pitch[:, None], xy[:, 1:2], share * kb.KEY_PRESS_ANGLE)
+    risen = kb.key_top_z(pitch, xy[:, 1], (1.0 - strokes.rise[rows]) * kb.KEY_PRESS_ANGLE)
     gap = strike[1:] - up[:-1]
-    separate = np.append(gap >= C.APPROACH_TIME + C.LIFTOFF_TIME + C.MIN_FREE_TIME, True)
+    separate = np.append((gap >= C.APPROACH_TIME + C.LIFTOFF_TIME + C.MIN_FREE_TIME) & ~rides, True)
+    rides = np.append(rides, False)
     approach_from = np.insert(separate[:-1], 0, True)
 
     keys = []  # (time, x, y, z, kind, moves_after)
@@ -119,12 +132,15 @@ def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps
         # it, off the rising key (a fingertip left on its key would be dragged by IK
         # across its neighbours and into the other fingers).
         ux, uy = (x, y) + sh_up[k]
+        if rides[k]:  # up with the key and down again with it
+            keys.append((up[k], x, y, risen[k], CONTACT, False))
+            continue
         if np.hypot(ux - x, uy - y) > C.RELEASE_FOLLOW:
             # first up off the key (faster than the key rises), then with the hand
             s_, h_ = C.RELEASE_LIFT_SHARE, top[k] + C.HOVER_CLEARANCE
             keys += [(hold[k] + s_ * (up[k] - hold[k]), x, y, h_, HOVER, False), (up[k], ux, uy, h_, HOVER, False)]
         else:
-            keys.append((up[k], x, y, top[k], CONTACT, False))
+            keys.append((up[k], x, y, risen[k], CONTACT, False))
         if separate[k]:
             lx, ly = (x, y) + sh_lift[k]
             keys.append((up[k] + C.LIFTOFF_TIME, lx, ly, top[k] + C.APPROACH_LIFT, HOVER, True))

@@ -41,13 +41,14 @@ def pad_floor(x0, x1, y0, y1):
 
 
 def key_curves(strokes: KeyStrokes) -> dict[int, Curve]:
-    """Pitch -> key angle: 0 until the strike, accelerating down to KEY_PRESS_ANGLE at
-    the onset (timing.strike_keys), held to the end of the hold, 0 again once up. Four
+    """Pitch -> key angle: 0 until the strike (or part-way down, struck again from
+    part-way up), accelerating down to KEY_PRESS_ANGLE at the onset (timing.strike_keys),
+    held to the end of the hold, 0 again once up (or part-way, timing.REPEAT_RISE). Four
     keys per stroke and the strike's, nothing in the holds or rests."""
     a = kb.KEY_PRESS_ANGLE
-    down, share = strike_keys(strokes.strike, strokes.onset)
+    down, share = strike_keys(strokes)
     times = np.column_stack([down, strokes.hold_end, strokes.up])
-    values = np.tile(np.append(share, [1.0, 0.0]) * a, (len(strokes), 1))
+    values = a * np.column_stack([share, np.ones(len(strokes)), 1.0 - strokes.rise])
     bounds = np.flatnonzero(np.diff(strokes.pitch)) + 1
     return {
         int(p[0]): Curve(t.ravel(), v.ravel(), LINEAR)

@@ -2,8 +2,10 @@
 
 A key is fully down at its note's onset (the strike ends there) and starts rising half its
 release time before the note's end, so it is half way up (where the damper falls back on
-the string) as the note ends. Repeated notes on one key are squeezed so the key is always seen at rest
-between two strikes, for at least one frame when there is room for it.
+the string) as the note ends. A key struck again too soon to rise fully first rises part of
+the way (REPEAT_RISE) and is struck again from there; the times of repeated notes are
+squeezed so the key is always seen risen between two strikes, for at least one frame
+when there is room for it.
 """
 
 from dataclasses import dataclass, replace
@@ -22,8 +24,11 @@ class KeyStrokes:
     strike: np.ndarray  # the key starts going down
     onset: np.ndarray  # fully down (the note's start)
     hold_end: np.ndarray  # starts rising (half its release before the note's end, unless re-struck)
-    up: np.ndarray  # back at rest
+    up: np.ndarray  # at the top of its rise (back at rest where ``rise`` is 1)
     stroke_of: np.ndarray  # for each input note (in the given order): its row here
+    rise: (
+        np.ndarray
+    )  # share of its travel the key rises after the hold (less where it is struck again from part-way up)
 
     def __len__(self):
         return len(self.pitch)
@@ -33,12 +38,23 @@ class KeyStrokes:
 STRIKE_SHARES = np.asarray(C.STRIKE_EASE_AT) ** C.STRIKE_EASE_POWER
 
 
-def strike_keys(strike, onset):
-    """(m, 2 + len(STRIKE_EASE_AT)) times of each strike's keys (from ``strike`` to
-    ``onset``), and the shares of the press angle the key has then."""
+def strike_from(strokes: KeyStrokes):
+    """Share of the press angle each strike starts from: 0 at rest, more where the key is
+    struck again from part-way up (the stroke before on the same key rose less than fully)."""
+    out = np.zeros(len(strokes))
+    same = strokes.pitch[1:] == strokes.pitch[:-1]
+    out[1:][same] = 1.0 - strokes.rise[:-1][same]
+    return out
+
+
+def strike_keys(strokes: KeyStrokes, rows=slice(None)):
+    """(m, 2 + len(STRIKE_EASE_AT)) times of the strikes' keys (rows ``rows``, from the
+    strike to the onset), and the shares of the press angle the key has then."""
+    strike, onset, start = strokes.strike[rows], strokes.onset[rows], strike_from(strokes)[rows]
     u = np.concatenate([[0.0], C.STRIKE_EASE_AT, [1.0]])
     times = strike[:, None] + u * (onset - strike)[:, None]
-    return times, np.concatenate([[0.0], STRIKE_SHARES, [1.0]])
+    share = np.concatenate([[0.0], STRIKE_SHARES, [1.0]])
+    return times, start[:, None] + (1.0 - start[:, None]) * share
 
 
 def strike_time(velocity):
@@ -76,6 +92,13 @@ def key_timing(notes, fps=30.0) -> KeyStrokes:
     pair = np.flatnonzero(p[1:] == p[:-1]) if m else np.array([], np.int64)
     gap = s[pair + 1] - s[pair]
     budget = C.REPEAT_SQUEEZE * gap
+    # Where the key cannot rise fully, rest and go down again in that, it rises
+    # REPEAT_RISE of its travel (at its own speeds) and is struck again from there.
+    rise = np.ones(m)
+    part = pair[release[pair] + rest[pair] + strike[pair + 1] > budget]
+    rise[part] = C.REPEAT_RISE
+    release[part] *= C.REPEAT_RISE
+    strike[part + 1] *= C.REPEAT_RISE
     # The rest keeps up to REPEAT_REST_SHARE of a short interval; release and strike
     # share what is left, so the key is seen rising, at rest and falling.
     rest[pair] = np.minimum(rest[pair], C.REPEAT_REST_SHARE * budget)
@@ -84,8 +107,9 @@ def key_timing(notes, fps=30.0) -> KeyStrokes:
     strike[pair + 1] *= f
     min_hold[pair] = np.minimum(min_hold[pair], (1.0 - C.REPEAT_SQUEEZE) * gap)
     latest_hold_end[pair] = s[pair + 1] - strike[pair + 1] - rest[pair] - release[pair]
-    hold_end = np.minimum(np.maximum(e - 0.5 * release, s + min_hold), latest_hold_end)
-    return KeyStrokes(p, v, s - strike, s, hold_end, hold_end + release, stroke_of)
+    # half way up at the note's end
+    hold_end = np.minimum(np.maximum(e - 0.5 / rise * release, s + min_hold), latest_hold_end)
+    return KeyStrokes(p, v, s - strike, s, hold_end, hold_end + release, stroke_of, rise)
 
 
 def release_by(strokes: KeyStrokes, rows, latest_up) -> KeyStrokes:
@@ -93,6 +117,6 @@ def release_by(strokes: KeyStrokes, rows, latest_up) -> KeyStrokes:
     leave for its next chord; the key rises with the finger): each starts rising its own
     release time sooner, never before a short hold."""
     hold = strokes.hold_end.copy()
-    rise = strokes.up - strokes.hold_end
-    hold[rows] = np.minimum(hold[rows], np.maximum(latest_up - rise[rows], strokes.onset[rows] + C.MIN_HOLD_TIME))
-    return replace(strokes, hold_end=hold, up=hold + rise)
+    rising = strokes.up - strokes.hold_end
+    hold[rows] = np.minimum(hold[rows], np.maximum(latest_up - rising[rows], strokes.onset[rows] + C.MIN_HOLD_TIME))
+    return replace(strokes, hold_end=hold, up=hold + rising)

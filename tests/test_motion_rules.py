@@ -59,7 +59,7 @@ def test_repeated_notes_are_down_at_each_onset_and_seen_up_between(fps, rate):
         a, b = i * step, (i + 1) * step
         assert at(key, a) == pytest.approx(A, abs=1e-12)
         between = (key.times > a) & (key.times < b)
-        assert np.any(key.values[between] == 0.0)
+        assert np.any(key.values[between] <= (1.0 - C.REPEAT_RISE) * A + 1e-12)  # risen (part-way, struck again)
         if step >= 2.0 / fps:  # (faster than two frames a note no frame rate can show it)
             seen = frames[(frames > a) & (frames < b)]
             assert at(key, seen).min() < 0.5 * A  # a rendered frame shows the key well up

@@ -6,6 +6,7 @@ import pytest
 from motion_fixtures import deepest_below_keys, fingered_notes, holds_off, onsets_off, pose_plan
 
 from piano_anim import pipeline
+from piano_anim.assets import keyboard as kb
 from piano_anim.motion import constants as C
 from piano_anim.motion.build import build_motion
 from piano_anim.score import load_performance
@@ -116,12 +117,13 @@ def test_key_curves_only_go_down_with_a_note_and_come_up_between_strikes(played)
                 return (t_down >= starts[i] - C.STRIKE_TIME_SOFT - 1e-9) & (t_down <= ends[i] + C.RELEASE_TIME + 1e-9)
 
             assert np.all(inside(j) | inside(k)), (name, pitch)
-            # between two strikes of the key it is at rest at least once
+            # between two strikes of the key it rises, at least REPEAT_RISE of its travel
             for a, b in zip(starts[:-1], starts[1:]):
                 if b - a < C.SAME_STROKE_INTERVAL:
                     continue
                 between = (curve.times > a) & (curve.times < b)
-                assert np.any(curve.values[between] == 0.0), (name, pitch, a, b)
+                risen = (1.0 - C.REPEAT_RISE) * kb.KEY_PRESS_ANGLE + 1e-12
+                assert np.any(curve.values[between] <= risen), (name, pitch, a, b)
 
 
 @pytest.fixture(scope="module")
