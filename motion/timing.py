@@ -26,9 +26,8 @@ class KeyStrokes:
     hold_end: np.ndarray  # starts rising (half its release before the note's end, unless re-struck)
     up: np.ndarray  # at the top of its rise (back at rest where ``rise`` is 1)
     stroke_of: np.ndarray  # for each input note (in the given order): its row here
-    rise: (
-        np.ndarray
-    )  # share of its travel the key rises after the hold (less where it is struck again from part-way up)
+    # share of its travel the key rises after the hold (less where it is struck again from part-way up)
+    rise: np.ndarray
 
     def __len__(self):
         return len(self.pitch)
