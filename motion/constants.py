@@ -12,6 +12,12 @@ stated estimate, and the comment says which.
 # end points below are our estimates for struck touch, interpolated linearly in velocity.
 STRIKE_TIME_SOFT = 0.045  # key travel time at velocity 1
 STRIKE_TIME_LOUD = 0.025  # at velocity 127
+# The finger's force on a struck key grows from the touch, so the key accelerates all the
+# way to the key bed: its angle goes as (t / travel time) ** STRIKE_EASE_POWER (our
+# estimate: a force growing linearly from zero gives t ** 3), keyed at STRIKE_EASE_AT of
+# the travel time (the key passes half its travel 21% of the travel time before the onset).
+STRIKE_EASE_POWER = 3.0
+STRIKE_EASE_AT = (0.5, 0.8)
 RELEASE_TIME = 0.060  # key rising back after release, under its own weight (estimate)
 # A re-struck key must be seen up: at least this long at rest between two strikes (and
 # at least one frame, see timing.key_timing); shortened only if the notes are closer.
@@ -21,6 +27,13 @@ MIN_HOLD_TIME = 0.010  # the shortest time a key stays on the key bed
 # may begin this early, issue 17's measure): the note is reported with the reason
 # (motion.build, PerformanceMotion.unheld).
 UNHELD_ALLOWANCE = 0.050
+# A grand's double escapement re-strikes a key that has risen only part of the way (the
+# repetition lever resets the jack under the hammer as the key is partly released: "The
+# Piano Deconstructed", repetition lever and spring; a piano maker's action timeline puts
+# it at half way back): a key struck again too soon to rise fully rises this share of its
+# travel (our estimate: a little past the half way the action needs, so a frame sees it
+# more than half up) and is struck from there.
+REPEAT_RISE = 0.6
 # Fraction of the onset-to-onset interval of a repeated key left to release, rest up
 # and strike again when the notes are too close for the times above.
 REPEAT_SQUEEZE = 0.75
