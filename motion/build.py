@@ -9,7 +9,7 @@ from ..score.model import Note
 from . import constants as C
 from .fingertips import hand_fingertips, legato_limits
 from .keys import key_curves, pedal_curves
-from .legato import in_reach, last_chord, legato_arrivals
+from .legato import in_reach, last_chord, legato_arrivals, reach_gap
 from .model import LINEAR, Curve, HandMotion, PerformanceMotion, Unheld, interp_rows
 from .posing_input import PoseArrays, hand_poses
 from .reaching import minimum_jerk
@@ -36,14 +36,18 @@ def _wrist(hp: PoseArrays, strokes, fps, size):
     )
 
 
-def _leap_releases(hp: PoseArrays, wrist, strokes):
-    """(rows, latest key-up time): a note still down as its hand moves on is back up
-    (its finger off the key) once the wrist is HOLD_REACH (as far as a held finger can
+def _leap_releases(hp: PoseArrays, wrist, strokes, size: HandSize):
+    """(rows, latest key-up time): a note still down as its hand moves on, its key out of
+    its finger's reach already at its own pose (a chord posing could not meet), is back
+    up (its finger off the key) once the wrist is HOLD_REACH (as far as a held finger can
     follow) along its way to the next chord."""
     rows, chord = hp.note_stroke, last_chord(hp, strokes)
     # as far as the wrist goes before the next onset (a legato arrival stops short)
     step = np.append(np.linalg.norm(wrist.arrive_location - hp.location[:-1], axis=1), 0.0)
-    leap = step[chord] > C.HOLD_REACH
+    # only keys out of reach from their own pose, where _reach_releases cannot judge
+    mine = np.arange(len(rows))
+    off = reach_gap(hand_model(size), hp, mine, hp.location[hp.note_chord], hp.rotation[hp.note_chord])
+    leap = (step[chord] > C.HOLD_REACH) & (off >= C.HELD_REACH_TOL)
     rows, chord = rows[leap], chord[leap]
     # time at which the minimum-jerk wrist path has covered HOLD_REACH of its step
     tau = np.linspace(0.0, 1.0, 201)
@@ -51,6 +55,20 @@ def _leap_releases(hp: PoseArrays, wrist, strokes):
     leave = wrist.leave[chord]
     # the key is back up (the finger off it) by then (release_by starts it rising sooner)
     return rows, leave + at * (hp.onset[chord + 1] - leave)
+
+
+def _leaps(hp: PoseArrays, strokes, rows):
+    """(len(rows),) bool: of these keystrokes (rows of the hand's notes) let go early, those
+    whose hand moves on by more than HOLD_REACH (farther than a held finger follows) and
+    could not hold them to their end (less UNHELD_ALLOWANCE) and still travel to the next
+    chord in time, as fast as it leaps (FAST_TRANSITION_TIME, FAST_LEAP_SPEED)."""
+    chord = last_chord(hp, strokes)
+    nxt = np.minimum(chord + 1, len(hp.onset) - 1)
+    dist = np.linalg.norm(hp.location[nxt] - hp.location[chord], axis=1)
+    need = np.minimum(strokes.hold_end[hp.note_stroke], hp.note_end - C.UNHELD_ALLOWANCE)
+    late = hp.onset[nxt] - need < C.FAST_TRANSITION_TIME + dist / C.FAST_LEAP_SPEED
+    leap = (nxt > chord) & (dist > C.HOLD_REACH) & late
+    return np.isin(rows, hp.note_stroke[leap])
 
 
 def _reach_releases(hp: PoseArrays, wrist, strokes, size: HandSize):
@@ -147,7 +165,7 @@ def build_motion(pose_plan: PosePlan, fps: float = 30.0) -> PerformanceMotion:
     why = np.zeros(len(strokes), np.int64)  # index into UNHELD_REASONS of the limit that set ``latest``
     for side, hp in plans.items():
         limits = (
-            _leap_releases(hp, wrists[side], strokes),
+            _leap_releases(hp, wrists[side], strokes, hand_size),
             legato_limits(hp, strokes),
             _reach_releases(hp, wrists[side], strokes, hand_size),
         )
@@ -156,6 +174,9 @@ def build_motion(pose_plan: PosePlan, fps: float = 30.0) -> PerformanceMotion:
         for k, (r, b) in enumerate(limits, start=1):
             sooner = b < hand_latest[r]
             hand_latest[r[sooner]], hand_why[r[sooner]] = b[sooner], k
+        # out of reach because the hand must leave for a chord it could not reach in time
+        reach = np.flatnonzero(hand_why == 3)
+        hand_why[reach[_leaps(hp, strokes, reach)]] = 1
         mine = hp.note_stroke[hand_latest[hp.note_stroke] > latest[hp.note_stroke]]
         latest[mine], why[mine] = hand_latest[mine], hand_why[mine]
     cut = np.flatnonzero(np.isfinite(latest))

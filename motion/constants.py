@@ -58,9 +58,17 @@ LIFT_FULL_DURATION = 0.8  # D reaches 1 when the transition lasts this long (lin
 # The hand leaves a chord early enough to move to the next at this average speed (m/s,
 # estimate) and to have MIN_TRANSITION_TIME before the fingers' approach.
 LEAP_SPEED = 1.0
-# A finger can keep holding its key while the wrist moves this far (legato); on a longer
-# move it lets go (and the key rises) once the wrist is this far on its way (estimate:
-# about two white keys).
+# ... but where that would take the hand off keys still down (a detached chord: its keys
+# up before the next onset), it waits for them to rise and moves late and fast: in
+# FAST_TRANSITION_TIME plus the way at FAST_LEAP_SPEED (m/s, mean over the minimum-jerk
+# move, peak 1.875 times that). Estimates: a pianist's jump is a horizontal move "greatly
+# accelerated" to leave time to find the keys (C. C. Chang, "Fundamentals of Piano
+# Practice", on jumps); tuned on our studies (docs/tuning-log.md).
+FAST_TRANSITION_TIME = 0.06
+FAST_LEAP_SPEED = 2.0
+# A held finger follows its hand's move on by about this far (estimate: about two white
+# keys): a key let go early on a longer move that the hand could not make after the
+# note's end is reported as the hand leaving (build._leaps), not as out of reach.
 HOLD_REACH = 0.05
 # ... and wherever the wrist, on its way, takes a held fingertip's place on its key more
 # than this out of the finger's workspace (posing's model, which keeps ANGLE_MARGIN

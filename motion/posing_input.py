@@ -30,6 +30,7 @@ class PoseArrays:
     note_finger: np.ndarray  # finger 1..5
     note_stroke: np.ndarray  # row in KeyStrokes
     note_pitch: np.ndarray
+    note_end: np.ndarray  # the note's end (s)
     note_xy: np.ndarray  # (m, 2) contact point on the key top
 
 
@@ -51,6 +52,7 @@ def hand_poses(side, poses, row_of, strokes: KeyStrokes) -> PoseArrays:
     chord_list: list[int] = []
     finger_list: list[int] = []
     xy_list: list = []
+    end_list: list[float] = []
     striking = np.zeros((n, 5), bool)
     for i, kp in enumerate(poses):
         for note, finger in zip(kp.notes, kp.fingers):
@@ -58,6 +60,7 @@ def hand_poses(side, poses, row_of, strokes: KeyStrokes) -> PoseArrays:
             chord_list.append(i)
             finger_list.append(finger)
             xy_list.append(kp.fingertips[finger - 1][:2])
+            end_list.append(note.end)
             striking[i, finger - 1] = True
     rows = np.array(row_list, np.int64)
     chord_of = np.array(chord_list, np.int64)
@@ -85,5 +88,6 @@ def hand_poses(side, poses, row_of, strokes: KeyStrokes) -> PoseArrays:
         note_finger=np.array(finger_list, np.int64),
         note_stroke=rows,
         note_pitch=pitch,
+        note_end=np.array(end_list, float),
         note_xy=_on_key(pitch, xy[:, 0], xy[:, 1]),
     )

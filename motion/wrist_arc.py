@@ -137,9 +137,16 @@ def wrist_path(
     step = location[1:] - location[:-1]
     away = np.asarray(idle_away, float)
     moves_aside = bool(away.any())
-    # Leave a chord once its keys are released, but early enough to reach the next one.
-    lead = approach[1:] + C.MIN_TRANSITION_TIME + np.linalg.norm(step, axis=1) / C.LEAP_SPEED
+    # Leave a chord once its keys are released, but early enough to reach the next one at
+    # ease; where that would take the hand off keys still down in a detached chord (up
+    # before the next onset), not before they rise, the move as late and fast as a
+    # pianist's leap, as far as the next onset allows (a legato chord leaves at ease: the
+    # wrist stops short of the next pose there instead, motion.legato).
+    dist = np.linalg.norm(step, axis=1)
+    lead = approach[1:] + C.MIN_TRANSITION_TIME + dist / C.LEAP_SPEED
     leave = np.maximum(last_onset[:-1], np.minimum(release[:-1], nxt - lead))
+    late = np.minimum(release[:-1], nxt - C.FAST_TRANSITION_TIME - dist / C.FAST_LEAP_SPEED)
+    leave = np.where(release[:-1] < nxt - C.LEGATO_OVERLAP, np.maximum(leave, late), leave)
     leave = np.minimum(leave, nxt - C.MIN_KEY_STEP)
     # An idle hand sets off from aside for its next chord, as late as it can.
     idle = np.flatnonzero(nxt - release[:-1] >= C.IDLE_TIME) if moves_aside else np.zeros(0, np.int64)

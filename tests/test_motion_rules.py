@@ -557,3 +557,24 @@ def test_a_waiting_thumb_is_curled_within_its_limits(side):
         assert angles[1]["x"] >= C.THUMB_RELAXED_FLEX - 0.5, (t[k], angles)  # MCP
         assert angles[2]["x"] >= C.THUMB_RELAXED_FLEX - 0.5, (t[k], angles)  # IP
         assert hg.within_limits(thumb, angles, tol_deg=0.01)
+
+
+def test_a_detached_chord_is_held_to_its_end_and_the_hand_leaps_late():
+    """Presto's left hand: A1 + A2 to 0.179 s, then A2 C3 E3 at 0.357 s, 15 cm away. At
+    ease (LEAP_SPEED, with the approach) the wrist would set off 18 ms after the onset and
+    take A1 out of the little finger's reach; it waits for the keys to rise and makes the
+    move in the time left, so both keys are held to their end. Three octaves up in the
+    same time is a leap no hand makes after the note's end: the keys rise early, marked
+    as the hand leaving."""
+    from piano_anim.motion import build as motion_build
+
+    chord = [(33, 0.0, 0.179, 80, "L"), (45, 0.0, 0.179, 80, "L")]
+    _, plan, motion = build(chord + [(p, 0.357, 0.536, 80, "L") for p in (45, 48, 52)])
+    assert not motion.unheld and not holds_off(motion, plan)
+    assert motion.keys[33].times[2] == pytest.approx(0.179) and motion.keys[45].times[2] == pytest.approx(0.179)
+    wrist = motion.hands["L"].wrist_location
+    moved = np.linalg.norm(wrist.values - wrist.values[0], axis=1)
+    leaves = wrist.times[np.argmax(moved > 0.005)]  # past the compensation's few mm
+    assert leaves >= 0.179 - 1e-6
+    _, plan, far = build(chord + [(p, 0.3, 0.5, 80, "L") for p in (69, 72, 76)])
+    assert far.unheld and all(u.reason == motion_build.UNHELD_REASONS[1] for u in far.unheld.values())
