@@ -9,7 +9,8 @@ the figure is the share of notes put back in their hand. The material:
   staff right hand; see its README);
 - ``hand_split_studies``: hard studies written with the hands a pianist uses.
 
-The split's weights were tuned on part of it; ``HELD_OUT`` is the rest, reported apart.
+The split's weights were tuned on part of it; the rest is held out (``held_out``: the Piano
+Booster files, ``HELD_OUT_SCORES``, the studies of ``HELD_OUT_SEEDS``), reported apart.
 Run: .venv/bin/python benchmarks/hand_split_accuracy.py [SHARED_DATA_DIR]
 """
 
@@ -31,7 +32,8 @@ SCORES = Path(__file__).resolve().parent / "data" / "hand_split"
 TUNING_SEED = 0
 HELD_OUT_SEEDS = (1, 2)
 # Left out of the tuning: the Piano Booster pieces, every other corpus score (in name order)
-# and the studies made with HELD_OUT_SEEDS.
+# and Weber's Concertino (added later, never tuned on), and the studies made with
+# HELD_OUT_SEEDS.
 HELD_OUT_SCORES = (
     "chopin_mazurka06-2",
     "joplin_maple_leaf_rag",
@@ -40,6 +42,7 @@ HELD_OUT_SCORES = (
     "schumann_clara_polonaise_op1n1",
     "schumann_clara_polonaise_op1n3",
     "schumann_robert_dichterliebe_no2",
+    "weber_concertino_clarinet",
 )
 
 

@@ -30,6 +30,7 @@ PIECES = {
     "schumann_clara/polonaise_op1n3": ("P1-Staff1", "P1-Staff2"),
     "schumann_clara/polonaise_op1n4": ("P1-Staff1", "P1-Staff2"),
     "schumann_robert/dichterliebe_no2": ("P2-Staff1", "P2-Staff2"),
+    "weber/concertino_clarinet": ("P2-Staff1", "P2-Staff2"),
 }
 
 

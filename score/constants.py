@@ -20,20 +20,25 @@ UNISON_CONTEXT = 0.5
 # held out; docs/tuning-log.md).
 COMFORT_SPAN = 5  # a hand covers a five-finger position without stretching
 STRETCH_COST = 1.0  # per semitone of stretch beyond it
-REACH = 4  # the fingers reach this far from where the hand is without moving it
-FOLLOW = 0.7  # a hand's new position: this much of its new notes' centre, the rest of where it was (tuned over 0.4 to 1; 1 before)
+REACH = 5  # the fingers reach this far from where the hand is without moving it (tuned over 3 to 5; 4 before)
+FOLLOW = (
+    0.6  # a hand's new position: this much of its new notes' centre, the rest of where it was (tuned over 0.4 to 1)
+)
 TRAVEL_COST = 0.5  # per semitone of travel beyond REACH (tuned over 0.35 to 1; 1 before)
 MAX_SPAN = 14  # one hand holds at most a ninth (an octave for small hands)
 MAX_NOTES_PER_HAND = 5
 SPAN_PENALTY = 40.0  # per semitone beyond MAX_SPAN: the other hand takes those notes
 COUNT_PENALTY = 200.0  # per note beyond five
 BUSY_COST = 4.0  # per key held times key struck: a hand holding keys is not free (tuned over 0 to 8)
-CROSS_PENALTY = 20.0  # per semitone a hand's new notes lie beyond the other hand's position
+CROSS_PENALTY = 10.0  # per semitone a hand's new notes lie beyond the other hand's position (tuned over 5 to 40)
 HOME = {"L": 48.0, "R": 72.0}  # home registers: C3, C5
-HOME_PULL = 0.02  # per note and semitone from home: a weak pull, a tie-breaker
+HOME_PULL = 0.05  # per note and semitone from home: a weak pull, a tie-breaker (tuned over 0 to 0.05)
 # per note played by the other hand than a score's hint (its staff) says: more than any
 # travel or stretch, less than a hand's reach (SPAN_PENALTY, COUNT_PENALTY) or a crossing
 HINT_COST = 15.0
+# per note passing from one hand to the other from an onset group both hands play to the
+# next (tuned over 0 to 30)
+TEXTURE_COST = 10.0
 BEAM = 2  # paths kept into each split of an onset group (1: plain Viterbi)
 
 # --- Guards against absurd files (smf) ----------------------------------------------------

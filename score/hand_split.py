@@ -13,6 +13,11 @@ the lowest k notes go to the left hand and the rest to the right. A choice costs
 - the free hand: each note a hand still holds makes each new note dearer for it (its
   fingers are busy; the other hand is free);
 - a penalty when a hand's new notes lie beyond the other hand's position (crossing);
+- the texture: where both hands played the group before, each note that passes from one
+  hand to the other (one hand striking more notes than then, the other fewer) costs; a
+  score's voices keep to their hands (two voices a hand each, a chord and its bass) while
+  the music moves, and this follows them through the middle register, where either hand
+  reaches as easily;
 - a weak pull of each hand towards its home register (left below, right above middle C);
 - where a score tells the hands (``hints``, e.g. its staves), a price for each note put
   in the other hand.
@@ -42,6 +47,7 @@ from .constants import (
     REACH,
     SPAN_PENALTY,
     STRETCH_COST,
+    TEXTURE_COST,
     TRAVEL_COST,
 )
 
@@ -120,16 +126,17 @@ def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) ->
     e = ends[order].tolist()
     t_of = starts[order].tolist()
 
-    # A state: (cost, left position, right position, left held, right held), held a tuple
-    # of (pitch, end). Only the current layer keeps states; the trace keeps (back, k).
+    # A state: (cost, left position, right position, left held, right held, notes the left
+    # and the right hand struck in the group before), held a tuple of (pitch, end). Only
+    # the current layer keeps states; the trace keeps (back, k).
     no_keys: tuple[tuple[int, float], ...] = ()
-    current = [(0.0, _NOWHERE, _NOWHERE, no_keys, no_keys)]
+    current = [(0.0, _NOWHERE, _NOWHERE, no_keys, no_keys, 0, 0)]
     trace: list[list[tuple[int, int]]] = []
     for a, b in zip(bounds[:-1], bounds[1:]):
         t = t_of[a]
         m = b - a
         contexts: list[list[tuple[tuple[tuple[int, float], ...], tuple[int, int, int]]]] = []
-        for _, _, _, held_l, held_r in current:
+        for *_, held_l, held_r, _, _ in current:
             still = []
             for held in (held_l, held_r):
                 kept = tuple(x for x in held if x[1] > t + 1e-9)
@@ -145,7 +152,7 @@ def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) ->
             centre_l = (pitch_sum[a + k] - pitch_sum[a]) / k if k else _NOWHERE
             centre_r = (pitch_sum[b] - pitch_sum[a + k]) / (m - k) if k < m else _NOWHERE
             options = []
-            for back, (cost, pos_l, pos_r, _, _) in enumerate(current):
+            for back, (cost, pos_l, pos_r, _, _, last_l, last_r) in enumerate(current):
                 (_, held_at_l), (_, held_at_r) = contexts[back]
                 cost += base
                 if k:
@@ -160,10 +167,13 @@ def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) ->
                     if left_at == left_at and p[a + k] < left_at:
                         c += CROSS_PENALTY * (left_at - p[a + k])
                     cost += c
+                more_l, more_r = k - last_l, m - k - last_r
+                if last_l and last_r and more_l * more_r < 0:  # notes pass from one hand to the other
+                    cost += TEXTURE_COST * min(abs(more_l), abs(more_r))
                 options.append((cost, back))
             options.sort(key=lambda o: o[0])  # stable: the first of equal costs
             for cost, back in options[:BEAM]:
-                _, pos_l, pos_r, _, _ = current[back]
+                _, pos_l, pos_r, *_ = current[back]
                 (kept_l, _), (kept_r, _) = contexts[back]
                 if k:
                     pos_l = centre_l if pos_l != pos_l else FOLLOW * centre_l + (1 - FOLLOW) * pos_l
@@ -171,7 +181,7 @@ def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) ->
                 if k < m:
                     pos_r = centre_r if pos_r != pos_r else FOLLOW * centre_r + (1 - FOLLOW) * pos_r
                     kept_r += tuple(zip(p[a + k : b], e[a + k : b]))
-                layer.append((cost, pos_l, pos_r, kept_l, kept_r))
+                layer.append((cost, pos_l, pos_r, kept_l, kept_r, k, m - k))
                 steps.append((back, k))
         trace.append(steps)
         current = layer

@@ -21,26 +21,27 @@ from piano_anim.score.hand_split import split_agreement, split_hands
 from piano_anim.score.model import Note
 
 SCORE_FLOORS = {
-    "beach_prayer_of_a_tired_child": 0.835,
-    "chopin_mazurka06-2": 0.91,
-    "cpebach_h186": 0.945,
-    "joplin_maple_leaf_rag": 0.965,
-    "liliuokalani_aloha_oe": 0.88,
-    "schoenberg_opus19_movement2": 0.50,
-    "schoenberg_opus19_movement6": 0.79,
+    "beach_prayer_of_a_tired_child": 0.97,
+    "chopin_mazurka06-2": 0.915,
+    "cpebach_h186": 0.965,
+    "joplin_maple_leaf_rag": 0.97,
+    "liliuokalani_aloha_oe": 0.875,
+    "schoenberg_opus19_movement2": 0.46,
+    "schoenberg_opus19_movement6": 0.83,
     "schubert_Lindenbaum": 0.97,
-    "schumann_clara_opus17_movement3": 0.87,
-    "schumann_clara_polonaise_op1n1": 0.915,
-    "schumann_clara_polonaise_op1n2": 0.96,
-    "schumann_clara_polonaise_op1n3": 0.855,
-    "schumann_clara_polonaise_op1n4": 0.93,
-    "schumann_robert_dichterliebe_no2": 0.77,
+    "schumann_clara_opus17_movement3": 0.875,
+    "schumann_clara_polonaise_op1n1": 0.905,
+    "schumann_clara_polonaise_op1n2": 0.97,
+    "schumann_clara_polonaise_op1n3": 0.875,
+    "schumann_clara_polonaise_op1n4": 0.94,
+    "schumann_robert_dichterliebe_no2": 0.795,
+    "weber_concertino_clarinet": 0.94,
 }
 SHARED_FLOORS = {
-    "bach_invention4": 0.98,
+    "bach_invention4": 0.99,
     "bach_prelude": 0.99,
     "mozart_sonfacile": 0.945,
-    "pachelbel_canon": 0.97,
+    "pachelbel_canon": 0.98,
     "test_chords": 1.0,
     "test_scales": 1.0,
 }
@@ -49,12 +50,12 @@ SHARED_FLOORS = {
 STUDY_FLOORS = {
     "alberti_over_middle_c": 0.99,
     "same_register": 0.89,
-    "hand_crossing": 0.64,
-    "left_hand_leaps": 0.955,
+    "hand_crossing": 0.665,
+    "left_hand_leaps": 0.99,
     "right_hand_below_middle_c": 1.0,
     "big_chords": 0.95,
     "alternating_hands": 0.77,
-    "repeated_chords_alternating": 0.975,
+    "repeated_chords_alternating": 0.99,
     "left_melody_under_chords": 0.96,
 }
 
@@ -99,7 +100,7 @@ def test_split_recovers_score_staves(scores):
     assert set(scores) == set(SCORE_FLOORS)
     for name, (_, ok, n) in scores.items():
         assert ok / n >= SCORE_FLOORS[name], (name, ok / n)
-    assert _share([(ok, n) for _, ok, n in scores.values()]) >= 0.915
+    assert _share([(ok, n) for _, ok, n in scores.values()]) >= 0.93
 
 
 def test_real_pieces_reach_the_target(shared, scores):
@@ -222,6 +223,22 @@ def test_a_hand_holding_keys_leaves_a_new_note_to_the_free_hand():
     starts = [0.0, 0.0, 0.0, 0.0, 0.5]
     ends = [2.0, 2.0, 2.0, 0.4, 1.0]
     assert split_hands(pitches, starts, ends).tolist() == ["L", "L", "L", "R", "R"]
+
+
+@pytest.mark.parametrize("hold", [0.3, 0.6])
+def test_two_voices_keep_to_their_hands_in_the_middle(hold):
+    """Beach's Prayer of a Tired Child: a line of thirds around E4, its lower note in the
+    left hand and its upper in the right, each hand then leaping out (A#3, A#4). Either
+    hand reaches both notes of a third; the voices stay in their hands all the same."""
+    thirds = [(63, 67), (62, 65), (60, 63), (62, 65), (63, 67), (65, 68), (63, 67), (60, 63)]
+    pitches, starts, ends = [], [], []
+    for i, (lo, hi) in enumerate(thirds):
+        t = 0.6 * i
+        pitches += [lo, hi, 58, 70]
+        starts += [t, t, t + 0.3, t + 0.3]
+        ends += [t + hold, t + hold, t + 0.6, t + 0.6]
+    hands = split_hands(pitches, starts, ends).tolist()
+    assert hands[2:] == ["L", "R"] * (len(pitches) // 2 - 1)
 
 
 def test_empty_and_single_notes():
