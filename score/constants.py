@@ -21,9 +21,7 @@ UNISON_CONTEXT = 0.5
 COMFORT_SPAN = 5  # a hand covers a five-finger position without stretching
 STRETCH_COST = 1.0  # per semitone of stretch beyond it
 REACH = 5  # the fingers reach this far from where the hand is without moving it (tuned over 3 to 5; 4 before)
-FOLLOW = (
-    0.6  # a hand's new position: this much of its new notes' centre, the rest of where it was (tuned over 0.4 to 1)
-)
+FOLLOW = 0.6  # a hand's new position: this share of its new notes' centre, the rest where it was (tuned 0.4 to 1)
 TRAVEL_COST = 0.5  # per semitone of travel beyond REACH (tuned over 0.35 to 1; 1 before)
 MAX_SPAN = 14  # one hand holds at most a ninth (an octave for small hands)
 MAX_NOTES_PER_HAND = 5
