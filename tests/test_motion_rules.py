@@ -574,10 +574,11 @@ def test_a_detached_chord_is_held_to_its_end_and_the_hand_leaps_late():
     chord = [(33, 0.0, 0.179, 80, "L"), (45, 0.0, 0.179, 80, "L")]
     _, plan, motion = build(chord + [(p, 0.357, 0.536, 80, "L") for p in (45, 48, 52)])
     assert not motion.unheld and not holds_off(motion, plan)
-    assert motion.keys[33].times[2] == pytest.approx(0.179) and motion.keys[45].times[2] == pytest.approx(0.179)
+    rise = 0.179 - C.RELEASE_TIME / 2  # half way up at the note's end
+    assert motion.keys[33].times[HOLD] == pytest.approx(rise) and motion.keys[45].times[HOLD] == pytest.approx(rise)
     wrist = motion.hands["L"].wrist_location
     moved = np.linalg.norm(wrist.values - wrist.values[0], axis=1)
     leaves = wrist.times[np.argmax(moved > 0.005)]  # past the compensation's few mm
-    assert leaves >= 0.179 - 1e-6
+    assert leaves >= rise - 1e-6
     _, plan, far = build(chord + [(p, 0.3, 0.5, 80, "L") for p in (69, 72, 76)])
     assert far.unheld and all(u.reason == motion_build.UNHELD_REASONS[1] for u in far.unheld.values())
