@@ -1,14 +1,15 @@
 """Regenerate the figures table of docs/evaluation.md (between its GENERATED markers).
 
     .venv/bin/python benchmarks/evaluation_page.py                       # everything (about 30 min on 2 cores)
-    .venv/bin/python benchmarks/evaluation_page.py --reports OUT.json    # reuse scripts/evaluate_performance.py --json
+    .venv/bin/python benchmarks/evaluation_page.py --reports OUT.json [SCORES.json]  # reuse evaluate_performance.py --json
     .venv/bin/python benchmarks/evaluation_page.py --print               # print the table, leave the page
 
 Figures: fingering against Beringer & Dunhill (closest published alternative), the automatic
 hand split against the files' hands, the wrist optimisation on the paper's 28-chord excerpt,
 and the performance measured in the evaluated Blender scene (scripts/evaluate_performance.py,
-the measures defined in piano_anim.blender.evaluate) over every shared MIDI file and over our
-studies (tests/data/studies), with a row for each study.
+the measures defined in piano_anim.blender.evaluate) over every shared MIDI file, over our
+studies (tests/data/studies), with a row for each study, and over the real scores of
+music21's corpus where a report has them (``evaluate_performance.py --scores``).
 """
 
 import argparse
@@ -70,9 +71,9 @@ def excerpt_row():
     )
 
 
-def played_reports(path):
-    if path:
-        return json.loads(Path(path).read_text())
+def played_reports(paths):
+    if paths:
+        return [r for path in paths for r in json.loads(Path(path).read_text())]
     from evaluate_performance import evaluate_file, report_json, shared_files, study_files
 
     return [report_json(evaluate_file(f)) for f in shared_files() + study_files()]
@@ -138,13 +139,16 @@ def played_rows(reports, label):
 
 
 def played_sets(reports):
-    """Rows for the shared files and for our studies (tests/data/studies)."""
+    """Rows for the shared files, our studies (tests/data/studies) and music21's scores."""
     from evaluate_performance import collection
 
-    studies = [r for r in reports if collection(r["path"]) == "studies"]
-    shared = [r for r in reports if collection(r["path"]) != "studies"]
+    kind = [collection(r["path"]) for r in reports]
+    own = ("studies", "music21 scores")
+    studies = [r for r, k in zip(reports, kind) if k == "studies"]
+    scores = [r for r, k in zip(reports, kind) if k == "music21 scores"]
+    shared = [r for r, k in zip(reports, kind) if k not in own]
     rows = []
-    for label, rs in (("shared files", shared), ("our studies", studies)):
+    for label, rs in (("shared files", shared), ("our studies", studies), ("music21's scores", scores)):
         if rs:
             rows += played_rows(rs, label)
     return rows
@@ -191,7 +195,7 @@ def table(rows):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--reports", help="scripts/evaluate_performance.py --all --json output to reuse")
+    ap.add_argument("--reports", nargs="*", help="scripts/evaluate_performance.py --json outputs to reuse")
     ap.add_argument("--print", action="store_true", help="print the table instead of writing the page")
     args = ap.parse_args(argv)
     reports = played_reports(args.reports)
