@@ -16,10 +16,19 @@ from .constants import HOLD_MARGIN_S, ROLL_DELAY, UNPLAYABLE
 from .free_fingers import place_free_fingers
 from .model import FingeredChord, FingeringPlan, HandPlan, Reassignment
 from .runs import chord_figure_costs, keep_fingers_in_runs, run_costs, runs
-from .solver import solve_dijkstra, solve_dp
-from .trellis import Trellis, build_trellis, one_hand_shape, playable, playable_each, transition_costs
-
-SOLVERS = {"dp": solve_dp, "dijkstra": solve_dijkstra}
+from .solver import solve_dijkstra, solve_dp_all
+from .trellis import (
+    MOVE_FINGER_OVER,
+    MOVE_JUMP,
+    MOVE_SUBSTITUTION,
+    MOVE_THUMB_UNDER,
+    MOVE_UNPLAYABLE,
+    Trellis,
+    build_trellis,
+    one_hand_shape,
+    playable,
+    playable_each,
+)
 
 
 def _other(hand):
@@ -115,64 +124,55 @@ def _notice(r: Reassignment) -> Notice:
     )
 
 
-def _flags(trellis: Trellis, path, spans) -> list[frozenset]:
+_FLAG_BITS = (
+    (model.THUMB_UNDER, MOVE_THUMB_UNDER),
+    (model.FINGER_OVER, MOVE_FINGER_OVER),
+    (model.JUMP, MOVE_JUMP),
+    (model.SUBSTITUTION, MOVE_SUBSTITUTION),
+)
+
+
+def _flags(trellis: Trellis, path) -> list[frozenset]:
+    """Per layer of ``path``, its flags: of the move into it (Trellis.moves), held keys
+    let go, a span beyond reach."""
     L = len(path)
-    state = {k: v[np.arange(L), path][:, None] for k, v in trellis.state.items()}
-    marks = {
-        model.RELEASED: np.array([layer.released for layer in trellis.layers]),
-        model.UNPLAYABLE_SPAN: trellis.node[np.arange(L), path] >= UNPLAYABLE,
-    }
-    if L > 1:
-        gap = np.diff([layer.onset for layer in trellis.layers])
-        prev = {k: v[:-1] for k, v in state.items()}
-        nxt = {k: v[1:] for k, v in state.items()}
-        parts = {k: v[:, 0, 0] for k, v in transition_costs(prev, nxt, gap, spans).items()}
-        into = np.zeros(L, bool)  # of the move into each layer
-        for name, flag in (
-            ("thumb_under", model.THUMB_UNDER),
-            ("finger_over", model.FINGER_OVER),
-            ("jump", model.JUMP),
-            ("substitution", model.SUBSTITUTION),
-        ):
-            marks[flag] = np.concatenate([[False], parts[name] > 0])
-        into[1:] = parts["reuse"] >= UNPLAYABLE
-        marks[model.UNPLAYABLE_SPAN] = marks[model.UNPLAYABLE_SPAN] | into
-    flags: list[frozenset] = [frozenset()] * L
-    names = list(marks)
-    table = np.stack([marks[n] for n in names], axis=1)
-    for i in np.flatnonzero(table.any(axis=1)):
-        flags[i] = frozenset(n for n, on in zip(names, table[i]) if on)
-    return flags
+    released = np.array([layer.released for layer in trellis.layers], bool)
+    unplayable = trellis.node[np.arange(L), path] >= UNPLAYABLE
+    into = np.zeros(L, np.uint8)
+    into[1:] = trellis.moves[trellis.move_of, path[:-1], path[1:]]
+    unplayable |= (into & MOVE_UNPLAYABLE) > 0
+    # One number per combination of flags, one frozenset per number.
+    code = (into & (MOVE_UNPLAYABLE - 1)) | (released.astype(np.uint8) << 5) | (unplayable.astype(np.uint8) << 6)
+    sets = {}
+    for c in np.unique(code).tolist():
+        names = [flag for flag, bit in _FLAG_BITS if c & bit]
+        names += [model.RELEASED] * bool(c & 32) + [model.UNPLAYABLE_SPAN] * bool(c & 64)
+        sets[c] = frozenset(names)
+    return [sets[c] for c in code.tolist()]
 
 
-def _solve(trellis: Trellis, solver: str):
-    """The trellis with the run costs, a first shortest path, the same-key preference it
-    implies for each run, and the final path."""
-    lines = runs(trellis)
-    trellis = chord_figure_costs(run_costs(trellis, lines), lines)
-    path, _ = SOLVERS[solver](trellis)
-    trellis = keep_fingers_in_runs(trellis, lines, path)
-    path, _ = SOLVERS[solver](trellis)
-    return trellis, path
+def _dijkstra_all(trellises):
+    return [solve_dijkstra(t) for t in trellises]
 
 
-def plan_hand(
-    chords: tuple[Chord, ...], hand: str, spans: FingerSpans, solver="dp", free: frozenset[int] = frozenset()
-) -> tuple[HandPlan, tuple[Notice, ...]]:
-    """One hand: the trellis restricted to the written fingers (but those of the notes
-    whose id is in ``free``), its shortest path (see _solve), then the idle fingers; and
-    a Notice per written finger dropped (written.constrain, written.unreachable)."""
-    if not chords:
-        return HandPlan(hand, ()), ()
-    base = build_trellis(chords, hand, spans)
-    dropped = set(free)
-    trellis, notices = written.constrain(base, dropped)
-    trellis, path = _solve(trellis, solver)
-    while late := written.unreachable(trellis, path):
-        notices += written.drop_layers(base, late, dropped)
-        trellis, told = written.constrain(base, dropped)
-        notices += told
-        trellis, path = _solve(trellis, solver)
+# Each solves several trellises (one per hand) at once: (path, total cost) per trellis.
+SOLVERS = {"dp": solve_dp_all, "dijkstra": _dijkstra_all}
+
+
+def _solve(trellises: list[Trellis], solver: str) -> list[tuple[Trellis, np.ndarray]]:
+    """Each trellis with the run costs, a first shortest path, the same-key preference it
+    implies for each run, and the final path (the hands solved together)."""
+    lines = [runs(t) for t in trellises]
+    trellises = [chord_figure_costs(run_costs(t, r), r) for t, r in zip(trellises, lines)]
+    paths = [p for p, _ in SOLVERS[solver](trellises)]
+    trellises = [keep_fingers_in_runs(t, r, p) for t, r, p in zip(trellises, lines, paths)]
+    paths = [p for p, _ in SOLVERS[solver](trellises)]
+    return list(zip(trellises, paths))
+
+
+def _hand_plan(trellis: Trellis, path: np.ndarray, spans: FingerSpans) -> HandPlan:
+    """The fingered chords of ``path``, with the idle fingers placed."""
+    hand = trellis.hand
     layers = np.arange(len(path))
     pos = trellis.state["pos"][layers, path]
     sign = 1.0 if hand == "R" else -1.0
@@ -182,7 +182,7 @@ def plan_hand(
     out = []
     chosen = trellis.fingers[layers, path].tolist()
     for layer, flags, fingers, x, c in zip(
-        trellis.layers, _flags(trellis, path, spans), chosen, tips_x.tolist(), cost.tolist()
+        trellis.layers, _flags(trellis, path), chosen, tips_x.tolist(), cost.tolist()
     ):
         if any(layer.held):
             finger = {id(n): f for n, f in zip(layer.notes, fingers)}
@@ -192,7 +192,36 @@ def plan_hand(
             played = tuple(fingers[: len(layer.notes)] if hand == "R" else fingers[len(layer.notes) - 1 :: -1])
             held = ()
         out.append(FingeredChord(layer.chord, played, tuple(x), c, flags, held))
-    return HandPlan(hand, tuple(out)), notices
+    return HandPlan(hand, tuple(out))
+
+
+def plan_hands(
+    chords: dict, spans: FingerSpans, solver="dp", free: frozenset[int] = frozenset()
+) -> tuple[dict[str, HandPlan], tuple[Notice, ...]]:
+    """Both hands (``chords`` per hand): each trellis restricted to the written fingers
+    (but those of the notes whose id is in ``free``), its shortest path (see _solve),
+    then the idle fingers; and a Notice per written finger dropped (written.constrain,
+    written.unreachable), the right hand's first."""
+    played = [h for h in HANDS if chords[h]]
+    bases = {h: build_trellis(chords[h], h, spans) for h in played}
+    dropped = {h: set(free) for h in played}
+    told: dict[str, tuple[Notice, ...]] = {}
+    constrained = []
+    for h in played:
+        trellis, told[h] = written.constrain(bases[h], dropped[h])
+        constrained.append(trellis)
+    solved = dict(zip(played, _solve(constrained, solver)))
+    plans, notices = {h: HandPlan(h, ()) for h in HANDS}, ()
+    for h in played:
+        base, (trellis, path) = bases[h], solved[h]
+        while late := written.unreachable(trellis, path):
+            told[h] += written.drop_layers(base, late, dropped[h])
+            trellis, more = written.constrain(base, dropped[h])
+            told[h] += more
+            [(trellis, path)] = _solve([trellis], solver)
+        plans[h] = _hand_plan(trellis, path, spans)
+        notices += told[h]
+    return plans, notices
 
 
 def plan_fingering(chords: dict, size="M", solver="dp", chord_tolerance: float = CHORD_TOLERANCE) -> FingeringPlan:
@@ -205,11 +234,8 @@ def plan_fingering(chords: dict, size="M", solver="dp", chord_tolerance: float =
     moved = [r.played for r in reassigned if r.action == "moved" and r.played is not None and r.played.finger]
     notices = [_notice(r) for r in reassigned]
     notices += [written.moved_notice(n) for n in moved]
-    hands = {}
-    for hand in HANDS:
-        hands[hand], told = plan_hand(chords[hand], hand, spans, solver, frozenset(map(id, moved)))
-        notices += told
-    return FingeringPlan(hands, size.span_cm, reassigned, tuple(notices))
+    hands, told = plan_hands(chords, spans, solver, frozenset(map(id, moved)))
+    return FingeringPlan(hands, size.span_cm, reassigned, tuple(notices) + told)
 
 
 def plan_performance(performance: Performance, size="M", solver="dp") -> FingeringPlan:

@@ -16,6 +16,7 @@ their fingering.
 
 from dataclasses import dataclass
 from itertools import combinations
+from typing import NamedTuple
 
 import numpy as np
 
@@ -57,8 +58,7 @@ MAX_CHOICES = 10  # C(5, 2) = C(5, 3): the widest layer
 COMBOS = {n: np.array(list(combinations(range(1, 6), n))) for n in range(1, 6)}
 
 
-@dataclass(frozen=True)
-class Layer:
+class Layer(NamedTuple):  # a tuple: one is made per chord, and a dataclass takes five times as long
     chord: Chord
     notes: tuple[Note, ...]  # the chord's notes and the held ones, sorted by hand units u
     held: tuple[bool, ...]  # per note: held from an earlier chord (not struck here)
@@ -79,7 +79,15 @@ class Trellis:
     node: np.ndarray  # (L, M) eq. 1 plus key-colour costs, inf where not valid
     edge: np.ndarray  # (L-1, M, M) eq. 2, inf where either end is not valid
     state: dict  # per-finger arrays of the nodes, see _finger_state
+    onsets: np.ndarray  # (L,) the layers' onsets
+    sizes: np.ndarray  # (L,) notes per layer
+    written: np.ndarray  # (L, 5) written finger of each note slot (Note.finger), 0 = none
+    moves: np.ndarray  # (T, M, M) MOVE_* bits of each distinct transition
+    move_of: np.ndarray  # (L-1,) the distinct transition of each
 
+
+# Bits of Trellis.moves, of transition_costs' components.
+MOVE_THUMB_UNDER, MOVE_FINGER_OVER, MOVE_JUMP, MOVE_SUBSTITUTION, MOVE_UNPLAYABLE = 1, 2, 4, 8, 16
 
 _UNITS = keyboard.key_centre_x(np.arange(128)) / keyboard.WHITE_KEY_WIDTH
 _BLACK = keyboard.is_black(np.arange(128))
@@ -143,15 +151,22 @@ def playable(notes, hand, spans: FingerSpans) -> bool:
 
 
 def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tuple[Layer, ...]:
+    starts = [n.start for c in chords for n in c.notes]
+    ends = [n.end for c in chords for n in c.notes]
+    first = np.cumsum([0] + [len(c.notes) for c in chords[:-1]])
+    onsets = np.minimum.reduceat(starts, first).tolist() if chords else []  # Chord.start, all at once
+    last = np.maximum.reduceat(ends, first).tolist() if chords else []
     layers = []
     sounding: list[Note] = []  # notes of earlier layers still held
+    carried = False  # the last layer holds notes of earlier ones
     fits: dict[tuple[int, ...], bool] = {}
-    for chord in chords:
-        onset = chord.start
-        if sounding:
+    for chord, onset, end in zip(chords, onsets, [-np.inf, *last[:-1]]):
+        limit = onset + HOLD_MARGIN_S
+        if carried or end > limit:  # else nothing of the last layer sounds on
             struck = {n.pitch for n in chord.notes}
-            limit = onset + HOLD_MARGIN_S
             sounding = [n for n in sounding if n.end > limit and n.pitch not in struck]
+        else:
+            sounding = []
         if chord.continues:
             held = _still_held(sounding, chord.notes, hand, spans)
         elif sounding:
@@ -161,7 +176,6 @@ def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tu
             held = sounding if fits[both] else []
         else:
             held = []
-        released = len(held) < len(sounding)
         if held:
             notes = tuple(in_hand_order(held + list(chord.notes), hand))
             held_ids = {id(n) for n in held}
@@ -169,8 +183,9 @@ def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tu
         else:  # the chord's notes are in pitch order already
             notes = chord.notes if hand == "R" else chord.notes[::-1]
             flags = (False,) * len(notes)
-        layers.append(Layer(chord=chord, notes=notes, held=flags, onset=onset, released=released))
+        layers.append(Layer(chord, notes, flags, onset, len(held) < len(sounding)))
         sounding = list(notes)
+        carried = bool(held)
     return tuple(layers)
 
 
@@ -481,13 +496,20 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         valid[idx, :m] = True
         fingers[idx, :m, :n] = COMBOS[n]
     state = _finger_state(sizes, layer_pitches, layer_held, valid.shape, hand)
-    continues = np.array([layer.continues for layer in layers])
+    continues = np.array([chord.continues for chord in chords], bool)
+    onsets = np.array([layer.onset for layer in layers], float)
+    written = np.zeros((L, 5), int)
+    for i, layer in enumerate(layers):
+        if any(n.finger for n in layer.notes):
+            written[i, : len(layer.notes)] = [n.finger for n in layer.notes]
     edge = np.full((max(L - 1, 0), MAX_CHOICES, MAX_CHOICES), np.inf)
+    moves = np.zeros((0, MAX_CHOICES, MAX_CHOICES), np.uint8)
+    inverse = np.zeros(max(L - 1, 0), int)
     if L > 1:
         # Transitions grouped by the number of choices on each side, so that single
         # notes (5 choices) do not pay for the padding of the widest layers.
-        gap = np.diff([layer.onset for layer in layers])
-        ease = breath_ease([layer.onset for layer in layers])
+        gap = np.diff(onsets)
+        ease = breath_ease(onsets)
         width = valid.sum(axis=1)
         # Music repeats itself: each distinct transition (the keys and held notes of both
         # layers, the time between them, the ease, a roll) is costed once.
@@ -495,6 +517,7 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         keys = np.column_stack([layer_pitches, np.where(filled, layer_held, -1)]).astype(float)
         signature = np.column_stack([keys[:-1], keys[1:], gap, ease, continues[1:]])
         first, inverse = _first_of_each(signature)
+        moves = np.zeros((len(first), MAX_CHOICES, MAX_CHOICES), np.uint8)
         for m in np.unique(width[:-1]):
             for k in np.unique(width[1:]):
                 idx = first[(width[first] == m) & (width[first + 1] == k)]
@@ -504,5 +527,17 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
                     parts = transition_costs(prev, nxt, gap[idx], spans)
                     edge[idx, :m, :k] = edge_total(parts, ease[idx][:, None, None])
                     edge[idx, :m, :k] += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
+                    moves[inverse[idx], :m, :k] = _move_bits(parts)
         edge = edge[first[inverse]]
-    return Trellis(hand, layers, fingers, valid, node, edge, state)
+    return Trellis(hand, layers, fingers, valid, node, edge, state, onsets, sizes, written, moves, inverse)
+
+
+def _move_bits(parts: dict) -> np.ndarray:
+    """transition_costs' components as MOVE_* bits (what the plan's flags tell)."""
+    return (
+        MOVE_THUMB_UNDER * parts["thumb_under"]
+        | MOVE_FINGER_OVER * parts["finger_over"]
+        | MOVE_JUMP * parts["jump"]
+        | MOVE_SUBSTITUTION * (parts["substitution"] > 0)
+        | MOVE_UNPLAYABLE * (parts["reuse"] >= UNPLAYABLE)
+    ).astype(np.uint8)
