@@ -36,6 +36,28 @@ class FingeredChord:
         return frozenset(self.fingers) | {f for _, f in self.held}
 
 
+_SET_FIELDS = tuple(getattr(FingeredChord, name).__set__ for name in FingeredChord.__dataclass_fields__)
+
+
+def fingered_chords(*columns) -> tuple[FingeredChord, ...]:
+    """FingeredChords from columns of their fields in order (chord, fingers, finger_x,
+    cost, flags, held), set slot by slot: the dataclass's frozen __init__ takes twice as
+    long, which tells for the 10,000 chords of a long piece."""
+    new = object.__new__
+    set_chord, set_fingers, set_x, set_cost, set_flags, set_held = _SET_FIELDS
+    out = []
+    for chord, fingers, x, cost, flags, held in zip(*columns, strict=True):
+        fc = new(FingeredChord)
+        set_chord(fc, chord)
+        set_fingers(fc, fingers)
+        set_x(fc, x)
+        set_cost(fc, cost)
+        set_flags(fc, flags)
+        set_held(fc, held)
+        out.append(fc)
+    return tuple(out)
+
+
 @dataclass(frozen=True, slots=True)
 class HandPlan:
     hand: str

@@ -14,10 +14,12 @@ from ..score.model import HANDS, Chord, Notice, Performance
 from . import model, written
 from .constants import HOLD_MARGIN_S, ROLL_DELAY, UNPLAYABLE
 from .free_fingers import place_free_fingers
-from .model import FingeredChord, FingeringPlan, HandPlan, Reassignment
+from .model import FingeringPlan, HandPlan, Reassignment, fingered_chords
 from .runs import chord_figure_costs, keep_fingers_in_runs, run_costs, runs
 from .solver import solve_dijkstra, solve_dp_all
 from .trellis import (
+    COMBOS,
+    MAX_CHOICES,
     MOVE_FINGER_OVER,
     MOVE_JUMP,
     MOVE_SUBSTITUTION,
@@ -170,6 +172,18 @@ def _solve(trellises: list[Trellis], solver: str) -> list[tuple[Trellis, np.ndar
     return list(zip(trellises, paths))
 
 
+# Per hand, the fingers of a chord's notes in pitch order for node c of a layer of n notes
+# (no held ones), keyed n * MAX_CHOICES + c.
+_PLAYED = {
+    hand: {
+        n * MAX_CHOICES + c: tuple(combo if hand == "R" else combo[::-1])
+        for n in range(1, 6)
+        for c, combo in enumerate(COMBOS[n].tolist())
+    }
+    for hand in HANDS
+}
+
+
 def _hand_plan(trellis: Trellis, path: np.ndarray, spans: FingerSpans) -> HandPlan:
     """The fingered chords of ``path``, with the idle fingers placed."""
     hand = trellis.hand
@@ -179,20 +193,27 @@ def _hand_plan(trellis: Trellis, path: np.ndarray, spans: FingerSpans) -> HandPl
     tips_x = sign * place_free_fingers(pos, spans) * keyboard.WHITE_KEY_WIDTH
     incoming = np.concatenate([[0.0], trellis.edge[layers[:-1], path[:-1], path[1:]]])
     cost = trellis.node[layers, path] + incoming
-    out = []
-    chosen = trellis.fingers[layers, path].tolist()
-    for layer, flags, fingers, x, c in zip(
-        trellis.layers, _flags(trellis, path), chosen, tips_x.tolist(), cost.tolist()
+    played, held = [], []
+    by_node = _PLAYED[hand]
+    for layer, key, fingers in zip(
+        trellis.layers, (trellis.sizes * MAX_CHOICES + path).tolist(), trellis.fingers[layers, path].tolist()
     ):
         if any(layer.held):
             finger = {id(n): f for n, f in zip(layer.notes, fingers)}
-            played = tuple(finger[id(n)] for n in layer.chord.notes)
-            held = tuple((n, finger[id(n)]) for n, h in zip(layer.notes, layer.held) if h)
+            played.append(tuple(finger[id(n)] for n in layer.chord.notes))
+            held.append(tuple((n, finger[id(n)]) for n, h in zip(layer.notes, layer.held) if h))
         else:  # the layer is the chord, in hand order
-            played = tuple(fingers[: len(layer.notes)] if hand == "R" else fingers[len(layer.notes) - 1 :: -1])
-            held = ()
-        out.append(FingeredChord(layer.chord, played, tuple(x), c, flags, held))
-    return HandPlan(hand, tuple(out))
+            played.append(by_node[key])
+            held.append(())
+    chords = fingered_chords(
+        [layer.chord for layer in trellis.layers],
+        played,
+        list(map(tuple, tips_x.tolist())),
+        cost.tolist(),
+        _flags(trellis, path),
+        held,
+    )
+    return HandPlan(hand, chords)
 
 
 def plan_hands(

@@ -35,9 +35,8 @@ def _black(pitch) -> bool:
 def runs(trellis: Trellis) -> list[np.ndarray]:
     """Layer indices of the runs: single notes in an even flow, ending at a chord or
     where the next onset comes much later than the last ones did (a held note, a rest)."""
-    onsets = np.array([layer.onset for layer in trellis.layers])
-    single = np.array([len(layer.notes) == 1 for layer in trellis.layers])
-    ioi = np.diff(onsets)
+    single = trellis.sizes == 1
+    ioi = np.diff(trellis.onsets)
     ends = ~single | np.append(~single[1:], True)  # a run ends after this layer
     ends[1:-1] |= ioi[1:] > RUN_BREAK_RATIO * ioi[:-1]
     out, start = [], 0
@@ -51,46 +50,45 @@ def _pitches(trellis: Trellis, run: np.ndarray) -> np.ndarray:
     return trellis.state["pitch"][run, 0, 0]  # a single note's, under the thumb in node 0
 
 
-def _outer(pitches: np.ndarray) -> np.ndarray:
-    """Per note of a run: is it one of its ends or a turning point?"""
+def _one_after_another(trellis: Trellis, lines: list[np.ndarray]):
+    """The layers of the runs ``lines`` one after another: (layers, the run of each, where
+    each run begins among them, the runs' lengths, the pitches, and whether each note is
+    one of its run's ends or a turning point)."""
+    at = np.concatenate(lines)
+    count = np.array([len(r) for r in lines])
+    begin = np.concatenate([[0], np.cumsum(count)[:-1]])
+    pitches = _pitches(trellis, at)
     steps = np.diff(pitches)
-    outer = np.ones(len(pitches), bool)
+    outer = np.zeros(len(at), bool)
     outer[1:-1] = steps[:-1] * steps[1:] < 0
-    return outer
+    outer[begin] = outer[begin + count - 1] = True
+    return at, np.repeat(np.arange(len(lines)), count), begin, count, pitches, outer
 
 
-def _stepwise(pitches: np.ndarray) -> bool:
-    steps = np.sort(np.abs(np.diff(pitches)))
-    half = len(steps) // 2
-    median = steps[half] if len(steps) % 2 else (steps[half - 1] + steps[half]) / 2  # np.median is slow on short runs
-    return bool(median <= 2)
+_MAJOR_MASKS = [sum(1 << pc for pc in key) for key in _MAJOR_KEYS]
 
 
-def _key(pitches: np.ndarray, stepwise: bool) -> int | None:
-    """The major key of a scale passage (``stepwise``, see _stepwise): steps, all within
-    one major key (it is fingered as that scale), or None."""
-    if stepwise:
-        pcs = set((pitches % OCTAVE).tolist())
-        keys = [t for t in range(OCTAVE) if pcs <= _MAJOR_KEYS[t]]
-        if len(keys) == 1:
-            return keys[0]
-    return None
+@cache
+def _key(pcs: int) -> int | None:
+    """The one major key whose pitch classes hold all of ``pcs`` (a mask, bit per pitch
+    class), or None: a scale passage's key (it is fingered as that scale)."""
+    keys = [t for t in range(OCTAVE) if pcs & ~_MAJOR_MASKS[t] == 0]
+    return keys[0] if len(keys) == 1 else None
 
 
-def _anchor(pitches: np.ndarray, hand: str, key: int | None) -> int | None:
-    """Pitch class the thumb returns to in a run: the tonic of a scale passage, else the
-    key the run starts from (an arpeggio is fingered from the chord note it starts on);
-    if that is a black key, the first white key of the figure after it in the hand's
-    direction (A-flat major: C; the inversion of E7 from G-sharp up: B). None if the
-    figure has no white key. ``key``: the run's _key."""
-    start = int(pitches[0] % OCTAVE) if key is None else key
+@cache
+def _anchor(start: int, pcs: int, hand: str) -> int | None:
+    """Pitch class the thumb returns to in a run: ``start``, the tonic of a scale
+    passage, else the pitch class the run starts from (an arpeggio is fingered from the
+    chord note it starts on); if that is a black key, the first white key of the figure
+    (``pcs``, a mask) after it in the hand's direction (A-flat major: C; the inversion of
+    E7 from G-sharp up: B). None if the figure has no white key."""
     if not _black(start):
         return start
-    pcs = set(pitches % OCTAVE)
     step = 1 if hand == "R" else -1
     for k in range(1, OCTAVE):
         pc = (start + step * k) % OCTAVE
-        if pc in pcs and not _black(pc):
+        if pcs >> pc & 1 and not _black(pc):
             return pc
     return None
 
@@ -183,36 +181,59 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
       octave; the little finger may take it where the run starts, ends or turns;
     - in a scale passage the ring finger, the weakest, plays once an octave
       (Parncutt et al. 1997, rule 5, applied to runs of steps).
+
+    A scale passage is one whose median step is at most a tone. The runs' figures are
+    found for all runs at once; only scale passages in a key go one by one.
     """
     node = trellis.node.copy()
     fingers = trellis.fingers[:, :5, 0]  # single notes: the finger of each choice
-    for run in lines:
-        if len(run) < 3:
-            continue
-        pitches = _pitches(trellis, run)
-        outer = _outer(pitches)
-        if np.abs(np.diff(pitches[outer])).max() <= OCTAVE:
-            continue
-        stepwise = _stepwise(pitches)
-        if stepwise:
-            node[run, :5] += WEAK_FINGER * (fingers[run] == 4)
-        key = _key(pitches, stepwise)
+    lines = [r for r in lines if len(r) >= 3]
+    if not lines:
+        return trellis
+    at, run, begin, count, pitches, outer = _one_after_another(trellis, lines)
+    steps = np.diff(pitches)
+    # The travel one way: the largest step between ends and turns.
+    turns = np.flatnonzero(outer)
+    travel = np.zeros(len(lines), int)
+    same_run = run[turns[1:]] == run[turns[:-1]]
+    np.maximum.at(travel, run[turns[1:]][same_run], np.abs(np.diff(pitches[turns]))[same_run])
+    # The median step (the steps of each run sorted, as np.median on each).
+    within = np.flatnonzero(run[1:] == run[:-1])  # steps inside a run, in run order
+    size = np.abs(steps[within])[np.lexsort((np.abs(steps[within]), run[within]))]
+    first_step = begin - np.arange(len(lines))  # each run's first step in ``size``
+    half = (count - 1) // 2
+    odd = (count - 1) % 2 == 1
+    middle = size[first_step + half]
+    below = size[first_step + np.maximum(half - 1, 0)]
+    stepwise = np.where(odd, middle, (below + middle) / 2) <= 2
+    pcs = np.bitwise_or.reduceat(1 << (pitches % OCTAVE), begin)
+    far = travel > OCTAVE
+    weak = (far & stepwise)[run]
+    node[at[weak], :5] += WEAK_FINGER * (fingers[at[weak]] == 4)
+    written = trellis.written[at, 0]
+    anchors = np.full(len(lines), -1)
+    for r in np.flatnonzero(far).tolist():
+        key = _key(int(pcs[r])) if stepwise[r] else None
         groups = None if key is None else scale_groups(key, trellis.hand)
-        # A finger written against the textbook pattern sets the run's own pattern.
-        written = np.array([trellis.layers[i].notes[0].finger for i in run])
         if groups is not None:
-            want = _scale_fingers(groups, pitches, outer, trellis.hand)
-            if not ((written > 0) & (want > 0) & (written != want)).any():
-                node[run, :5] += SCALE_GROUP * ((want[:, None] > 0) & (fingers[run] != want[:, None]))
+            i, j = begin[r], begin[r] + count[r]
+            want = _scale_fingers(groups, pitches[i:j], outer[i:j], trellis.hand)
+            if not ((written[i:j] > 0) & (want > 0) & (written[i:j] != want)).any():
+                node[lines[r], :5] += SCALE_GROUP * ((want[:, None] > 0) & (fingers[lines[r]] != want[:, None]))
             continue
-        anchor = _anchor(pitches, trellis.hand, key)
-        if anchor is None:  # all black keys: the black-key rules place the thumb
-            continue
-        same = pitches % OCTAVE == anchor
-        at, f = run[same], fingers[run[same]]
-        off = (f != 1) & ~(outer[same][:, None] & (f == 5))
-        if not (off[np.arange(len(at)), np.maximum(written[same] - 1, 0)] & (written[same] > 0)).any():
-            node[at, :5] += ANCHOR * off
+        start = int(pitches[begin[r]] % OCTAVE) if key is None else key
+        anchor = _anchor(start, int(pcs[r]), trellis.hand)
+        if anchor is not None:  # all black keys: the black-key rules place the thumb
+            anchors[r] = anchor
+    # In the other runs, the thumb on the anchor key (or the little finger at a turn or
+    # an end), unless a written finger there says otherwise.
+    same = pitches % OCTAVE == anchors[run]
+    f = fingers[at[same]]
+    off = (f != 1) & ~(outer[same][:, None] & (f == 5))
+    w = written[same]
+    against = off[np.arange(len(w)), np.maximum(w - 1, 0)] & (w > 0)
+    kept = ~np.bincount(run[same][against], minlength=len(lines)).astype(bool)[run[same]]
+    node[at[same][kept], :5] += ANCHOR * off[kept]
     return replace(trellis, node=node)
 
 
@@ -226,10 +247,9 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     if not lines:
         return trellis
     first = trellis.fingers[np.arange(len(path)), path, 0]
-    at = np.concatenate(lines)
-    run = np.repeat(np.arange(len(lines)), [len(r) for r in lines])
-    pcs = _pitches(trellis, at) % OCTAVE
-    inner = np.concatenate([~_outer(_pitches(trellis, r)) for r in lines])
+    at, run, _, _, pitches, outer = _one_after_another(trellis, lines)
+    pcs = pitches % OCTAVE
+    inner = ~outer
     counts = np.zeros((len(lines), OCTAVE, 6), int)
     np.add.at(counts, (run[inner], pcs[inner], first[at][inner]), len(at))  # the inner notes outweigh
     np.add.at(counts, (run, pcs, first[at]), 1)
@@ -243,25 +263,25 @@ def chord_figure_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
     notes going one way, at most five within an octave, as in a broken chord, are taken
     by one hand shape (B major, right hand, D-sharp F-sharp B D-sharp: 1 2 4 5 with the
     thumb on the black key, not 2 3 1 4)."""
-    moves, weights, figures = [], [], []
-    for run in lines:
-        pitches = _pitches(trellis, run)
-        steps = np.diff(pitches)
-        if len(steps) < 2:
-            continue
-        turns = np.flatnonzero(steps[:-1] * steps[1:] < 0) + 1  # the last note of each way
-        for start, end in zip([0, *turns.tolist()], [*turns.tolist(), len(run) - 1]):
-            if end - start + 1 < 3 or end - start + 1 > 5 or abs(pitches[end] - pitches[start]) > OCTAVE:
-                continue
-            moves.append(run[start:end])  # transitions out of these layers
-            # A triad's shape is the five-finger position's; over an octave (C E G C) the
-            # stretches of the fingers by the little finger decide as much (RING_BY_LITTLE).
-            weight = CHORD_SHAPE if end - start == 2 else CHORD_SHAPE * OCTAVE_FIGURE_SHAPE
-            weights.append(np.full(end - start, weight))
-            figures.append(run[start : end + 1])
-    if not moves:
+    lines = [r for r in lines if len(r) >= 3]
+    if not lines:
         return trellis
-    at, weight = np.concatenate(moves), np.concatenate(weights)
+    layers, run, _, _, pitches, outer = _one_after_another(trellis, lines)
+    # Each way of a run: from an end or a turn to the next.
+    turns = np.flatnonzero(outer)
+    start, end = turns[:-1], turns[1:]
+    figure = (run[start] == run[end]) & (end - start >= 2) & (end - start <= 4)
+    figure &= np.abs(pitches[end] - pitches[start]) <= OCTAVE
+    start, end = start[figure], end[figure]
+    if not len(start):
+        return trellis
+    steps = end - start
+    # the transitions out of each figure's notes but its last
+    out_of = np.repeat(start, steps) + np.arange(steps.sum()) - np.repeat(np.cumsum(steps) - steps, steps)
+    at = layers[out_of]
+    # A triad's shape is the five-finger position's; over an octave (C E G C) the
+    # stretches of the fingers by the little finger decide as much (RING_BY_LITTLE).
+    weight = np.repeat(np.where(steps == 2, CHORD_SHAPE, CHORD_SHAPE * OCTAVE_FIGURE_SHAPE), steps)
     before, after = _pitches(trellis, at), _pitches(trellis, at + 1)
     towards_little = np.sign(hand_units(after, trellis.hand) - hand_units(before, trellis.hand))
     finger = np.arange(1, 6)
@@ -274,7 +294,7 @@ def chord_figure_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
     edge[at, :5, :5] += CHORD_FIGURE_PASSAGE * crossed + weight[:, None, None] * np.where(crossed, 0.0, shape)
     # ... with the thumb or the little finger on a black key as freely as in a chord of
     # three notes (trellis.node_costs)
-    notes = np.unique(np.concatenate(figures))
+    notes = np.unique(np.concatenate([at, layers[end]]))
     black = notes[_BLACK[_pitches(trellis, notes)]]
     node = trellis.node.copy()
     node[black, 0] -= THUMB_ON_BLACK

@@ -259,7 +259,8 @@ def _finger_state(sizes, pitches, held_notes, shape, hand):
     # The hand's place: where the relaxed hand would put the thumb, from the fingers down.
     playing = ~np.isnan(pos)
     with np.errstate(invalid="ignore"):  # padding nodes have no playing finger
-        anchor = np.nansum(pos - RELAXED_FINGER_OFFSET, axis=2) / playing.sum(axis=2)
+        # (np.nansum's sum, without its copies)
+        anchor = np.where(playing, pos - RELAXED_FINGER_OFFSET, 0.0).sum(axis=2) / playing.sum(axis=2)
     tips = np.where(np.isnan(pos), anchor[..., None] + RELAXED_FINGER_OFFSET, pos)
     black = _BLACK[pitch] & (pitch >= 0)
     return {"pos": pos, "pitch": pitch, "held": held, "tips": tips, "black": black}

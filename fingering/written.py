@@ -47,7 +47,8 @@ def constrain(trellis: Trellis, dropped: set[int]) -> tuple[Trellis, tuple[Notic
     playable node, the most of them that can are kept (ties: the cheapest node)."""
     node = trellis.node.copy()
     notices: list[Notice] = []
-    for i, layer in enumerate(trellis.layers):
+    for i in np.flatnonzero(trellis.written.any(axis=1)).tolist():
+        layer = trellis.layers[i]
         slots = [j for j, n in enumerate(layer.notes) if n.finger and id(n) not in dropped]
         if not slots:
             continue
@@ -79,7 +80,7 @@ def unreachable(trellis: Trellis, path) -> list[int]:
     written fingers to drop, the later layer's first."""
     layers = np.arange(len(path) - 1)
     bad = trellis.edge[layers, path[:-1], path[1:]] >= UNPLAYABLE
-    written = np.array([any(n.finger for n in layer.notes) for layer in trellis.layers])
+    written = trellis.written.any(axis=1)
     out = []
     for i in np.flatnonzero(bad):
         for j in (i + 1, i):
