@@ -236,7 +236,10 @@ def plan_hands(
     for h in played:
         base, (trellis, path) = bases[h], solved[h]
         while late := written.unreachable(trellis, path):
-            told[h] += written.drop_layers(base, late, dropped[h])
+            freed = written.drop_layers(base, late, dropped[h])
+            if not freed:  # their written fingers are dropped already: the path stays as it is
+                break
+            told[h] += freed
             trellis, more = written.constrain(base, dropped[h])
             told[h] += more
             [(trellis, path)] = _solve([trellis], solver)

@@ -222,16 +222,19 @@ def _still_held(sounding, notes, hand, spans: FingerSpans) -> list[Note]:
     return held
 
 
-def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per layer: its number of notes (L,), their pitches (L, 5) and held flags (L, 5),
-    in the layer's note order, padded with -1 and False."""
+def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per layer: its number of notes (L,), their pitches (L, 5), held flags (L, 5) and
+    written fingers (L, 5), in the layer's note order, padded with -1, False and 0."""
     sizes = np.array([len(layer.notes) for layer in layers], int)
     filled = np.arange(5) < sizes[:, None]
+    notes = [note for layer in layers for note in layer.notes]
     pitch = np.full((len(layers), 5), -1)
-    pitch[filled] = [note.pitch for layer in layers for note in layer.notes]
+    pitch[filled] = [note.pitch for note in notes]
     held = np.zeros((len(layers), 5), bool)
     held[filled] = [h for layer in layers for h in layer.held]
-    return sizes, pitch, held
+    written = np.zeros((len(layers), 5), int)
+    written[filled] = [note.finger for note in notes]
+    return sizes, pitch, held, written
 
 
 def _finger_state(sizes, pitches, held_notes, shape, hand):
@@ -486,7 +489,7 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
     fingers = np.zeros((L, MAX_CHOICES, 5), int)
     valid = np.zeros((L, MAX_CHOICES), bool)
     node = np.full((L, MAX_CHOICES), np.inf)
-    sizes, layer_pitches, layer_held = _layer_notes(layers)
+    sizes, layer_pitches, layer_held, written = _layer_notes(layers)
     for n in range(1, 6):
         idx = np.flatnonzero(sizes == n)
         if not len(idx):
@@ -496,13 +499,16 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         node[idx, :m] = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans, pitches)
         valid[idx, :m] = True
         fingers[idx, :m, :n] = COMBOS[n]
-    state = _finger_state(sizes, layer_pitches, layer_held, valid.shape, hand)
+    # Music repeats itself: each distinct layer (its keys and held notes) and each
+    # distinct transition between two (the keys and held notes of both, the time between
+    # them, the ease, a roll) is costed once.
+    filled = np.arange(5) < sizes[:, None]
+    keys = np.column_stack([layer_pitches, np.where(filled, layer_held, -1)]).astype(float)
+    one, kind = _first_of_each(keys)
+    state = _finger_state(sizes[one], layer_pitches[one], layer_held[one], (len(one), MAX_CHOICES), hand)
+    state = {key: v[kind] for key, v in state.items()}
     continues = np.array([chord.continues for chord in chords], bool)
     onsets = np.array([layer.onset for layer in layers], float)
-    written = np.zeros((L, 5), int)
-    for i, layer in enumerate(layers):
-        if any(n.finger for n in layer.notes):
-            written[i, : len(layer.notes)] = [n.finger for n in layer.notes]
     edge = np.full((max(L - 1, 0), MAX_CHOICES, MAX_CHOICES), np.inf)
     moves = np.zeros((0, MAX_CHOICES, MAX_CHOICES), np.uint8)
     inverse = np.zeros(max(L - 1, 0), int)
@@ -512,10 +518,6 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         gap = np.diff(onsets)
         ease = breath_ease(onsets)
         width = valid.sum(axis=1)
-        # Music repeats itself: each distinct transition (the keys and held notes of both
-        # layers, the time between them, the ease, a roll) is costed once.
-        filled = np.arange(5) < sizes[:, None]
-        keys = np.column_stack([layer_pitches, np.where(filled, layer_held, -1)]).astype(float)
         signature = np.column_stack([keys[:-1], keys[1:], gap, ease, continues[1:]])
         first, inverse = _first_of_each(signature)
         moves = np.zeros((len(first), MAX_CHOICES, MAX_CHOICES), np.uint8)

@@ -2,7 +2,10 @@
 (fingering.written): honoured where playable, the passage fingered around them, the
 impossible ones dropped with a notice."""
 
+import signal
 from dataclasses import replace
+
+import pytest
 
 from piano_anim.fingering.evaluate import chords_of, playability
 from piano_anim.fingering.planner import plan_fingering
@@ -104,3 +107,22 @@ def test_every_note_written_is_played_as_written():
     plan = plan_fingering(chords_of(notes))
     assert fingers_of(plan) == [1, 2, 3, 1, 2, 3, 4, 5]
     assert plan.notices == ()
+
+
+def test_a_move_too_fast_whose_written_fingers_are_dropped_is_planned_and_told():
+    # Five-note chords 50 ms apart on other keys: every finger moves faster than it can,
+    # whatever the fingers. Two notes of the second are written with finger 3: one is
+    # dropped as a chord's conflict, the other as the hand cannot get there in time; the
+    # move stays unplayable (the planner once looped here for ever).
+    signal.signal(signal.SIGALRM, lambda *_: pytest.fail("the planner did not finish"))
+    signal.alarm(60)
+    try:
+        first = [note(p, 0.0, 0.04) for p in (60, 62, 64, 65, 67)]
+        second = [note(p, 0.05, 0.5, finger=3 if p in (70, 72) else 0) for p in (69, 70, 72, 74, 76)]
+        plan = plan_fingering(chords_of(first + second))
+    finally:
+        signal.alarm(0)
+    assert [fc.fingers for fc in plan.hands["R"].chords] == [(1, 2, 3, 4, 5)] * 2
+    assert [n.kind for n in plan.notices] == [KIND, KIND]
+    assert "cannot get there in time" in plan.notices[1].message
+    assert "unplayable_span" in plan.hands["R"].chords[1].flags
