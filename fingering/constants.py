@@ -39,7 +39,7 @@ LIFT_AND_MOVE_S = 0.3
 # Faster than that the same finger on two keys is a fault in a legato line (a teacher takes
 # a neighbouring finger or passes the thumb): C_f is multiplied by
 # 1 + REUSE_HASTE * (1 - gap / LIFT_AND_MOVE_S), save for a slide off a black key and a
-# leap (trellis.reuse_exempt). Tuned on the shared MIDI files.
+# leap (trellis._hurry_exempt). Tuned on the shared MIDI files.
 REUSE_HASTE = 6.0
 # A step between two fingers beyond their practical span by key centres but within it in
 # semitones (Parncutt et al. 1997 give spans in semitones: E-G-sharp from 3 to 4 in a

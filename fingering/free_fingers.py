@@ -76,6 +76,7 @@ def place_free_fingers(pos: np.ndarray, spans: FingerSpans) -> np.ndarray:
             x = np.where(lo <= hi, np.clip(target, lo, hi), (lo + hi) / 2)
             # The nudge of Figure 4, the other way if that spot is taken.
             nudged = x + NUDGE[j]
-            taken = (np.abs(nudged[:, None] - tips) < OCCUPIED).any(axis=1)
+            near = np.abs(nudged[:, None] - tips) < OCCUPIED
+            taken = near[:, 0] | near[:, 1] | near[:, 2] | near[:, 3] | near[:, 4]  # .any(axis=1), faster
         tips[:, j] = np.where(idle, np.where(taken, x - NUDGE[j], nudged), tips[:, j])
     return in_finger_order(tips, ~playing, OCCUPIED)

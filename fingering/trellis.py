@@ -269,6 +269,23 @@ def _finger_state(sizes, pitches, held_notes, shape, hand):
     return {"pos": pos, "pitch": pitch, "held": held, "tips": tips, "black": black}
 
 
+def _count(flags: np.ndarray) -> np.ndarray:
+    """flags.sum(axis=-1) over the five fingers: numpy reduces so short an axis ten times
+    slower than it adds five slices."""
+    return flags[..., 0].astype(int) + flags[..., 1] + flags[..., 2] + flags[..., 3] + flags[..., 4]
+
+
+def _total(x: np.ndarray) -> np.ndarray:
+    """x.sum(axis=-1) over the five fingers, as _count, added in the same order (from the
+    thumb on, as numpy adds so short an axis)."""
+    return (((x[..., 0] + x[..., 1]) + x[..., 2]) + x[..., 3]) + x[..., 4]
+
+
+def _any(flags: np.ndarray) -> np.ndarray:
+    """flags.any(axis=-1) over the five fingers, as _count."""
+    return flags[..., 0] | flags[..., 1] | flags[..., 2] | flags[..., 3] | flags[..., 4]
+
+
 def _thumb_black_by_white_step(thumb_black, thumb_pitch, other_pitch, other_black):
     """Where the thumb is on a black key a step (at most a tone) from a white key the
     other chord plays: the line makes the hand reach in for nothing. In a broken chord
@@ -276,14 +293,14 @@ def _thumb_black_by_white_step(thumb_black, thumb_pitch, other_pitch, other_blac
     (T, m, k) for the thumb and (T, m, k, 5) for the other chord."""
     white = (other_pitch >= 0) & ~other_black
     step = np.abs(other_pitch - thumb_pitch[..., None]) <= 2
-    return (thumb_black & (white & step).any(axis=3)).astype(float)
+    return (thumb_black & _any(white & step)).astype(float)
 
 
-def _crossing_cost(prev, nxt, a, b, interval):
-    """C_c of finger a (prev) and finger b (next), one of them the thumb, passing;
-    ``interval``: semitones between their keys."""
+def _crossing_cost(p_black, n_black, a, b, interval):
+    """C_c of finger a (prev, on a black key where ``p_black``) and finger b (next, on
+    one where ``n_black``), one of them the thumb, passing; ``interval``: semitones
+    between their keys."""
     finger = a if b == 0 else b  # 0-based: 1 index, 2 middle, 3 ring
-    p_black, n_black = prev["black"][:, :, None, a], nxt["black"][:, None, :, b]
     # The thumb passes most easily from or to a long finger on a black key, which
     # leaves it room under the hand (Parncutt et al. 1997, rule 12); on one level, or
     # with the thumb on the black key, it costs more.
@@ -311,19 +328,6 @@ def _hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans: Finge
     return slide | leap | octave
 
 
-def reuse_exempt(prev: dict, nxt: dict, spans: FingerSpans) -> np.ndarray:
-    """_hurry_exempt per finger (T, m, k, 5), from its key in ``prev`` to its key in ``nxt``."""
-    return _hurry_exempt(
-        prev["pitch"][:, :, None, :],
-        nxt["pitch"][:, None, :, :],
-        prev["black"][:, :, None, :],
-        nxt["black"][:, None, :, :],
-        prev["pos"][:, :, None, :],
-        nxt["pos"][:, None, :, :],
-        spans,
-    )
-
-
 def reuse_exempt_pitches(before: int, after: int, hand: str, spans: FingerSpans) -> bool:
     """_hurry_exempt for one finger going from key ``before`` to key ``after``."""
     return bool(
@@ -345,45 +349,59 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
     ``prev`` and ``nxt`` hold _finger_state arrays of shape (T, m, 5) and (T, k, 5);
     ``gap`` (T,) is the time between the onsets. Returns (T, m, k) arrays.
     """
-    p_pitch, n_pitch = prev["pitch"][:, :, None, :], nxt["pitch"][:, None, :, :]
-    p_black, n_black = prev["black"][:, :, None, :], nxt["black"][:, None, :, :]
-    struck = (n_pitch >= 0) & ~nxt["held"][:, None, :, :]
-    moved = struck & (p_pitch >= 0) & (p_pitch != n_pitch)
-    reused = moved.sum(axis=3)
+    # Each finger's arrays for every (prev, next) node pair, made once: numpy broadcasts
+    # over so short a last axis (5 fingers) many times slower than it works on whole arrays.
+    shape = prev["pitch"].shape[:2] + nxt["pitch"].shape[1:2] + (5,)
+
+    def full(before, after):
+        return np.ascontiguousarray(np.broadcast_to(before[:, :, None, :], shape)), np.ascontiguousarray(
+            np.broadcast_to(after[:, None, :, :], shape)
+        )
+
+    p_pitch, n_pitch = full(prev["pitch"], nxt["pitch"])
+    p_black, n_black = full(prev["black"], nxt["black"])
+    _, n_held = full(prev["held"], nxt["held"])
+    p_plays, other_key = p_pitch >= 0, p_pitch != n_pitch
+    struck_here = (nxt["pitch"] >= 0) & ~nxt["held"]  # (T, k, 5)
+    struck = np.ascontiguousarray(np.broadcast_to(struck_here[:, None], shape))
+    moved = struck & p_plays & other_key
+    reused = _count(moved)
     # C_keep: keys of the previous chord (played or held) struck again by another finger.
-    again = np.zeros(np.broadcast_shapes(p_pitch.shape, n_pitch.shape), bool)
+    again = np.zeros(shape, bool)
     for a in range(5):
-        again |= (n_pitch == p_pitch[..., a : a + 1]) & (p_pitch[..., a : a + 1] >= 0)
-    keep = KEEP_FINGER_COST * (struck & again & (p_pitch != n_pitch)).sum(axis=3)
+        again |= (n_pitch == p_pitch[..., a : a + 1]) & p_plays[..., a : a + 1]
+    keep = KEEP_FINGER_COST * _count(struck & again & other_key)
     # ... not where the key joins a fuller chord: that is fingered as a whole (A4 with 2,
     # then A4 D5 F#5 with 1 2 4, not with 2 4 5 at the edge of the 4-5 span)
-    keep = np.where((n_pitch >= 0).sum(3) > (p_pitch >= 0).sum(3), 0.0, keep)
+    keep = np.where(_count(nxt["pitch"] >= 0)[:, None, :] > _count(prev["pitch"] >= 0)[:, :, None], 0.0, keep)
     # From chord to chord the hand moves as one (a shift, not a legato line): one C_f for
     # a new chord, whichever fingers move; no finger passes or stretches between the two;
     # its position fingers the notes the chords share.
-    was_struck = (p_pitch >= 0) & ~prev["held"][:, :, None, :]
-    shift = (struck.sum(axis=3) > 1) & (was_struck.sum(axis=3) > 1)
-    same_chord = ((struck & again).sum(3) == struck.sum(3)) & (struck.sum(3) == was_struck.sum(3))
+    n_struck = _count(struck_here)[:, None, :]
+    n_was_struck = _count((prev["pitch"] >= 0) & ~prev["held"])[:, :, None]
+    shift = (n_struck > 1) & (n_was_struck > 1)
+    same_chord = (_count(struck & again) == n_struck) & (n_struck == n_was_struck)
     keep = np.where(shift & ~same_chord, 0.0, keep)
     # A chord struck again with another hand shape costs C_keep for each of its keys.
-    keep = np.where(shift & same_chord & (keep > 0), KEEP_FINGER_COST * struck.sum(3), keep)
+    keep = np.where(shift & same_chord & (keep > 0), KEEP_FINGER_COST * n_struck, keep)
     lifts = np.where(shift, ~same_chord, reused)
     # A finger reused faster than it can move is as unplayable as a span beyond reach.
     too_fast = (gap < FINGER_REPOSITION_S)[:, None, None]
-    hurried = (moved & ~reuse_exempt(prev, nxt, spans)).sum(axis=3)
+    p_pos, n_pos = full(prev["pos"], nxt["pos"])
+    hurried = _count(moved & ~_hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans))
     hurried = np.where(shift, np.minimum(hurried, 1), hurried)
     haste = REUSE_HASTE * np.clip(1 - gap / LIFT_AND_MOVE_S, 0, 1)[:, None, None]
     reuse = np.where(too_fast, UNPLAYABLE * reused, REUSE_COST * lifts)
     hurry = np.where(too_fast, 0.0, REUSE_COST * haste * hurried)
 
-    substitution = SUBSTITUTION_COST * (nxt["held"][:, None, :, :] & (p_pitch != n_pitch)).any(3)
+    substitution = SUBSTITUTION_COST * _any(n_held & other_key)
 
     thumb_black = THUMB_ON_BLACK_BESIDE_WHITE * (
         _thumb_black_by_white_step(n_black[..., 0], n_pitch[..., 0], p_pitch, p_black)
         + _thumb_black_by_white_step(p_black[..., 0], p_pitch[..., 0], n_pitch, n_black)
     )
 
-    travel = TRAVEL_PER_KEY * np.abs(prev["tips"][:, :, None, :] - nxt["tips"][:, None, :, :]).sum(3)
+    travel = TRAVEL_PER_KEY * _total(np.abs(prev["tips"][:, :, None, :] - nxt["tips"][:, None, :, :]))
     travel = np.where(shift, travel / 5, travel)  # a hand shift moves the five as one: their mean
 
     thumb_under = np.zeros(reuse.shape, bool)
@@ -396,7 +414,7 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
             if a == b:
                 continue
             # Finger a played at p, finger b now plays at q.
-            step = nxt["pos"][:, None, :, b] - prev["pos"][:, :, None, a]
+            step = n_pos[..., b] - p_pos[..., a]
             inverted = (b - a) * step < 0
             lo, hi = min(a, b) + 1, max(a, b) + 1
             # In order: for a legato move the hand spans both keys for a moment, as a
@@ -406,7 +424,7 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
             # Whether the fingers reach is Parncutt et al.'s test, in semitones: key
             # centres overstate a step to a black key (E-G-sharp, a major third, is
             # within 3-4's practical span: arpeggios of dominant sevenths).
-            interval = np.abs(nxt["pitch"][:, None, :, b] - prev["pitch"][:, :, None, a])
+            interval = np.abs(n_pitch[..., b] - p_pitch[..., a])
             reach = interval * WHITE_KEYS_PER_SEMITONE * spans.scale <= spans.max_prac[lo, hi] + 1e-9
             span = np.where(reach & (span >= UNPLAYABLE), span - UNPLAYABLE + STRETCH_WITHIN_SEMITONES, span)
             span = np.minimum(span, JUMP_COST)
@@ -415,11 +433,11 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
                 # Ring finger for a third next to the little finger (RING_BY_LITTLE); either
                 # for a major third with a black key, which the book takes with both (D F# A D,
                 # left hand: 5 3 2 1; A C# E A, right hand, C# E A C#: 1 2 4 5).
-                black = prev["black"][:, :, None, a] | nxt["black"][:, None, :, b]
+                black = p_black[..., a] | n_black[..., b]
                 wrong = ((interval >= 5) if lo == 4 else (interval <= 4)) & ~((interval == 4) & black)
                 stretch += np.where(inverted | np.isnan(step), 0, RING_BY_LITTLE * wrong)
             if lo == 1 and hi < 5:
-                cross += np.where(inverted, _crossing_cost(prev, nxt, a, b, interval), 0)
+                cross += np.where(inverted, _crossing_cost(p_black[..., a], n_black[..., b], a, b, interval), 0)
                 (thumb_under if b == 0 else finger_over)[...] |= inverted
             else:
                 cross += np.where(inverted, JUMP_COST, 0)
