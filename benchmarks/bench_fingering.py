@@ -8,6 +8,7 @@ import argparse
 import time
 from dataclasses import replace
 from functools import partial
+from statistics import median
 
 import performer_port
 from synthetic import SHARED_DATA, best_of
@@ -77,10 +78,14 @@ def speed():
         print(f"{n:14d}  {n_chords:6d}  {total:8.3f}  {1e6 * total / n:7.1f}   {dp:12.3f}  {nx:>12s}")
 
 
+ROUNDS = 7  # interleaved rounds of the plan and the port, for the real pieces
+
+
 def real_speed():
     """Real pieces, each distinct (no piece repeated), against the Performer port on the
-    same chords in the same run (best of 3 each; the port's cost table, built once as at
-    its import, not counted)."""
+    same chords in the same run: ROUNDS rounds, each timing the plan and then the port,
+    so that both see the same load (the port's cost table, built once as at its import,
+    not counted). Best and median of each; plan / port per round, best and median."""
     pianobooster = sorted((SHARED_DATA / "midi" / "pianobooster").glob("*.mid"))
     pieces = {
         "classical + Piano Booster": one_after_another(CLASSICAL + pianobooster),
@@ -89,15 +94,23 @@ def real_speed():
     t0 = time.perf_counter()
     tables = performer_port.cost_tables()
     print(
-        f"\nreal pieces: this planner and the Performer port (its cost table: {time.perf_counter() - t0:.2f} s, once)"
+        f"\nreal pieces: this planner and the Performer port, {ROUNDS} interleaved rounds"
+        f" (the port's cost table: {time.perf_counter() - t0:.2f} s, once)"
     )
-    print(f"  {'piece':36s} {'notes':>6s} {'plan (s)':>9s} {'us/note':>8s} {'port (s)':>9s} {'port / plan':>12s}")
+    print(
+        f"  {'piece':36s} {'notes':>6s} {'plan (s) best / median':>23s} {'us/note':>8s}"
+        f" {'port (s) best / median':>23s} {'plan / port best / median':>26s}"
+    )
     for name, notes in pieces.items():
         chords = chords_of(notes)
-        plan, _ = best_of(partial(plan_fingering, chords))
-        port, _ = best_of(partial(performer_port.fingering_both, chords, tables))
+        plan, port = [], []
+        for _ in range(ROUNDS):
+            plan.append(best_of(partial(plan_fingering, chords), repeat=1)[0])
+            port.append(best_of(partial(performer_port.fingering_both, chords, tables), repeat=1)[0])
+        ratio = [a / b for a, b in zip(plan, port)]
         print(
-            f"  {name:36s} {len(notes):6d} {plan:9.3f} {1e6 * plan / len(notes):8.1f} {port:9.3f} {port / plan:11.1f}x"
+            f"  {name:36s} {len(notes):6d} {min(plan):13.3f} / {median(plan):.3f} {1e6 * min(plan) / len(notes):8.1f}"
+            f" {min(port):13.3f} / {median(port):.3f} {min(ratio):16.2f} / {median(ratio):.2f}"
         )
 
 

@@ -193,18 +193,15 @@ def _hand_plan(trellis: Trellis, path: np.ndarray, spans: FingerSpans) -> HandPl
     tips_x = sign * place_free_fingers(pos, spans) * keyboard.WHITE_KEY_WIDTH
     incoming = np.concatenate([[0.0], trellis.edge[layers[:-1], path[:-1], path[1:]]])
     cost = trellis.node[layers, path] + incoming
-    played, held = [], []
+    # A layer without held notes is its chord, in hand order; the others are looked up.
     by_node = _PLAYED[hand]
-    for layer, key, fingers in zip(
-        trellis.layers, (trellis.sizes * MAX_CHOICES + path).tolist(), trellis.fingers[layers, path].tolist()
-    ):
-        if any(layer.held):
-            finger = {id(n): f for n, f in zip(layer.notes, fingers)}
-            played.append(tuple(finger[id(n)] for n in layer.chord.notes))
-            held.append(tuple((n, finger[id(n)]) for n, h in zip(layer.notes, layer.held) if h))
-        else:  # the layer is the chord, in hand order
-            played.append(by_node[key])
-            held.append(())
+    played = [by_node[key] for key in (trellis.sizes * MAX_CHOICES + path).tolist()]
+    held: list[tuple] = [()] * len(path)
+    for i in np.flatnonzero(trellis.state["held"][:, 0].any(axis=1)).tolist():  # node 0 holds what a layer holds
+        layer = trellis.layers[i]
+        finger = {id(n): f for n, f in zip(layer.notes, trellis.fingers[i, path[i]].tolist())}
+        played[i] = tuple(finger[id(n)] for n in layer.chord.notes)
+        held[i] = tuple((n, finger[id(n)]) for n, h in zip(layer.notes, layer.held) if h)
     chords = fingered_chords(
         [layer.chord for layer in trellis.layers],
         played,
