@@ -232,11 +232,12 @@ def plan_hands(
     plans, notices = {h: HandPlan(h, ()) for h in HANDS}, ()
     for h in played:
         base, (trellis, path) = bases[h], solved[h]
+        before = len(free)  # fingers dropped when the trellis was last constrained
         while late := written.unreachable(trellis, path):
-            freed = written.drop_layers(base, late, dropped[h])
-            if not freed:  # their written fingers are dropped already: the path stays as it is
+            told[h] += written.drop_layers(base, late, dropped[h])
+            if len(dropped[h]) == before:  # the same trellis and path again: nothing more to drop
                 break
-            told[h] += freed
+            before = len(dropped[h])
             trellis, more = written.constrain(base, dropped[h])
             told[h] += more
             [(trellis, path)] = _solve([trellis], solver)
