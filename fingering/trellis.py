@@ -349,6 +349,24 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
     ``prev`` and ``nxt`` hold _finger_state arrays of shape (T, m, 5) and (T, k, 5);
     ``gap`` (T,) is the time between the onsets. Returns (T, m, k) arrays.
     """
+    return timed_costs(shape_costs(prev, nxt, spans), gap)
+
+
+def timed_costs(shape: dict, gap: np.ndarray) -> dict:
+    """transition_costs from shape_costs' components and the times between the onsets:
+    a finger reused faster than it can move is as unplayable as a span beyond reach, and
+    C_f grows with the haste (REUSE_HASTE)."""
+    too_fast = (gap < FINGER_REPOSITION_S)[:, None, None]
+    haste = REUSE_HASTE * np.clip(1 - gap / LIFT_AND_MOVE_S, 0, 1)[:, None, None]
+    reuse = np.where(too_fast, UNPLAYABLE * shape["moved"], REUSE_COST * shape["lifts"])
+    hurry = np.where(too_fast, 0.0, REUSE_COST * haste * shape["hurried"])
+    return {"reuse": reuse, "hurry": hurry, **{k: v for k, v in shape.items() if k not in ("lifts", "hurried")}}
+
+
+def shape_costs(prev: dict, nxt: dict, spans: FingerSpans) -> dict:
+    """The components of transition_costs that the keys alone decide (all but the time
+    between the onsets), and the fingers lifted (``lifts``) and hurried (``hurried``)
+    that timed_costs weighs by it: the same two chords cost the same at any tempo."""
     # Each finger's arrays for every (prev, next) node pair, made once: numpy broadcasts
     # over so short a last axis (5 fingers) many times slower than it works on whole arrays.
     shape = prev["pitch"].shape[:2] + nxt["pitch"].shape[1:2] + (5,)
@@ -385,14 +403,9 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
     # A chord struck again with another hand shape costs C_keep for each of its keys.
     keep = np.where(shift & same_chord & (keep > 0), KEEP_FINGER_COST * n_struck, keep)
     lifts = np.where(shift, ~same_chord, reused)
-    # A finger reused faster than it can move is as unplayable as a span beyond reach.
-    too_fast = (gap < FINGER_REPOSITION_S)[:, None, None]
     p_pos, n_pos = full(prev["pos"], nxt["pos"])
     hurried = _count(moved & ~_hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans))
     hurried = np.where(shift, np.minimum(hurried, 1), hurried)
-    haste = REUSE_HASTE * np.clip(1 - gap / LIFT_AND_MOVE_S, 0, 1)[:, None, None]
-    reuse = np.where(too_fast, UNPLAYABLE * reused, REUSE_COST * lifts)
-    hurry = np.where(too_fast, 0.0, REUSE_COST * haste * hurried)
 
     substitution = SUBSTITUTION_COST * _any(n_held & other_key)
 
@@ -404,11 +417,11 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
     travel = TRAVEL_PER_KEY * _total(np.abs(prev["tips"][:, :, None, :] - nxt["tips"][:, None, :, :]))
     travel = np.where(shift, travel / 5, travel)  # a hand shift moves the five as one: their mean
 
-    thumb_under = np.zeros(reuse.shape, bool)
-    finger_over = np.zeros(reuse.shape, bool)
-    jump = np.zeros(reuse.shape, bool)
-    cross = np.zeros(reuse.shape)
-    stretch = np.zeros(reuse.shape)
+    thumb_under = np.zeros(shape[:3], bool)
+    finger_over = np.zeros(shape[:3], bool)
+    jump = np.zeros(shape[:3], bool)
+    cross = np.zeros(shape[:3])
+    stretch = np.zeros(shape[:3])
     for a in range(5):
         for b in range(5):
             if a == b:
@@ -443,8 +456,8 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
                 cross += np.where(inverted, JUMP_COST, 0)
                 jump |= inverted
     return {
-        "reuse": reuse,
-        "hurry": hurry,
+        "lifts": lifts,
+        "hurried": hurried,
         "substitution": substitution,
         "keep": keep,
         "travel": travel,
@@ -538,17 +551,26 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         width = valid.sum(axis=1)
         signature = np.column_stack([keys[:-1], keys[1:], gap, ease, continues[1:]])
         first, inverse = _first_of_each(signature)
+        # ... and the shape of each distinct pair of layers once, whatever the time between
+        one_pair, pair_of = _first_of_each(np.column_stack([keys[:-1], keys[1:]])[first])
         moves = np.zeros((len(first), MAX_CHOICES, MAX_CHOICES), np.uint8)
         for m in np.unique(width[:-1]):
             for k in np.unique(width[1:]):
-                idx = first[(width[first] == m) & (width[first + 1] == k)]
-                if len(idx):
-                    prev = {key: v[idx, :m] for key, v in state.items()}
-                    nxt = {key: v[idx + 1, :k] for key, v in state.items()}
-                    parts = transition_costs(prev, nxt, gap[idx], spans)
-                    edge[idx, :m, :k] = edge_total(parts, ease[idx][:, None, None])
-                    edge[idx, :m, :k] += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
-                    moves[inverse[idx], :m, :k] = _move_bits(parts)
+                pairs = np.flatnonzero((width[first[one_pair]] == m) & (width[first[one_pair] + 1] == k))
+                if not len(pairs):
+                    continue
+                at = first[one_pair[pairs]]
+                prev = {key: v[at, :m] for key, v in state.items()}
+                nxt = {key: v[at + 1, :k] for key, v in state.items()}
+                shape = shape_costs(prev, nxt, spans)
+                slot = np.full(len(one_pair), -1)
+                slot[pairs] = np.arange(len(pairs))
+                rows = np.flatnonzero(slot[pair_of] >= 0)  # the distinct transitions of these pairs
+                idx = first[rows]
+                parts = timed_costs({key: v[slot[pair_of[rows]]] for key, v in shape.items()}, gap[idx])
+                edge[idx, :m, :k] = edge_total(parts, ease[idx][:, None, None])
+                edge[idx, :m, :k] += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
+                moves[rows, :m, :k] = _move_bits(parts)
         edge = edge[first[inverse]]
     return Trellis(hand, layers, fingers, valid, node, edge, state, onsets, sizes, written, moves, inverse)
 
