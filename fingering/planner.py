@@ -132,6 +132,7 @@ _FLAG_BITS = (
     (model.JUMP, MOVE_JUMP),
     (model.SUBSTITUTION, MOVE_SUBSTITUTION),
 )
+_RELEASED_BIT, _UNPLAYABLE_BIT = 32, 64  # beside the MOVE_* bits but MOVE_UNPLAYABLE
 
 
 def _flags(trellis: Trellis, path) -> list[frozenset]:
@@ -144,16 +145,19 @@ def _flags(trellis: Trellis, path) -> list[frozenset]:
     into[1:] = trellis.moves[trellis.move_of, path[:-1], path[1:]]
     unplayable |= (into & MOVE_UNPLAYABLE) > 0
     # One number per combination of flags, one frozenset per number.
-    code = (into & (MOVE_UNPLAYABLE - 1)) | (released.astype(np.uint8) << 5) | (unplayable.astype(np.uint8) << 6)
+    code = (
+        (into & (MOVE_UNPLAYABLE - 1)) | np.where(released, _RELEASED_BIT, 0) | np.where(unplayable, _UNPLAYABLE_BIT, 0)
+    )
     sets = {}
     for c in np.unique(code).tolist():
         names = [flag for flag, bit in _FLAG_BITS if c & bit]
-        names += [model.RELEASED] * bool(c & 32) + [model.UNPLAYABLE_SPAN] * bool(c & 64)
+        names += [model.RELEASED] * bool(c & _RELEASED_BIT) + [model.UNPLAYABLE_SPAN] * bool(c & _UNPLAYABLE_BIT)
         sets[c] = frozenset(names)
     return [sets[c] for c in code.tolist()]
 
 
 def _dijkstra_all(trellises):
+    """solve_dijkstra of each trellis (the reference solver, one by one)."""
     return [solve_dijkstra(t) for t in trellises]
 
 
