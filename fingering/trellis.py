@@ -16,6 +16,7 @@ their fingering.
 
 from dataclasses import dataclass
 from itertools import combinations
+from typing import NamedTuple
 
 import numpy as np
 
@@ -57,8 +58,7 @@ MAX_CHOICES = 10  # C(5, 2) = C(5, 3): the widest layer
 COMBOS = {n: np.array(list(combinations(range(1, 6), n))) for n in range(1, 6)}
 
 
-@dataclass(frozen=True)
-class Layer:
+class Layer(NamedTuple):  # a tuple: one is made per chord, and a dataclass takes five times as long
     chord: Chord
     notes: tuple[Note, ...]  # the chord's notes and the held ones, sorted by hand units u
     held: tuple[bool, ...]  # per note: held from an earlier chord (not struck here)
@@ -79,7 +79,15 @@ class Trellis:
     node: np.ndarray  # (L, M) eq. 1 plus key-colour costs, inf where not valid
     edge: np.ndarray  # (L-1, M, M) eq. 2, inf where either end is not valid
     state: dict  # per-finger arrays of the nodes, see _finger_state
+    onsets: np.ndarray  # (L,) the layers' onsets
+    sizes: np.ndarray  # (L,) notes per layer
+    written: np.ndarray  # (L, 5) written finger of each note slot (Note.finger), 0 = none
+    moves: np.ndarray  # (T, M, M) MOVE_* bits of each distinct transition
+    move_of: np.ndarray  # (L-1,) the distinct transition of each
 
+
+# Bits of Trellis.moves, of transition_costs' components.
+MOVE_THUMB_UNDER, MOVE_FINGER_OVER, MOVE_JUMP, MOVE_SUBSTITUTION, MOVE_UNPLAYABLE = 1, 2, 4, 8, 16
 
 _UNITS = keyboard.key_centre_x(np.arange(128)) / keyboard.WHITE_KEY_WIDTH
 _BLACK = keyboard.is_black(np.arange(128))
@@ -143,15 +151,22 @@ def playable(notes, hand, spans: FingerSpans) -> bool:
 
 
 def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tuple[Layer, ...]:
+    starts = [n.start for c in chords for n in c.notes]
+    ends = [n.end for c in chords for n in c.notes]
+    first = np.cumsum([0] + [len(c.notes) for c in chords[:-1]])
+    onsets = np.minimum.reduceat(starts, first).tolist() if chords else []  # Chord.start, all at once
+    last = np.maximum.reduceat(ends, first).tolist() if chords else []
     layers = []
     sounding: list[Note] = []  # notes of earlier layers still held
+    carried = False  # the last layer holds notes of earlier ones
     fits: dict[tuple[int, ...], bool] = {}
-    for chord in chords:
-        onset = chord.start
-        if sounding:
+    for chord, onset, end in zip(chords, onsets, [-np.inf, *last[:-1]]):
+        limit = onset + HOLD_MARGIN_S
+        if carried or end > limit:  # else nothing of the last layer sounds on
             struck = {n.pitch for n in chord.notes}
-            limit = onset + HOLD_MARGIN_S
             sounding = [n for n in sounding if n.end > limit and n.pitch not in struck]
+        else:
+            sounding = []
         if chord.continues:
             held = _still_held(sounding, chord.notes, hand, spans)
         elif sounding:
@@ -161,7 +176,6 @@ def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tu
             held = sounding if fits[both] else []
         else:
             held = []
-        released = len(held) < len(sounding)
         if held:
             notes = tuple(in_hand_order(held + list(chord.notes), hand))
             held_ids = {id(n) for n in held}
@@ -169,8 +183,9 @@ def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tu
         else:  # the chord's notes are in pitch order already
             notes = chord.notes if hand == "R" else chord.notes[::-1]
             flags = (False,) * len(notes)
-        layers.append(Layer(chord=chord, notes=notes, held=flags, onset=onset, released=released))
+        layers.append(Layer(chord, notes, flags, onset, len(held) < len(sounding)))
         sounding = list(notes)
+        carried = bool(held)
     return tuple(layers)
 
 
@@ -207,16 +222,19 @@ def _still_held(sounding, notes, hand, spans: FingerSpans) -> list[Note]:
     return held
 
 
-def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per layer: its number of notes (L,), their pitches (L, 5) and held flags (L, 5),
-    in the layer's note order, padded with -1 and False."""
+def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per layer: its number of notes (L,), their pitches (L, 5), held flags (L, 5) and
+    written fingers (L, 5), in the layer's note order, padded with -1, False and 0."""
     sizes = np.array([len(layer.notes) for layer in layers], int)
     filled = np.arange(5) < sizes[:, None]
+    notes = [note for layer in layers for note in layer.notes]
     pitch = np.full((len(layers), 5), -1)
-    pitch[filled] = [note.pitch for layer in layers for note in layer.notes]
+    pitch[filled] = [note.pitch for note in notes]
     held = np.zeros((len(layers), 5), bool)
     held[filled] = [h for layer in layers for h in layer.held]
-    return sizes, pitch, held
+    written = np.zeros((len(layers), 5), int)
+    written[filled] = [note.finger for note in notes]
+    return sizes, pitch, held, written
 
 
 def _finger_state(sizes, pitches, held_notes, shape, hand):
@@ -244,10 +262,28 @@ def _finger_state(sizes, pitches, held_notes, shape, hand):
     # The hand's place: where the relaxed hand would put the thumb, from the fingers down.
     playing = ~np.isnan(pos)
     with np.errstate(invalid="ignore"):  # padding nodes have no playing finger
-        anchor = np.nansum(pos - RELAXED_FINGER_OFFSET, axis=2) / playing.sum(axis=2)
+        # (np.nansum's sum, without its copies)
+        anchor = np.where(playing, pos - RELAXED_FINGER_OFFSET, 0.0).sum(axis=2) / playing.sum(axis=2)
     tips = np.where(np.isnan(pos), anchor[..., None] + RELAXED_FINGER_OFFSET, pos)
     black = _BLACK[pitch] & (pitch >= 0)
     return {"pos": pos, "pitch": pitch, "held": held, "tips": tips, "black": black}
+
+
+def _count(flags: np.ndarray) -> np.ndarray:
+    """flags.sum(axis=-1) over the five fingers: numpy reduces so short an axis ten times
+    slower than it adds five slices."""
+    return flags[..., 0].astype(int) + flags[..., 1] + flags[..., 2] + flags[..., 3] + flags[..., 4]
+
+
+def _total(x: np.ndarray) -> np.ndarray:
+    """x.sum(axis=-1) over the five fingers, as _count, added in the same order (from the
+    thumb on, as numpy adds so short an axis)."""
+    return (((x[..., 0] + x[..., 1]) + x[..., 2]) + x[..., 3]) + x[..., 4]
+
+
+def _any(flags: np.ndarray) -> np.ndarray:
+    """flags.any(axis=-1) over the five fingers, as _count."""
+    return flags[..., 0] | flags[..., 1] | flags[..., 2] | flags[..., 3] | flags[..., 4]
 
 
 def _thumb_black_by_white_step(thumb_black, thumb_pitch, other_pitch, other_black):
@@ -257,14 +293,14 @@ def _thumb_black_by_white_step(thumb_black, thumb_pitch, other_pitch, other_blac
     (T, m, k) for the thumb and (T, m, k, 5) for the other chord."""
     white = (other_pitch >= 0) & ~other_black
     step = np.abs(other_pitch - thumb_pitch[..., None]) <= 2
-    return (thumb_black & (white & step).any(axis=3)).astype(float)
+    return (thumb_black & _any(white & step)).astype(float)
 
 
-def _crossing_cost(prev, nxt, a, b, interval):
-    """C_c of finger a (prev) and finger b (next), one of them the thumb, passing;
-    ``interval``: semitones between their keys."""
+def _crossing_cost(p_black, n_black, a, b, interval):
+    """C_c of finger a (prev, on a black key where ``p_black``) and finger b (next, on
+    one where ``n_black``), one of them the thumb, passing; ``interval``: semitones
+    between their keys."""
     finger = a if b == 0 else b  # 0-based: 1 index, 2 middle, 3 ring
-    p_black, n_black = prev["black"][:, :, None, a], nxt["black"][:, None, :, b]
     # The thumb passes most easily from or to a long finger on a black key, which
     # leaves it room under the hand (Parncutt et al. 1997, rule 12); on one level, or
     # with the thumb on the black key, it costs more.
@@ -292,19 +328,6 @@ def _hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans: Finge
     return slide | leap | octave
 
 
-def reuse_exempt(prev: dict, nxt: dict, spans: FingerSpans) -> np.ndarray:
-    """_hurry_exempt per finger (T, m, k, 5), from its key in ``prev`` to its key in ``nxt``."""
-    return _hurry_exempt(
-        prev["pitch"][:, :, None, :],
-        nxt["pitch"][:, None, :, :],
-        prev["black"][:, :, None, :],
-        nxt["black"][:, None, :, :],
-        prev["pos"][:, :, None, :],
-        nxt["pos"][:, None, :, :],
-        spans,
-    )
-
-
 def reuse_exempt_pitches(before: int, after: int, hand: str, spans: FingerSpans) -> bool:
     """_hurry_exempt for one finger going from key ``before`` to key ``after``."""
     return bool(
@@ -326,58 +349,85 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
     ``prev`` and ``nxt`` hold _finger_state arrays of shape (T, m, 5) and (T, k, 5);
     ``gap`` (T,) is the time between the onsets. Returns (T, m, k) arrays.
     """
-    p_pitch, n_pitch = prev["pitch"][:, :, None, :], nxt["pitch"][:, None, :, :]
-    p_black, n_black = prev["black"][:, :, None, :], nxt["black"][:, None, :, :]
-    struck = (n_pitch >= 0) & ~nxt["held"][:, None, :, :]
-    moved = struck & (p_pitch >= 0) & (p_pitch != n_pitch)
-    reused = moved.sum(axis=3)
+    return timed_costs(shape_costs(prev, nxt, spans), gap)
+
+
+def timed_costs(shape: dict, gap: np.ndarray) -> dict:
+    """transition_costs from shape_costs' components and the times between the onsets:
+    a finger reused faster than it can move is as unplayable as a span beyond reach, and
+    C_f grows with the haste (REUSE_HASTE)."""
+    too_fast = (gap < FINGER_REPOSITION_S)[:, None, None]
+    haste = REUSE_HASTE * np.clip(1 - gap / LIFT_AND_MOVE_S, 0, 1)[:, None, None]
+    reuse = np.where(too_fast, UNPLAYABLE * shape["moved"], REUSE_COST * shape["lifts"])
+    hurry = np.where(too_fast, 0.0, REUSE_COST * haste * shape["hurried"])
+    return {"reuse": reuse, "hurry": hurry, **{k: v for k, v in shape.items() if k not in ("lifts", "hurried")}}
+
+
+def shape_costs(prev: dict, nxt: dict, spans: FingerSpans) -> dict:
+    """The components of transition_costs that the keys alone decide (all but the time
+    between the onsets), and the fingers lifted (``lifts``) and hurried (``hurried``)
+    that timed_costs weighs by it: the same two chords cost the same at any tempo."""
+    # Each finger's arrays for every (prev, next) node pair, made once: numpy broadcasts
+    # over so short a last axis (5 fingers) many times slower than it works on whole arrays.
+    shape = prev["pitch"].shape[:2] + nxt["pitch"].shape[1:2] + (5,)
+
+    def full(before, after):
+        return np.ascontiguousarray(np.broadcast_to(before[:, :, None, :], shape)), np.ascontiguousarray(
+            np.broadcast_to(after[:, None, :, :], shape)
+        )
+
+    p_pitch, n_pitch = full(prev["pitch"], nxt["pitch"])
+    p_black, n_black = full(prev["black"], nxt["black"])
+    _, n_held = full(prev["held"], nxt["held"])
+    p_plays, other_key = p_pitch >= 0, p_pitch != n_pitch
+    struck_here = (nxt["pitch"] >= 0) & ~nxt["held"]  # (T, k, 5)
+    struck = np.ascontiguousarray(np.broadcast_to(struck_here[:, None], shape))
+    moved = struck & p_plays & other_key
+    reused = _count(moved)
     # C_keep: keys of the previous chord (played or held) struck again by another finger.
-    again = np.zeros(np.broadcast_shapes(p_pitch.shape, n_pitch.shape), bool)
+    again = np.zeros(shape, bool)
     for a in range(5):
-        again |= (n_pitch == p_pitch[..., a : a + 1]) & (p_pitch[..., a : a + 1] >= 0)
-    keep = KEEP_FINGER_COST * (struck & again & (p_pitch != n_pitch)).sum(axis=3)
+        again |= (n_pitch == p_pitch[..., a : a + 1]) & p_plays[..., a : a + 1]
+    keep = KEEP_FINGER_COST * _count(struck & again & other_key)
     # ... not where the key joins a fuller chord: that is fingered as a whole (A4 with 2,
     # then A4 D5 F#5 with 1 2 4, not with 2 4 5 at the edge of the 4-5 span)
-    keep = np.where((n_pitch >= 0).sum(3) > (p_pitch >= 0).sum(3), 0.0, keep)
+    keep = np.where(_count(nxt["pitch"] >= 0)[:, None, :] > _count(prev["pitch"] >= 0)[:, :, None], 0.0, keep)
     # From chord to chord the hand moves as one (a shift, not a legato line): one C_f for
     # a new chord, whichever fingers move; no finger passes or stretches between the two;
     # its position fingers the notes the chords share.
-    was_struck = (p_pitch >= 0) & ~prev["held"][:, :, None, :]
-    shift = (struck.sum(axis=3) > 1) & (was_struck.sum(axis=3) > 1)
-    same_chord = ((struck & again).sum(3) == struck.sum(3)) & (struck.sum(3) == was_struck.sum(3))
+    n_struck = _count(struck_here)[:, None, :]
+    n_was_struck = _count((prev["pitch"] >= 0) & ~prev["held"])[:, :, None]
+    shift = (n_struck > 1) & (n_was_struck > 1)
+    same_chord = (_count(struck & again) == n_struck) & (n_struck == n_was_struck)
     keep = np.where(shift & ~same_chord, 0.0, keep)
     # A chord struck again with another hand shape costs C_keep for each of its keys.
-    keep = np.where(shift & same_chord & (keep > 0), KEEP_FINGER_COST * struck.sum(3), keep)
+    keep = np.where(shift & same_chord & (keep > 0), KEEP_FINGER_COST * n_struck, keep)
     lifts = np.where(shift, ~same_chord, reused)
-    # A finger reused faster than it can move is as unplayable as a span beyond reach.
-    too_fast = (gap < FINGER_REPOSITION_S)[:, None, None]
-    hurried = (moved & ~reuse_exempt(prev, nxt, spans)).sum(axis=3)
+    p_pos, n_pos = full(prev["pos"], nxt["pos"])
+    hurried = _count(moved & ~_hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans))
     hurried = np.where(shift, np.minimum(hurried, 1), hurried)
-    haste = REUSE_HASTE * np.clip(1 - gap / LIFT_AND_MOVE_S, 0, 1)[:, None, None]
-    reuse = np.where(too_fast, UNPLAYABLE * reused, REUSE_COST * lifts)
-    hurry = np.where(too_fast, 0.0, REUSE_COST * haste * hurried)
 
-    substitution = SUBSTITUTION_COST * (nxt["held"][:, None, :, :] & (p_pitch != n_pitch)).any(3)
+    substitution = SUBSTITUTION_COST * _any(n_held & other_key)
 
     thumb_black = THUMB_ON_BLACK_BESIDE_WHITE * (
         _thumb_black_by_white_step(n_black[..., 0], n_pitch[..., 0], p_pitch, p_black)
         + _thumb_black_by_white_step(p_black[..., 0], p_pitch[..., 0], n_pitch, n_black)
     )
 
-    travel = TRAVEL_PER_KEY * np.abs(prev["tips"][:, :, None, :] - nxt["tips"][:, None, :, :]).sum(3)
+    travel = TRAVEL_PER_KEY * _total(np.abs(prev["tips"][:, :, None, :] - nxt["tips"][:, None, :, :]))
     travel = np.where(shift, travel / 5, travel)  # a hand shift moves the five as one: their mean
 
-    thumb_under = np.zeros(reuse.shape, bool)
-    finger_over = np.zeros(reuse.shape, bool)
-    jump = np.zeros(reuse.shape, bool)
-    cross = np.zeros(reuse.shape)
-    stretch = np.zeros(reuse.shape)
+    thumb_under = np.zeros(shape[:3], bool)
+    finger_over = np.zeros(shape[:3], bool)
+    jump = np.zeros(shape[:3], bool)
+    cross = np.zeros(shape[:3])
+    stretch = np.zeros(shape[:3])
     for a in range(5):
         for b in range(5):
             if a == b:
                 continue
             # Finger a played at p, finger b now plays at q.
-            step = nxt["pos"][:, None, :, b] - prev["pos"][:, :, None, a]
+            step = n_pos[..., b] - p_pos[..., a]
             inverted = (b - a) * step < 0
             lo, hi = min(a, b) + 1, max(a, b) + 1
             # In order: for a legato move the hand spans both keys for a moment, as a
@@ -387,7 +437,7 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
             # Whether the fingers reach is Parncutt et al.'s test, in semitones: key
             # centres overstate a step to a black key (E-G-sharp, a major third, is
             # within 3-4's practical span: arpeggios of dominant sevenths).
-            interval = np.abs(nxt["pitch"][:, None, :, b] - prev["pitch"][:, :, None, a])
+            interval = np.abs(n_pitch[..., b] - p_pitch[..., a])
             reach = interval * WHITE_KEYS_PER_SEMITONE * spans.scale <= spans.max_prac[lo, hi] + 1e-9
             span = np.where(reach & (span >= UNPLAYABLE), span - UNPLAYABLE + STRETCH_WITHIN_SEMITONES, span)
             span = np.minimum(span, JUMP_COST)
@@ -396,18 +446,18 @@ def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans)
                 # Ring finger for a third next to the little finger (RING_BY_LITTLE); either
                 # for a major third with a black key, which the book takes with both (D F# A D,
                 # left hand: 5 3 2 1; A C# E A, right hand, C# E A C#: 1 2 4 5).
-                black = prev["black"][:, :, None, a] | nxt["black"][:, None, :, b]
+                black = p_black[..., a] | n_black[..., b]
                 wrong = ((interval >= 5) if lo == 4 else (interval <= 4)) & ~((interval == 4) & black)
                 stretch += np.where(inverted | np.isnan(step), 0, RING_BY_LITTLE * wrong)
             if lo == 1 and hi < 5:
-                cross += np.where(inverted, _crossing_cost(prev, nxt, a, b, interval), 0)
+                cross += np.where(inverted, _crossing_cost(p_black[..., a], n_black[..., b], a, b, interval), 0)
                 (thumb_under if b == 0 else finger_over)[...] |= inverted
             else:
                 cross += np.where(inverted, JUMP_COST, 0)
                 jump |= inverted
     return {
-        "reuse": reuse,
-        "hurry": hurry,
+        "lifts": lifts,
+        "hurried": hurried,
         "substitution": substitution,
         "keep": keep,
         "travel": travel,
@@ -470,7 +520,7 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
     fingers = np.zeros((L, MAX_CHOICES, 5), int)
     valid = np.zeros((L, MAX_CHOICES), bool)
     node = np.full((L, MAX_CHOICES), np.inf)
-    sizes, layer_pitches, layer_held = _layer_notes(layers)
+    sizes, layer_pitches, layer_held, written = _layer_notes(layers)
     for n in range(1, 6):
         idx = np.flatnonzero(sizes == n)
         if not len(idx):
@@ -480,29 +530,57 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         node[idx, :m] = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans, pitches)
         valid[idx, :m] = True
         fingers[idx, :m, :n] = COMBOS[n]
-    state = _finger_state(sizes, layer_pitches, layer_held, valid.shape, hand)
-    continues = np.array([layer.continues for layer in layers])
+    # Music repeats itself: each distinct layer (its keys and held notes) and each
+    # distinct transition between two (the keys and held notes of both, the time between
+    # them, the ease, a roll) is costed once.
+    filled = np.arange(5) < sizes[:, None]
+    keys = np.column_stack([layer_pitches, np.where(filled, layer_held, -1)]).astype(float)
+    one, kind = _first_of_each(keys)
+    state = _finger_state(sizes[one], layer_pitches[one], layer_held[one], (len(one), MAX_CHOICES), hand)
+    state = {key: v[kind] for key, v in state.items()}
+    continues = np.array([chord.continues for chord in chords], bool)
+    onsets = np.array([layer.onset for layer in layers], float)
     edge = np.full((max(L - 1, 0), MAX_CHOICES, MAX_CHOICES), np.inf)
+    moves = np.zeros((0, MAX_CHOICES, MAX_CHOICES), np.uint8)
+    inverse = np.zeros(max(L - 1, 0), int)
     if L > 1:
         # Transitions grouped by the number of choices on each side, so that single
         # notes (5 choices) do not pay for the padding of the widest layers.
-        gap = np.diff([layer.onset for layer in layers])
-        ease = breath_ease([layer.onset for layer in layers])
+        gap = np.diff(onsets)
+        ease = breath_ease(onsets)
         width = valid.sum(axis=1)
-        # Music repeats itself: each distinct transition (the keys and held notes of both
-        # layers, the time between them, the ease, a roll) is costed once.
-        filled = np.arange(5) < sizes[:, None]
-        keys = np.column_stack([layer_pitches, np.where(filled, layer_held, -1)]).astype(float)
         signature = np.column_stack([keys[:-1], keys[1:], gap, ease, continues[1:]])
         first, inverse = _first_of_each(signature)
+        # ... and the shape of each distinct pair of layers once, whatever the time between
+        one_pair, pair_of = _first_of_each(np.column_stack([keys[:-1], keys[1:]])[first])
+        moves = np.zeros((len(first), MAX_CHOICES, MAX_CHOICES), np.uint8)
         for m in np.unique(width[:-1]):
             for k in np.unique(width[1:]):
-                idx = first[(width[first] == m) & (width[first + 1] == k)]
-                if len(idx):
-                    prev = {key: v[idx, :m] for key, v in state.items()}
-                    nxt = {key: v[idx + 1, :k] for key, v in state.items()}
-                    parts = transition_costs(prev, nxt, gap[idx], spans)
-                    edge[idx, :m, :k] = edge_total(parts, ease[idx][:, None, None])
-                    edge[idx, :m, :k] += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
+                pairs = np.flatnonzero((width[first[one_pair]] == m) & (width[first[one_pair] + 1] == k))
+                if not len(pairs):
+                    continue
+                at = first[one_pair[pairs]]
+                prev = {key: v[at, :m] for key, v in state.items()}
+                nxt = {key: v[at + 1, :k] for key, v in state.items()}
+                shape = shape_costs(prev, nxt, spans)
+                slot = np.full(len(one_pair), -1)
+                slot[pairs] = np.arange(len(pairs))
+                rows = np.flatnonzero(slot[pair_of] >= 0)  # the distinct transitions of these pairs
+                idx = first[rows]
+                parts = timed_costs({key: v[slot[pair_of[rows]]] for key, v in shape.items()}, gap[idx])
+                edge[idx, :m, :k] = edge_total(parts, ease[idx][:, None, None])
+                edge[idx, :m, :k] += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
+                moves[rows, :m, :k] = _move_bits(parts)
         edge = edge[first[inverse]]
-    return Trellis(hand, layers, fingers, valid, node, edge, state)
+    return Trellis(hand, layers, fingers, valid, node, edge, state, onsets, sizes, written, moves, inverse)
+
+
+def _move_bits(parts: dict) -> np.ndarray:
+    """transition_costs' components as MOVE_* bits (what the plan's flags tell)."""
+    return (
+        MOVE_THUMB_UNDER * parts["thumb_under"]
+        | MOVE_FINGER_OVER * parts["finger_over"]
+        | MOVE_JUMP * parts["jump"]
+        | MOVE_SUBSTITUTION * (parts["substitution"] > 0)
+        | MOVE_UNPLAYABLE * (parts["reuse"] >= UNPLAYABLE)
+    ).astype(np.uint8)
