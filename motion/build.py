@@ -177,6 +177,12 @@ def build_motion(pose_plan: PosePlan, fps: float = 30.0) -> PerformanceMotion:
         # out of reach because the hand must leave for a chord it could not reach in time
         reach = np.flatnonzero(hand_why == 3)
         hand_why[reach[_leaps(hp, strokes, reach)]] = 1
+        # the finger needed for its next note, which strikes this very key again
+        needed = np.flatnonzero(hand_why == 2)
+        again = np.minimum(needed + 1, len(strokes) - 1)
+        same = (strokes.pitch[again] == strokes.pitch[needed]) & (again > needed)
+        same &= np.isclose(strokes.strike[again] - C.MIN_FREE_TIME, hand_latest[needed])
+        hand_why[needed[same]] = 0
         mine = hp.note_stroke[hand_latest[hp.note_stroke] > latest[hp.note_stroke]]
         latest[mine], why[mine] = hand_latest[mine], hand_why[mine]
     cut = np.flatnonzero(np.isfinite(latest))

@@ -582,3 +582,16 @@ def test_a_detached_chord_is_held_to_its_end_and_the_hand_leaps_late():
     assert leaves >= rise - 1e-6
     _, plan, far = build(chord + [(p, 0.3, 0.5, 80, "L") for p in (69, 72, 76)])
     assert far.unheld and all(u.reason == motion_build.UNHELD_REASONS[1] for u in far.unheld.values())
+
+
+def test_a_key_struck_again_at_once_is_unheld_as_struck_again():
+    """Abutting repeated notes of one key (a tremolo, a rag's repeated chord) cannot be held
+    to their end: the key must rise to be struck again. They are told so, not as a finger
+    needed elsewhere."""
+    from piano_anim.motion import build as motion_build
+
+    for length in (0.125, 0.25, 0.4):  # ridden from part-way up; let go and struck again
+        repeated = [(60, length * k, length * (k + 1), 80, "R") for k in range(6)]
+        _, plan, motion = build(repeated)
+        reasons = {u.reason for u in motion.unheld.values()}
+        assert len(motion.unheld) == 5 and reasons == {motion_build.UNHELD_REASONS[0]}, (length, reasons)
