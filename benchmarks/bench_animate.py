@@ -9,7 +9,6 @@ synthetic two-hand piece of ``--notes`` notes (``synthetic.two_hand_piece``, ~14
 each in an empty scene, in one process (bpy module mode).
 """
 
-import argparse
 import os
 import sys
 import tempfile
@@ -17,7 +16,7 @@ import time
 from pathlib import Path
 
 import bpy
-from synthetic import SHARED_DATA, two_hand_piece
+from synthetic import SHARED_DATA, piece_arguments, two_hand_piece
 
 from piano_anim.blender import performance
 
@@ -37,10 +36,7 @@ def animate_and_save(midi, blend):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("files", nargs="*", help="MIDI files to time besides the synthetic piece")
-    ap.add_argument("--notes", type=int, default=2500)
-    args = ap.parse_args(argv)
+    args = piece_arguments(__doc__, argv)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         synth = Path(tmp) / f"synthetic_{args.notes}.mid"

@@ -9,14 +9,13 @@ end, the keys on its controls), on a synthetic two-hand piece of ``--notes`` not
 (``synthetic.two_hand_piece``) and the given files.
 """
 
-import argparse
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 import bpy
-from synthetic import two_hand_piece
+from synthetic import piece_arguments, two_hand_piece
 
 from piano_anim.blender import character
 
@@ -36,10 +35,7 @@ def rigify_character(path):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("files", nargs="*", help="MIDI files to time besides the synthetic piece")
-    ap.add_argument("--notes", type=int, default=2500)
-    args = ap.parse_args(argv)
+    args = piece_arguments(__doc__, argv)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         blend = Path(tmp) / "character.blend"

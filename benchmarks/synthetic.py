@@ -1,6 +1,7 @@
 """Shared by the benchmarks: long synthetic two-hand pieces (scales, arpeggios and chords
 in turn), the best-of-n timer and where the shared data (MIDI files, fingerings) is."""
 
+import argparse
 import time
 from pathlib import Path
 
@@ -8,6 +9,15 @@ import mido
 import numpy as np
 
 SHARED_DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data"
+
+
+def piece_arguments(doc, argv=None):
+    """The arguments of a benchmark that times a synthetic two-hand piece of ``--notes``
+    notes and the MIDI files given."""
+    ap = argparse.ArgumentParser(description=doc.split("\n")[0])
+    ap.add_argument("files", nargs="*", help="MIDI files to time besides the synthetic piece")
+    ap.add_argument("--notes", type=int, default=2500)
+    return ap.parse_args(argv)
 
 
 def best_of(fn, repeat=3):
