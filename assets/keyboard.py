@@ -182,6 +182,12 @@ def white_key_outline(pitch):
     return front, (lo, hi)
 
 
+def white_key_back_spans(pitches):
+    """(n, 2) x_min, x_max of the back part (between the black keys) of each of ``pitches``
+    (white_key_outline's second span), vectorised."""
+    return _BACK_SPANS[np.asarray(pitches, int) - LOWEST_PITCH]
+
+
 def key_top_rects(pitch):
     """Top face of a key at rest as two rectangles (x_min, x_max, y_min, y_max), front
     part and back part, in the keyboard frame: a white key's front part from its front
@@ -192,3 +198,6 @@ def key_top_rects(pitch):
         rect = (*front, BLACK_KEY_TOP_FRONT_Y, WHITE_KEY_LENGTH)
         return rect, rect
     return (*front, 0.0, WHITE_KEY_NOTCH_Y), (*back, WHITE_KEY_NOTCH_Y, WHITE_KEY_LENGTH)
+
+
+_BACK_SPANS = np.array([white_key_outline(p)[1] for p in range(LOWEST_PITCH, HIGHEST_PITCH + 1)])

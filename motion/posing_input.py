@@ -10,7 +10,6 @@ from .timing import KeyStrokes
 
 _CROSSING = (THUMB_UNDER, FINGER_OVER)
 _EDGE = 0.002  # contact points are kept this far inside a key's top
-_BACK = np.array([kb.white_key_outline(p)[1] for p in range(kb.LOWEST_PITCH, kb.HIGHEST_PITCH + 1)])
 
 
 @dataclass(frozen=True)
@@ -43,7 +42,7 @@ def _on_key(pitch, x, y):
     black = kb.is_black(pitch)
     back = ~black & (y >= kb.WHITE_KEY_NOTCH_Y)
     half = np.where(black, kb.BLACK_KEY_WIDTH, kb.WHITE_KEY_WIDTH - kb.WHITE_KEY_GAP) / 2 - _EDGE
-    narrow = _BACK[np.asarray(pitch) - kb.LOWEST_PITCH]
+    narrow = kb.white_key_back_spans(pitch)
     x_lo = np.where(back, narrow[:, 0] + _EDGE, c - half)
     x_hi = np.where(back, narrow[:, 1] - _EDGE, c + half)
     y_lo = np.where(black, kb.BLACK_KEY_FRONT_Y + _EDGE, np.where(back, kb.WHITE_KEY_NOTCH_Y + _EDGE, _EDGE))

@@ -40,9 +40,7 @@ def contact_points(model: HandModel, pitches, fingers, pressed=True, between_bla
         if between_black:
             inside = near & ~black
             y = np.where(inside, C.WHITE_CONTACT_Y_BETWEEN_BLACK, y)
-            back = [sum(keyboard.white_key_outline(int(p))[1]) / 2 for p in pitches[inside]]
-            x = x.astype(float)
-            x[inside] = back
+            x = np.where(inside, keyboard.white_key_back_spans(pitches).mean(axis=1), x)
     y = np.where(black, C.BLACK_CONTACT_Y, y)
     return np.column_stack([x, y, keyboard.key_top_z(pitches, y, keyboard.KEY_PRESS_ANGLE if pressed else 0.0)])
 
