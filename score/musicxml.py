@@ -334,10 +334,9 @@ def _ornament(note: ET.Element, spelled, state: _PartState, alters: dict) -> tup
     orn = note.find("notations/ornaments")
     if orn is None:
         return None, False
-    kinds = [c for c in orn if c.tag in _FIGURES and not (c.tag == "tremolo" and c.get("type") in ("start", "stop"))]
-    other = any(c.tag not in _FIGURES and c.tag not in _QUIET_ORNAMENTS for c in orn) or len(kinds) < sum(
-        c.tag == "tremolo" for c in orn
-    )
+    two_note = [c for c in orn if c.tag == "tremolo" and c.get("type") in ("start", "stop")]
+    kinds = [c for c in orn if c.tag in _FIGURES and c not in two_note]
+    other = bool(two_note) or any(c.tag not in _FIGURES and c.tag not in _QUIET_ORNAMENTS for c in orn)
     if not kinds:
         return None, other
     mark = kinds[0]
@@ -864,7 +863,8 @@ def _play(path, root, prolog, archive, infos, measures, order, starts, tpb) -> S
         finger = ev.fingers[min(s.pass_no, len(ev.fingers) - 1)] if ev.fingers else 0
         info = infos[s.part]
         figure = _ornament_notes(ev, s.start, max(s.end, s.start), beats.get(id(s), 0.0))
-        played[ev.ornament.kind if len(figure) > 1 and ev.ornament is not None else ""] += 1
+        if len(figure) > 1 and ev.ornament is not None:
+            played[ev.ornament.kind] += 1
         for k, (pitch, start, end) in enumerate(figure):
             notes.append(
                 ScoreNote(
@@ -881,7 +881,6 @@ def _play(path, root, prolog, archive, infos, measures, order, starts, tpb) -> S
                 )
             )
     end_s = max((n.end for n in notes), default=0.0)
-    del played[""]
     if played:
         told = ", ".join(f"{n} {kind.replace('-mark', '')}" for kind, n in sorted(played.items()))
         notices.append(Notice("ornament", f"ornaments played out: {told}", sum(played.values())))

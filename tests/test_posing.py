@@ -519,9 +519,9 @@ def test_a_black_key_octave_around_white_keys_plays_them_between_the_black_keys(
     # out of reach with the white keys struck in front of the black keys; in reach with
     # them struck on their narrow part, between the black keys, as a pianist moves in
     chord = fingered(hand, pitches, fingers, 0.0)
-    front = pose_hand(HandPlan(hand, (chord,)), SIZE, optimise_poses=False)
-    assert front.infeasible == ()
-    pose = front.optimised[0]
+    poses = pose_hand(HandPlan(hand, (chord,)), SIZE, optimise_poses=False)
+    assert poses.infeasible == ()
+    pose = poses.optimised[0]
     assert unmet_fingers(pose, SIZE)[0] == []
     for pitch, finger in zip(chord.chord.pitches, chord.fingers):
         x, y, _ = pose.fingertips[finger - 1]
