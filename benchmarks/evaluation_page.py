@@ -104,6 +104,10 @@ def played_rows(reports, label):
             f"{g['onset_share']:.2%}; {g['mid_share']:.2%}; {g['hold_share']:.2%}",
         ),
         (
+            f"{label}: pad on key at mid-note, holdable notes (those not marked not holdable)",
+            f"{g['mid_holdable_share']:.2%}" if all("mid_holdable_ok" in r for r in reports) else "-",
+        ),
+        (
             f"{label}: key-press precision / recall / F1, exact; recall / F1 with 50 ms",
             f"{g['key_precision_exact']:.3f} / {g['key_recall_exact']:.3f} / {g['key_f1_exact']:.3f}; "
             f"{g['key_recall_50ms']:.3f} / {g['key_f1_50ms']:.3f}",

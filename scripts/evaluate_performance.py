@@ -137,6 +137,11 @@ def targets(rs) -> list:
     return [
         ("pad on key at the onset", f"{g['onset_share']:.2%}", g["onset_share"] >= MIN_SHARE),
         ("pad on key at mid-note", f"{g['mid_share']:.2%}", g["mid_share"] >= MIN_SHARE),
+        (
+            "pad on key at mid-note, holdable notes",
+            f"{g['mid_holdable_share']:.2%}",
+            g["mid_holdable_share"] >= MIN_SHARE,
+        ),
         ("pad on key through the hold", f"{g['hold_share']:.2%}", g["hold_share"] >= MIN_SHARE),
         ("key recall with 50 ms tolerance", f"{g['key_recall_50ms']:.3f}", g["key_recall_50ms"] >= 0.995),
         ("key F1 exact", f"{g['key_f1_exact']:.3f}", g["key_f1_exact"] >= 0.95),

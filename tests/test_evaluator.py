@@ -290,3 +290,22 @@ def test_target_jumps_fast_turns_and_wrist_jerk(ev, scene, edit):
     )
     assert rep.fast_turns == 1
     assert rep.target_jumps == base.target_jumps + 1
+
+
+def test_mid_note_over_the_holdable_notes_leaves_a_note_marked_not_holdable_out(ev, scene, edit):
+    """C4 (1.0-2.0 s) up from 1.2 s: its mid-note sample (1.5 s) fails; marked not
+    holdable, it counts against the mid-note share of all notes only."""
+    from piano_anim.assets.keyboard import KEY_PRESS_ANGLE as P
+
+    result, record, _ = scene
+    motion = result.pipeline.motion
+    edit(_with_key(motion, C4, _linear([0.0, 0.96, 1.0, 1.2, 1.24], [0.0, 0.0, P, P, 0.0])))
+    unmarked = ev.evaluate_loaded(result, record)
+    assert unmarked.mid_ok == unmarked.mid_holdable_ok == 2
+    assert unmarked.figures()["mid_holdable_share"] == pytest.approx(2 / 3)
+    marked = {**record, "notes": [dict(n) for n in record["notes"]]}
+    next(n for n in marked["notes"] if n["pitch"] == C4).update(hold_reason="re-struck", release_s=1.2)
+    rep = ev.evaluate_loaded(result, marked)
+    g = rep.figures()
+    assert rep.mid_ok == rep.mid_holdable_ok == 2
+    assert g["mid_share"] == pytest.approx(2 / 3) and g["mid_holdable_share"] == 1.0

@@ -25,7 +25,8 @@ Definitions (the tolerances are the constants below):
   onset        pad on key at the note's onset (``correct``; ``causes`` splits failures by
                whether the IK target was on the key: "IK short of an on-key target").
   mid-note     pad on key at the note's middle, or at its hold end if that comes first
-               (never before the onset).
+               (never before the onset). Over all notes, and over the holdable ones
+               (``mid_holdable_ok``: the notes the plan does not mark not holdable).
   hold         pad on key at every sample from the onset to the hold end: the note's end
                less RELEASE_ALLOWANCE (a release may begin 50 ms early), never before the
                onset. Share of notes held through, and share of the hold samples.
@@ -126,6 +127,7 @@ class FileReport:
     max_offkey_mm: float = 0.0  # worst pad distance outside the top face at an onset
     max_height_mm: float = 0.0  # worst |pad z - pressed top| at an onset
     mid_ok: int = 0  # pad on key at mid-note
+    mid_holdable_ok: int = 0  # of them, holdable notes
     hold_ok: int = 0  # holdable notes with the pad on the key at every hold sample
     hold_failures: dict = field(default_factory=dict)  # kind at the first failing sample -> notes
     failed_holds: list = field(default_factory=list)  # (kind, pitch, hand, finger, start_s, at_s, detail)
@@ -194,6 +196,7 @@ def figures(reports) -> dict:
     out = {
         "onset_share": _ratio(sum(r.correct for r in reports), n),
         "mid_share": _ratio(sum(r.mid_ok for r in reports), n),
+        "mid_holdable_share": _ratio(sum(r.mid_holdable_ok for r in reports), holdable),
         "hold_share": _ratio(sum(r.hold_ok for r in reports), holdable),
         "hold_sample_share": _ratio(sum(r.hold_samples_ok for r in reports), sum(r.hold_samples for r in reports)),
         "not_holdable_share": _ratio(sum(r.not_holdable for r in reports), n) if n else 0.0,
@@ -596,13 +599,14 @@ def _check_notes(rep, scene, notes, pidx, keep_notes):
 
     # mid-note
     kind, *_ = _on_key(scene, notes, hand_of, (fi, mid_row[fi]), pidx)
+    holdable = np.array([not r for r in reasons])
     rep.mid_ok = int((kind == 0).sum())
+    rep.mid_holdable_ok = int(((kind == 0) & holdable[fi]).sum())
 
     # the hold: every sample from the onset to the hold end
     which, rows = _spans(t, start[fi] - EPS, hold_end[fi] + EPS)
     which = fi[which]
     kind, out, dz, _ = _on_key(scene, notes, hand_of, (which, rows), pidx)
-    holdable = np.array([not r for r in reasons])
     counted = holdable[which]
     rep.hold_samples = int(counted.sum())
     rep.hold_samples_ok = int((counted & (kind == 0)).sum())
