@@ -362,20 +362,109 @@ def _off_chord_shape(ring, interval, black):
     return ((interval >= 5) if ring else (interval <= 4)) & ~((interval == 4) & black)
 
 
-def _passage_shape(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos):
-    """THUMB_PASSAGE_SHAPE per node pair (transition_costs' (T, m, k) arrays) where the
-    thumb passes under the ring finger, or the ring finger crosses over the thumb, a
-    fourth or more: a broken chord takes that with the middle finger by the little one
-    (_off_chord_shape), and an arpeggio is its broken chord, the thumb passing to where
-    the little finger would play. (The ring finger on a third is left to the spans: the
-    book begins lines on black keys 2 3 1, B-flat C-sharp E.)"""
-    cost = np.zeros(p_pitch.shape[:3])
+def _passage_terms(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos):
+    """THUMB_PASSAGE_SHAPE where the thumb passes under the ring finger, or the ring
+    finger crosses over the thumb, a fourth or more: a broken chord takes that with the
+    middle finger by the little one (_off_chord_shape), and an arpeggio is its broken
+    chord, the thumb passing to where the little finger would play. (The ring finger on a
+    third is left to the spans: the book begins lines on black keys 2 3 1, B-flat C-sharp
+    E.) Per move (a, b, its cost) in the order shape_costs adds them."""
     for a, b in ((3, 0), (0, 3)):  # 0-based: the ring finger and the thumb
         inverted = (b - a) * (n_pos[..., b] - p_pos[..., a]) < 0
         interval = np.abs(n_pitch[..., b] - p_pitch[..., a])
         wrong = _off_chord_shape(True, interval, p_black[..., a] | n_black[..., b])
-        cost += THUMB_PASSAGE_SHAPE * (inverted & wrong)
-    return cost
+        yield a, b, THUMB_PASSAGE_SHAPE * (inverted & wrong)
+
+
+def _finger_moves(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans: FingerSpans):
+    """The moves of a finger a that played at ``p_*`` to another finger b that now plays
+    at ``n_*`` (0-based; pitch -1 and position NaN where a finger does not play), in the
+    order shape_costs adds them: per move (a, b, the terms it adds to the stretch in turn,
+    its crossing cost, its MOVE_* bit where the two pass)."""
+    for a in range(5):
+        for b in range(5):
+            if a == b:
+                continue
+            # Finger a played at p, finger b now plays at q.
+            step = n_pos[..., b] - p_pos[..., a]
+            inverted = (b - a) * step < 0
+            lo, hi = min(a, b) + 1, max(a, b) + 1
+            # In order: for a legato move the hand spans both keys for a moment, as a
+            # chord (Parncutt et al.'s consecutive-note stretch rules); a leap too wide
+            # for that is a shift of the hand, no worse than a jump.
+            span = pair_cost(lo, hi, np.where(np.isnan(step), spans.min_rel[lo, hi], np.abs(step)), spans)
+            # Whether the fingers reach is Parncutt et al.'s test, in semitones: key
+            # centres overstate a step to a black key (E-G-sharp, a major third, is
+            # within 3-4's practical span: arpeggios of dominant sevenths).
+            interval = np.abs(n_pitch[..., b] - p_pitch[..., a])
+            reach = interval * WHITE_KEYS_PER_SEMITONE * spans.scale <= spans.max_prac[lo, hi] + 1e-9
+            span = np.where(reach & (span >= UNPLAYABLE), span - UNPLAYABLE + STRETCH_WITHIN_SEMITONES, span)
+            span = np.minimum(span, JUMP_COST)
+            stretch = [np.where(inverted, 0, span)]
+            if (lo, hi) in ((3, 5), (4, 5)):
+                # Ring finger for a third next to the little finger (RING_BY_LITTLE); either
+                # for a major third with a black key, which the book takes with both (D F# A D,
+                # left hand: 5 3 2 1; A C# E A, right hand, C# E A C#: 1 2 4 5).
+                wrong = _off_chord_shape(lo == 4, interval, p_black[..., a] | n_black[..., b])
+                stretch.append(np.where(inverted | np.isnan(step), 0, RING_BY_LITTLE * wrong))
+            if lo == 1 and hi < 5:
+                cross = np.where(inverted, _crossing_cost(p_black[..., a], n_black[..., b], a, b, interval), 0)
+                bit = MOVE_THUMB_UNDER if b == 0 else MOVE_FINGER_OVER
+            else:
+                cross = np.where(inverted, JUMP_COST, 0)
+                bit = MOVE_JUMP
+            yield a, b, stretch, cross, bit * inverted
+
+
+class _MoveTables(NamedTuple):
+    moves: list  # per move of _finger_moves: (a, b, stretch terms, crossing cost, MOVE_* bit)
+    passage: list  # per move of _passage_terms: (a, b, cost)
+
+
+# The keys a table covers: pitch -1 (a finger that does not play), then MIDI's 0..127.
+_GRID = np.arange(-1, 128)
+_TABLES: dict[tuple, _MoveTables] = {}
+
+
+def _move_tables(hand: str, spans: FingerSpans) -> _MoveTables:
+    """_finger_moves and _passage_terms of every two keys (flat, indexed by the first
+    key's place in _GRID times len(_GRID) plus the second's), computed by the same
+    arithmetic as on the trellis's arrays, so the same floats; made once a hand and
+    hand size."""
+    key = (hand, *(np.asarray(v).tobytes() for v in vars(spans).values()))
+    if key not in _TABLES:
+        n = len(_GRID)
+        p_pitch = np.broadcast_to(_GRID[:, None, None], (n, n, 5))
+        n_pitch = np.broadcast_to(_GRID[None, :, None], (n, n, 5))
+        black = _BLACK[_GRID] & (_GRID >= 0)
+        pos = np.where(_GRID >= 0, hand_units(np.maximum(_GRID, 0), hand), np.nan)
+        p_black, n_black = (
+            np.broadcast_to(black[i], (n, n, 5)) for i in ((slice(None), None, None), (None, slice(None), None))
+        )
+        p_pos, n_pos = (
+            np.broadcast_to(pos[i], (n, n, 5)) for i in ((slice(None), None, None), (None, slice(None), None))
+        )
+        args = (p_pitch, n_pitch, p_black, n_black, p_pos, n_pos)
+        moves = [
+            (
+                a,
+                b,
+                [np.ravel(t).astype(float) for t in terms],
+                np.ravel(cross).astype(float),
+                np.ravel(bit).astype(np.uint8),
+            )
+            for a, b, terms, cross, bit in _finger_moves(*args, spans)
+        ]
+        passage = [(a, b, np.ravel(t).astype(float)) for a, b, t in _passage_terms(*args)]
+        _TABLES[key] = _MoveTables(moves, passage)
+    return _TABLES[key]
+
+
+def _hand_of(prev: dict, nxt: dict) -> str:
+    """The hand of _finger_state arrays: their positions are the keys' hand units."""
+    pitch, pos = prev["pitch"], prev["pos"]
+    playing = pitch >= 0
+    return "R" if np.array_equal(pos[playing], _UNITS[pitch[playing]]) else "L"
 
 
 def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans) -> dict:
@@ -452,50 +541,31 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans) -> dict:
     travel = TRAVEL_PER_KEY * _total(np.abs(prev["tips"][:, :, None, :] - nxt["tips"][:, None, :, :]))
     travel = np.where(shift, travel / 5, travel)  # a hand shift moves the five as one: their mean
 
-    thumb_under = np.zeros(shape[:3], bool)
-    finger_over = np.zeros(shape[:3], bool)
-    jump = np.zeros(shape[:3], bool)
+    # Each move of a finger to another depends on the two keys alone: looked up (_move_tables).
+    tables = _move_tables(_hand_of(prev, nxt), spans)
+    row, col = (prev["pitch"] + 1) * len(_GRID), nxt["pitch"] + 1
     cross = np.zeros(shape[:3])
     stretch = np.zeros(shape[:3])
-    for a in range(5):
-        for b in range(5):
-            if a == b:
-                continue
-            # Finger a played at p, finger b now plays at q.
-            step = n_pos[..., b] - p_pos[..., a]
-            inverted = (b - a) * step < 0
-            lo, hi = min(a, b) + 1, max(a, b) + 1
-            # In order: for a legato move the hand spans both keys for a moment, as a
-            # chord (Parncutt et al.'s consecutive-note stretch rules); a leap too wide
-            # for that is a shift of the hand, no worse than a jump.
-            span = pair_cost(lo, hi, np.where(np.isnan(step), spans.min_rel[lo, hi], np.abs(step)), spans)
-            # Whether the fingers reach is Parncutt et al.'s test, in semitones: key
-            # centres overstate a step to a black key (E-G-sharp, a major third, is
-            # within 3-4's practical span: arpeggios of dominant sevenths).
-            interval = np.abs(n_pitch[..., b] - p_pitch[..., a])
-            reach = interval * WHITE_KEYS_PER_SEMITONE * spans.scale <= spans.max_prac[lo, hi] + 1e-9
-            span = np.where(reach & (span >= UNPLAYABLE), span - UNPLAYABLE + STRETCH_WITHIN_SEMITONES, span)
-            span = np.minimum(span, JUMP_COST)
-            stretch += np.where(inverted, 0, span)
-            if (lo, hi) in ((3, 5), (4, 5)):
-                # Ring finger for a third next to the little finger (RING_BY_LITTLE); either
-                # for a major third with a black key, which the book takes with both (D F# A D,
-                # left hand: 5 3 2 1; A C# E A, right hand, C# E A C#: 1 2 4 5).
-                wrong = _off_chord_shape(lo == 4, interval, p_black[..., a] | n_black[..., b])
-                stretch += np.where(inverted | np.isnan(step), 0, RING_BY_LITTLE * wrong)
-            if lo == 1 and hi < 5:
-                cross += np.where(inverted, _crossing_cost(p_black[..., a], n_black[..., b], a, b, interval), 0)
-                (thumb_under if b == 0 else finger_over)[...] |= inverted
-            else:
-                cross += np.where(inverted, JUMP_COST, 0)
-                jump |= inverted
+    bits = np.zeros(shape[:3], np.uint8)
+    term, bit = np.empty(shape[:3]), np.empty(shape[:3], np.uint8)
+    for a, b, stretch_terms, cross_term, move_bit in tables.moves:
+        at = row[:, :, None, a] + col[:, None, :, b]
+        for t in stretch_terms:
+            stretch += np.take(t, at, out=term)
+        cross += np.take(cross_term, at, out=term)
+        bits |= np.take(move_bit, at, out=bit)
+    passage = np.zeros(shape[:3])
+    for a, b, t in tables.passage:
+        passage += np.take(t, row[:, :, None, a] + col[:, None, :, b], out=term)
+    thumb_under, finger_over = (bits & MOVE_THUMB_UNDER) > 0, (bits & MOVE_FINGER_OVER) > 0
+    jump = (bits & MOVE_JUMP) > 0
     return {
         "lifts": lifts,
         "hurried": hurried,
         "substitution": substitution,
         "keep": keep,
         "travel": travel,
-        "cross": np.where(shift, 0.0, cross + _passage_shape(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos)),
+        "cross": np.where(shift, 0.0, cross + passage),
         "thumb_black": np.where(shift, 0.0, thumb_black),  # a line's rule, not a hand shift's
         "stretch": TRANSITION_SPAN_WEIGHT * np.where(shift, 0.0, stretch),
         "thumb_under": thumb_under & ~shift,
