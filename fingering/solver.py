@@ -50,6 +50,9 @@ class _Steps(NamedTuple):
     c: np.ndarray
     edge: np.ndarray  # the step's place in Trellis.edge, flat
     inflow: np.ndarray  # (L - 1) * M: how many steps go into each node of the layers but the first
+    by_origin: np.ndarray  # the steps in the order (layer j, node c, node d): rows of Dijkstra's graph
+    targets: np.ndarray  # ``into`` in that order
+    outflow: np.ndarray  # L * M: how many steps leave each node
 
 
 @lru_cache(maxsize=2)  # one a hand
@@ -63,8 +66,11 @@ def _layout(width: bytes, M: int) -> _Steps:
     d, c = np.divmod(within, a[j])
     origin, into = j * M + c, (j + 1) * M + d
     inflow = np.where(np.arange(M) < b[:, None], a[:, None], 0).ravel()
+    outflow = np.concatenate([np.where(np.arange(M) < a[:, None], b[:, None], 0).ravel(), np.zeros(M, np.int64)])
+    by_origin = np.argsort(origin, kind="stable")
     # int32: scipy's graphs index with it (int64 would be copied)
-    return _Steps(origin.astype(np.int32), into, c, origin * M + d, inflow)
+    targets = into[by_origin].astype(np.int32)
+    return _Steps(origin.astype(np.int32), into, c, origin * M + d, inflow, by_origin, targets, outflow)
 
 
 def _steps(trellis: Trellis) -> tuple[_Steps, np.ndarray]:
@@ -84,19 +90,21 @@ def _least_sums(trellises: Sequence[Trellis], steps: list[tuple[_Steps, np.ndarr
     M = trellises[0].node.shape[1]
     sizes = [len(t.layers) for t in trellises]
     starts = np.cumsum([1, *(M * n for n in sizes)])  # each trellis's first node in the graph
-    costs, origins, counts = [], [], []
-    for t, start, (s, cost) in zip(trellises, starts, steps):
-        costs += [t.node[0, t.valid[0]], cost]
-        # the first layer's from the source
-        origins += [np.zeros(t.valid[0].sum(), np.int32), s.origin + np.int32(start)]
-        counts += [t.valid[0].astype(np.int32), s.inflow]
+    # Rows of the graph by the node a step leaves (the source first, to the first layers)
+    costs = [t.node[0, t.valid[0]] for t in trellises]
+    targets = [np.flatnonzero(t.valid[0]).astype(np.int32) + np.int32(start) for t, start in zip(trellises, starts)]
+    counts = [np.array([sum(len(c) for c in costs)])]
+    for start, (s, cost) in zip(starts, steps):
+        costs.append(cost[s.by_origin])
+        targets.append(s.targets + np.int32(start))
+        counts.append(s.outflow)
     cost = np.concatenate(costs)
     if cost.min(initial=0.0) < 0:
         return None
-    indptr = np.zeros(starts[-1] + 1, np.int32)  # nothing goes into the source
-    np.cumsum(np.concatenate(counts), out=indptr[2:])
-    into = csr_matrix((cost, np.concatenate(origins), indptr), shape=(starts[-1], starts[-1]))  # row: into
-    total = dijkstra(into.T, indices=0)
+    indptr = np.zeros(starts[-1] + 1, np.int32)
+    np.cumsum(np.concatenate(counts), out=indptr[1:])
+    graph = csr_matrix((cost, np.concatenate(targets), indptr), shape=(starts[-1], starts[-1]))
+    total = dijkstra(graph, indices=0)
     return [total[a:b].reshape(n, M) for a, b, n in zip(starts[:-1], starts[1:], sizes)]
 
 

@@ -417,8 +417,10 @@ def _finger_moves(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans: Finge
 
 
 class _MoveTables(NamedTuple):
-    moves: list  # per move of _finger_moves: (a, b, stretch terms, crossing cost, MOVE_* bit)
-    passage: list  # per move of _passage_terms: (a, b, cost)
+    # per move of _finger_moves: (a, b, its terms (the stretch's real, the first's
+    # imaginary part its crossing cost), its MOVE_* bit, its _passage_terms cost or None)
+    moves: list
+    hurry_exempt: np.ndarray  # _hurry_exempt of one finger
 
 
 # The keys a table covers: pitch -1 (a finger that does not play), then MIDI's 0..127.
@@ -445,19 +447,35 @@ def _move_tables(hand: str, spans: FingerSpans) -> _MoveTables:
             np.broadcast_to(pos[i], (n, n, 5)) for i in ((slice(None), None, None), (None, slice(None), None))
         )
         args = (p_pitch, n_pitch, p_black, n_black, p_pos, n_pos)
-        moves = [
-            (
-                a,
-                b,
-                [np.ravel(t).astype(float) for t in terms],
-                np.ravel(cross).astype(float),
-                np.ravel(bit).astype(np.uint8),
-            )
-            for a, b, terms, cross, bit in _finger_moves(*args, spans)
-        ]
-        passage = [(a, b, np.ravel(t).astype(float)) for a, b, t in _passage_terms(*args)]
-        _TABLES[key] = _MoveTables(moves, passage)
+        passage = {(a, b): np.ravel(t).astype(float) for a, b, t in _passage_terms(*args)}
+        moves = []
+        for a, b, stretch, cross, bit in _finger_moves(*args, spans):
+            terms = [np.zeros(n * n, complex) for _ in stretch]
+            for t, s in zip(terms, stretch):
+                t.real = np.ravel(s)
+            terms[0].imag = np.ravel(cross)
+            moves.append((a, b, terms, np.ravel(bit).astype(np.uint8), passage.get((a, b))))
+        exempt = _hurry_exempt(*(x[..., 0] for x in args), spans).ravel()
+        _TABLES[key] = _MoveTables(moves, exempt)
     return _TABLES[key]
+
+
+def _again(p_pitch, n_pitch, shape) -> np.ndarray:
+    """Per node pair and finger (``shape``: (T, m, k, 5)), whether the next node's finger
+    strikes a key the previous node played or held (of _finger_state's pitches)."""
+    played = np.sort(p_pitch, axis=2)
+    if (played == played[:, :1]).all():  # every node plays its layer's keys (valid nodes do)
+        keys = p_pitch[:, 0, None, :]  # (T, 1, 5)
+        hit = np.zeros(n_pitch.shape, bool)
+        for a in range(5):
+            hit |= (n_pitch == keys[..., a : a + 1]) & (keys[..., a : a + 1] >= 0)
+        return np.ascontiguousarray(np.broadcast_to(hit[:, None], shape))
+    p_full = np.ascontiguousarray(np.broadcast_to(p_pitch[:, :, None, :], shape))
+    n_full = np.ascontiguousarray(np.broadcast_to(n_pitch[:, None, :, :], shape))
+    again = np.zeros(shape, bool)
+    for a in range(5):
+        again |= (n_full == p_full[..., a : a + 1]) & (p_full[..., a : a + 1] >= 0)
+    return again
 
 
 def _hand_of(prev: dict, nxt: dict) -> str:
@@ -501,7 +519,6 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans) -> dict:
         )
 
     p_pitch, n_pitch = full(prev["pitch"], nxt["pitch"])
-    p_black, n_black = full(prev["black"], nxt["black"])
     _, n_held = full(prev["held"], nxt["held"])
     p_plays, other_key = p_pitch >= 0, p_pitch != n_pitch
     struck_here = (nxt["pitch"] >= 0) & ~nxt["held"]  # (T, k, 5)
@@ -509,10 +526,8 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans) -> dict:
     moved = struck & p_plays & other_key
     reused = _count(moved)
     # C_keep: keys of the previous chord (played or held) struck again by another finger.
-    again = np.zeros(shape, bool)
-    for a in range(5):
-        again |= (n_pitch == p_pitch[..., a : a + 1]) & p_plays[..., a : a + 1]
-    keep = KEEP_FINGER_COST * _count(struck & again & other_key)
+    struck_again = struck & _again(prev["pitch"], nxt["pitch"], shape)
+    keep = KEEP_FINGER_COST * _count(struck_again & other_key)
     # ... not where the key joins a fuller chord: that is fingered as a whole (A4 with 2,
     # then A4 D5 F#5 with 1 2 4, not with 2 4 5 at the edge of the 4-5 span)
     keep = np.where(_count(nxt["pitch"] >= 0)[:, None, :] > _count(prev["pitch"] >= 0)[:, :, None], 0.0, keep)
@@ -522,41 +537,45 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans) -> dict:
     n_struck = _count(struck_here)[:, None, :]
     n_was_struck = _count((prev["pitch"] >= 0) & ~prev["held"])[:, :, None]
     shift = (n_struck > 1) & (n_was_struck > 1)
-    same_chord = (_count(struck & again) == n_struck) & (n_struck == n_was_struck)
+    same_chord = (_count(struck_again) == n_struck) & (n_struck == n_was_struck)
     keep = np.where(shift & ~same_chord, 0.0, keep)
     # A chord struck again with another hand shape costs C_keep for each of its keys.
     keep = np.where(shift & same_chord & (keep > 0), KEEP_FINGER_COST * n_struck, keep)
     lifts = np.where(shift, ~same_chord, reused)
-    p_pos, n_pos = full(prev["pos"], nxt["pos"])
-    hurried = _count(moved & ~_hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans))
+    # Each move of a finger depends on the two keys alone: looked up (_move_tables), by
+    # the first key's place in _GRID times len(_GRID) plus the second's.
+    tables = _move_tables(_hand_of(prev, nxt), spans)
+    row, col = (prev["pitch"] + 1) * len(_GRID), nxt["pitch"] + 1
+    hurried = _count(moved & ~np.take(tables.hurry_exempt, row[:, :, None, :] + col[:, None, :, :]))
     hurried = np.where(shift, np.minimum(hurried, 1), hurried)
 
     substitution = SUBSTITUTION_COST * _any(n_held & other_key)
 
+    # (T, m, 1, 5) and (T, 1, k, 5): each chord's keys, broadcast by the test's arithmetic
+    p_keys, n_keys = prev["pitch"][:, :, None], nxt["pitch"][:, None]
+    p_black, n_black = prev["black"][:, :, None], nxt["black"][:, None]
     thumb_black = THUMB_ON_BLACK_BESIDE_WHITE * (
-        _thumb_black_by_white_step(n_black[..., 0], n_pitch[..., 0], p_pitch, p_black)
-        + _thumb_black_by_white_step(p_black[..., 0], p_pitch[..., 0], n_pitch, n_black)
+        _thumb_black_by_white_step(n_black[..., 0], n_keys[..., 0], p_keys, p_black)
+        + _thumb_black_by_white_step(p_black[..., 0], p_keys[..., 0], n_keys, n_black)
     )
 
     travel = TRAVEL_PER_KEY * _total(np.abs(prev["tips"][:, :, None, :] - nxt["tips"][:, None, :, :]))
     travel = np.where(shift, travel / 5, travel)  # a hand shift moves the five as one: their mean
 
-    # Each move of a finger to another depends on the two keys alone: looked up (_move_tables).
-    tables = _move_tables(_hand_of(prev, nxt), spans)
-    row, col = (prev["pitch"] + 1) * len(_GRID), nxt["pitch"] + 1
-    cross = np.zeros(shape[:3])
-    stretch = np.zeros(shape[:3])
-    bits = np.zeros(shape[:3], np.uint8)
-    term, bit = np.empty(shape[:3]), np.empty(shape[:3], np.uint8)
-    for a, b, stretch_terms, cross_term, move_bit in tables.moves:
-        at = row[:, :, None, a] + col[:, None, :, b]
-        for t in stretch_terms:
-            stretch += np.take(t, at, out=term)
-        cross += np.take(cross_term, at, out=term)
-        bits |= np.take(move_bit, at, out=bit)
+    # The stretch and the crossing costs added up at once: as the real and imaginary
+    # parts of complex numbers, added part by part (so each part's floats as alone).
+    both = np.zeros(shape[:3], complex)
     passage = np.zeros(shape[:3])
-    for a, b, t in tables.passage:
-        passage += np.take(t, row[:, :, None, a] + col[:, None, :, b], out=term)
+    bits = np.zeros(shape[:3], np.uint8)
+    term, cost, bit = np.empty(shape[:3], complex), np.empty(shape[:3]), np.empty(shape[:3], np.uint8)
+    for a, b, terms, move_bit, passage_cost in tables.moves:
+        at = row[:, :, None, a] + col[:, None, :, b]
+        for t in terms:
+            both += np.take(t, at, out=term)
+        bits |= np.take(move_bit, at, out=bit)
+        if passage_cost is not None:
+            passage += np.take(passage_cost, at, out=cost)
+    stretch, cross = both.real, both.imag
     thumb_under, finger_over = (bits & MOVE_THUMB_UNDER) > 0, (bits & MOVE_FINGER_OVER) > 0
     jump = (bits & MOVE_JUMP) > 0
     return {
