@@ -17,7 +17,8 @@ the hand could hold both.
 """
 
 from dataclasses import dataclass
-from itertools import combinations
+from functools import partial
+from itertools import combinations, repeat
 from typing import NamedTuple
 
 import numpy as np
@@ -75,6 +76,9 @@ class Layer(NamedTuple):  # a tuple: one is made per chord, and a dataclass take
     @property
     def continues(self) -> bool:  # the upper part of a rolled chord (Chord.continues)
         return self.chord.continues
+
+
+_new_layer = partial(tuple.__new__, Layer)  # a Layer from a tuple of its fields, without Python calls
 
 
 @dataclass(frozen=True)
@@ -152,8 +156,10 @@ def playable_each(note_sets, hand, spans: FingerSpans) -> np.ndarray:
     for idx in by_size.values():
         # in_hand_order's pitches: sorted, from the thumb's side
         pitches = np.array([sorted([x.pitch for x in note_sets[i]], reverse=hand == "L") for i in idx])
+        one, kind = _first_of_each(pitches)  # each distinct chord once
+        pitches = pitches[one]
         costs = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans, pitches)
-        ok[idx] = costs.min(axis=1) < UNPLAYABLE
+        ok[idx] = (costs.min(axis=1) < UNPLAYABLE)[kind]
     return ok
 
 
@@ -165,39 +171,62 @@ def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tu
     starts = [n.start for c in chords for n in c.notes]
     ends = [n.end for c in chords for n in c.notes]
     first = np.cumsum([0] + [len(c.notes) for c in chords[:-1]])
-    onsets = np.minimum.reduceat(starts, first).tolist() if chords else []  # Chord.start, all at once
-    last = np.maximum.reduceat(ends, first).tolist() if chords else []
-    layers = []
-    sounding: list[Note] = []  # notes of earlier layers still held
-    carried = False  # the last layer holds notes of earlier ones
-    fits: dict[tuple[int, ...], bool] = {}
-    for chord, onset, end in zip(chords, onsets, [-np.inf, *last[:-1]]):
-        limit = onset + HOLD_MARGIN_S
-        if carried or end > limit:  # else nothing of the last layer sounds on
+    onsets = np.minimum.reduceat(starts, first) if chords else np.zeros(0)  # Chord.start, all at once
+    last = np.maximum.reduceat(ends, first) if chords else np.zeros(0)
+    # A layer is its chord (in hand order, nothing held) unless a note of the last layer
+    # sounds on into it (or the last one holds notes of earlier ones): made all at once,
+    # then the others one by one, from the first on.
+    own = [c.notes for c in chords] if hand == "R" else [c.notes[::-1] for c in chords]
+    layers = list(map(_new_layer, zip(chords, own, [(False,) * len(n) for n in own], onsets.tolist(), repeat(False))))
+    limits = (onsets + HOLD_MARGIN_S).tolist()
+    sounds_on = np.flatnonzero(last[:-1] > onsets[1:] + HOLD_MARGIN_S) + 1
+    fits = _fits_held(chords, own, limits, sounds_on.tolist(), hand, spans)
+    done = 0  # the layers before it are made
+    for i in sounds_on.tolist():
+        if i < done:
+            continue
+        carried = True
+        while carried and i < len(chords):  # the layer after one that holds notes too
+            chord, limit = chords[i], limits[i]
             struck = {n.pitch for n in chord.notes}
-            sounding = [n for n in sounding if n.end > limit and n.pitch not in struck]
-        else:
-            sounding = []
-        if chord.continues:
-            held = _still_held(sounding, chord.notes, hand, spans)
-        elif sounding:
-            both = tuple(sorted(n.pitch for n in sounding + list(chord.notes)))
-            if both not in fits:  # the same notes held under the same chord come back often
-                fits[both] = playable(sounding + list(chord.notes), hand, spans)
-            held = sounding if fits[both] else []
-        else:
-            held = []
-        if held:
-            notes = tuple(in_hand_order(held + list(chord.notes), hand))
-            held_ids = {id(n) for n in held}
-            flags = tuple(id(n) in held_ids for n in notes)
-        else:  # the chord's notes are in pitch order already
-            notes = chord.notes if hand == "R" else chord.notes[::-1]
-            flags = (False,) * len(notes)
-        layers.append(Layer(chord, notes, flags, onset, len(held) < len(sounding)))
-        sounding = list(notes)
-        carried = bool(held)
+            sounding = [n for n in layers[i - 1].notes if n.end > limit and n.pitch not in struck]
+            if chord.continues:
+                held = _still_held(sounding, chord.notes, hand, spans)
+            elif sounding:
+                both = tuple(sorted(n.pitch for n in sounding + list(chord.notes)))
+                if both not in fits:  # the same notes held under the same chord come back often
+                    fits[both] = playable(sounding + list(chord.notes), hand, spans)
+                held = sounding if fits[both] else []
+            else:
+                held = []
+            if held:
+                notes = tuple(in_hand_order(held + list(chord.notes), hand))
+                held_ids = {id(n) for n in held}
+                flags = tuple(id(n) in held_ids for n in notes)
+            else:  # the chord's notes are in pitch order already
+                notes, flags = own[i], (False,) * len(own[i])
+            layers[i] = _new_layer((chord, notes, flags, layers[i].onset, len(held) < len(sounding)))
+            carried = bool(held)
+            i += 1
+        done = i
     return tuple(layers)
+
+
+def _fits_held(chords, own, limits, sounds_on, hand, spans: FingerSpans) -> dict[tuple[int, ...], bool]:
+    """For build_layers, whether the hand holds the notes that sound on into each chord
+    of ``sounds_on`` (indices) with the chord, for each distinct set of keys (sorted
+    pitches): all at once, for the notes the last chord's own layer (``own``) would hold;
+    build_layers asks playable of the others as it meets them."""
+    sets: dict[tuple[int, ...], list[Note]] = {}
+    for i in sounds_on:
+        chord, limit = chords[i], limits[i]
+        if chord.continues:
+            continue
+        struck = {n.pitch for n in chord.notes}
+        sounding = [n for n in own[i - 1] if n.end > limit and n.pitch not in struck]
+        if sounding:
+            sets.setdefault(tuple(sorted(n.pitch for n in sounding + list(chord.notes))), sounding + list(chord.notes))
+    return dict(zip(sets, playable_each(list(sets.values()), hand, spans).tolist()))
 
 
 def one_hand_shape(parts, hand, spans: FingerSpans) -> bool:
@@ -669,25 +698,26 @@ def _first_of_each(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> Trellis:
     layers = build_layers(chords, hand, spans)
     L = len(layers)
-    fingers = np.zeros((L, MAX_CHOICES, 5), int)
-    valid = np.zeros((L, MAX_CHOICES), bool)
-    node = np.full((L, MAX_CHOICES), np.inf)
     sizes, layer_pitches, layer_held, written = _layer_notes(layers)
-    for n in range(1, 6):
-        idx = np.flatnonzero(sizes == n)
-        if not len(idx):
-            continue
-        m = len(COMBOS[n])
-        pitches = layer_pitches[idx, :n]
-        node[idx, :m] = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans, pitches)
-        valid[idx, :m] = True
-        fingers[idx, :m, :n] = COMBOS[n]
     # Music repeats itself: each distinct layer (its keys and held notes) and each
     # distinct transition between two (the keys and held notes of both, the time between
     # them, the ease, a roll) is costed once.
     filled = np.arange(5) < sizes[:, None]
     keys = np.column_stack([layer_pitches, np.where(filled, layer_held, -1)]).astype(float)
     one, kind = _first_of_each(keys)
+    fingers = np.zeros((len(one), MAX_CHOICES, 5), int)
+    valid = np.zeros((len(one), MAX_CHOICES), bool)
+    node = np.full((len(one), MAX_CHOICES), np.inf)
+    for n in range(1, 6):
+        idx = np.flatnonzero(sizes[one] == n)
+        if not len(idx):
+            continue
+        m = len(COMBOS[n])
+        pitches = layer_pitches[one[idx], :n]
+        node[idx, :m] = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans, pitches)
+        valid[idx, :m] = True
+        fingers[idx, :m, :n] = COMBOS[n]
+    fingers, valid, node = (np.take(v, kind, axis=0) for v in (fingers, valid, node))
     state = _finger_state(sizes[one], layer_pitches[one], layer_held[one], (len(one), MAX_CHOICES), hand)
     state = {key: np.take(v, kind, axis=0) for key, v in state.items()}  # np.take: faster than v[kind]
     continues = np.array([chord.continues for chord in chords], bool)
