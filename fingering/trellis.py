@@ -484,7 +484,8 @@ def _move_tables(hand: str, spans: FingerSpans) -> _MoveTables:
                 t.real = np.ravel(s)
             terms[0].imag = np.ravel(cross)
             moves.append((a, b, terms, np.ravel(bit).astype(np.uint8), passage.get((a, b))))
-        exempt = _hurry_exempt(*(x[..., 0] for x in args), spans).ravel()
+        p_pitch, n_pitch, p_black, n_black, p_pos, n_pos = (x[..., 0] for x in args)  # one finger
+        exempt = _hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans).ravel()
         _TABLES[key] = _MoveTables(moves, exempt)
     return _TABLES[key]
 
