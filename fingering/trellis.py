@@ -576,7 +576,7 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans) -> dict:
     # the first key's place in _GRID times len(_GRID) plus the second's.
     tables = _move_tables(_hand_of(prev, nxt), spans)
     row, col = (prev["pitch"] + 1) * len(_GRID), nxt["pitch"] + 1
-    hurried = _count(moved & ~np.take(tables.hurry_exempt, row[:, :, None, :] + col[:, None, :, :]))
+    hurried = _count(moved & ~np.take(tables.hurry_exempt, row[:, :, None, :] + col[:, None, :, :], mode="clip"))
     hurried = np.where(shift, np.minimum(hurried, 1), hurried)
 
     substitution = SUBSTITUTION_COST * _any(n_held & other_key)
@@ -601,10 +601,10 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans) -> dict:
     for a, b, terms, move_bit, passage_cost in tables.moves:
         at = row[:, :, None, a] + col[:, None, :, b]
         for t in terms:
-            both += np.take(t, at, out=term)
-        bits |= np.take(move_bit, at, out=bit)
+            both += np.take(t, at, out=term, mode="clip")
+        bits |= np.take(move_bit, at, out=bit, mode="clip")
         if passage_cost is not None:
-            passage += np.take(passage_cost, at, out=cost)
+            passage += np.take(passage_cost, at, out=cost, mode="clip")
     stretch, cross = both.real, both.imag
     thumb_under, finger_over = (bits & MOVE_THUMB_UNDER) > 0, (bits & MOVE_FINGER_OVER) > 0
     jump = (bits & MOVE_JUMP) > 0
