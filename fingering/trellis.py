@@ -446,14 +446,18 @@ def _finger_moves(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans: Finge
 
 
 class _MoveTables(NamedTuple):
-    # per move of _finger_moves: (a, b, its terms (the stretch's real, the first's
-    # imaginary part its crossing cost), its MOVE_* bit, its _passage_terms cost or None)
+    # per move of _finger_moves (and the thumb's to the thumb): (a, b, its terms (the
+    # stretch's real, the first's imaginary part its crossing cost), its MOVE_* and
+    # _THUMB_* bits, its _passage_terms cost or None)
     moves: list
     hurry_exempt: np.ndarray  # _hurry_exempt of one finger
 
 
 # The keys a table covers: pitch -1 (a finger that does not play), then MIDI's 0..127.
 _GRID = np.arange(-1, 128)
+# Bits of _MoveTables.moves beside the MOVE_* ones: _thumb_black_by_white_step with the
+# next chord's thumb, and with the previous chord's
+_THUMB_NEXT, _THUMB_BEFORE = 32, 64
 _TABLES: dict[tuple, _MoveTables] = {}
 
 
@@ -477,14 +481,21 @@ def _move_tables(hand: str, spans: FingerSpans) -> _MoveTables:
         )
         args = (p_pitch, n_pitch, p_black, n_black, p_pos, n_pos)
         passage = {(a, b): np.ravel(t).astype(float) for a, b, t in _passage_terms(*args)}
-        moves = []
+        p_pitch, n_pitch, p_black, n_black, p_pos, n_pos = (x[..., 0] for x in args)  # one finger
+        # the thumb's test of each finger's key (the same for all five columns of args)
+        thumb_next = _thumb_black_by_white_step(n_black, n_pitch, args[0], args[2]).ravel() > 0
+        thumb_before = _thumb_black_by_white_step(p_black, p_pitch, args[1], args[3]).ravel() > 0
+
+        def thumb_bits(a, b):
+            return _THUMB_NEXT * (thumb_next & (b == 0)) | _THUMB_BEFORE * (thumb_before & (a == 0))
+
+        moves: list = [(0, 0, [], thumb_bits(0, 0).astype(np.uint8), None)]  # the thumb on both
         for a, b, stretch, cross, bit in _finger_moves(*args, spans):
             terms = [np.zeros(n * n, complex) for _ in stretch]
             for t, s in zip(terms, stretch):
                 t.real = np.ravel(s)
             terms[0].imag = np.ravel(cross)
-            moves.append((a, b, terms, np.ravel(bit).astype(np.uint8), passage.get((a, b))))
-        p_pitch, n_pitch, p_black, n_black, p_pos, n_pos = (x[..., 0] for x in args)  # one finger
+            moves.append((a, b, terms, (np.ravel(bit) | thumb_bits(a, b)).astype(np.uint8), passage.get((a, b))))
         exempt = _hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans).ravel()
         _TABLES[key] = _MoveTables(moves, exempt)
     return _TABLES[key]
@@ -539,18 +550,12 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans) -> dict:
     """The components of transition_costs that the keys alone decide (all but the time
     between the onsets), and the fingers lifted (``lifts``) and hurried (``hurried``)
     that timed_costs weighs by it: the same two chords cost the same at any tempo."""
-    # Each finger's arrays for every (prev, next) node pair, made once: numpy broadcasts
-    # over so short a last axis (5 fingers) many times slower than it works on whole arrays.
+    # (T, m, k, 5): per (prev, next) node pair and finger. numpy broadcasts over so short
+    # a last axis (5 fingers) many times slower than it works on whole arrays: arrays
+    # used more than once are made whole.
     shape = prev["pitch"].shape[:2] + nxt["pitch"].shape[1:2] + (5,)
-
-    def full(before, after):
-        return np.ascontiguousarray(np.broadcast_to(before[:, :, None, :], shape)), np.ascontiguousarray(
-            np.broadcast_to(after[:, None, :, :], shape)
-        )
-
-    p_pitch, n_pitch = full(prev["pitch"], nxt["pitch"])
-    _, n_held = full(prev["held"], nxt["held"])
-    p_plays, other_key = p_pitch >= 0, p_pitch != n_pitch
+    other_key = prev["pitch"][:, :, None, :] != nxt["pitch"][:, None, :, :]
+    p_plays, n_held = (prev["pitch"] >= 0)[:, :, None], nxt["held"][:, None]
     struck_here = (nxt["pitch"] >= 0) & ~nxt["held"]  # (T, k, 5)
     struck = np.ascontiguousarray(np.broadcast_to(struck_here[:, None], shape))
     moved = struck & p_plays & other_key
@@ -581,14 +586,6 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans) -> dict:
 
     substitution = SUBSTITUTION_COST * _any(n_held & other_key)
 
-    # (T, m, 1, 5) and (T, 1, k, 5): each chord's keys, broadcast by the test's arithmetic
-    p_keys, n_keys = prev["pitch"][:, :, None], nxt["pitch"][:, None]
-    p_black, n_black = prev["black"][:, :, None], nxt["black"][:, None]
-    thumb_black = THUMB_ON_BLACK_BESIDE_WHITE * (
-        _thumb_black_by_white_step(n_black[..., 0], n_keys[..., 0], p_keys, p_black)
-        + _thumb_black_by_white_step(p_black[..., 0], p_keys[..., 0], n_keys, n_black)
-    )
-
     travel = TRAVEL_PER_KEY * _total(np.abs(prev["tips"][:, :, None, :] - nxt["tips"][:, None, :, :]))
     travel = np.where(shift, travel / 5, travel)  # a hand shift moves the five as one: their mean
 
@@ -606,6 +603,10 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans) -> dict:
         if passage_cost is not None:
             passage += np.take(passage_cost, at, out=cost, mode="clip")
     stretch, cross = both.real, both.imag
+    # _thumb_black_by_white_step: any finger's key against the thumb's, either way
+    thumb_black = THUMB_ON_BLACK_BESIDE_WHITE * (
+        ((bits & _THUMB_NEXT) > 0).astype(float) + ((bits & _THUMB_BEFORE) > 0)
+    )
     thumb_under, finger_over = (bits & MOVE_THUMB_UNDER) > 0, (bits & MOVE_FINGER_OVER) > 0
     jump = (bits & MOVE_JUMP) > 0
     return {
