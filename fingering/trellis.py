@@ -18,7 +18,8 @@ the hand could hold both.
 
 from dataclasses import dataclass
 from functools import partial
-from itertools import combinations, repeat
+from itertools import chain, combinations, repeat
+from operator import attrgetter
 from typing import NamedTuple
 
 import numpy as np
@@ -265,16 +266,20 @@ def _still_held(sounding, notes, hand, spans: FingerSpans) -> list[Note]:
 def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Per layer: its number of notes (L,), their pitches (L, 5), held flags (L, 5) and
     written fingers (L, 5), in the layer's note order, padded with -1, False and 0."""
-    sizes = np.array([len(layer.notes) for layer in layers], int)
+    by_layer = [layer.notes for layer in layers]
+    sizes = np.fromiter(map(len, by_layer), int, len(layers))
     filled = np.arange(5) < sizes[:, None]
-    notes = [note for layer in layers for note in layer.notes]
+    notes = list(chain.from_iterable(by_layer))  # (map and attrgetter: no Python frame a note)
     pitch = np.full((len(layers), 5), -1)
-    pitch[filled] = [note.pitch for note in notes]
+    pitch[filled] = list(map(_PITCH, notes))
     held = np.zeros((len(layers), 5), bool)
-    held[filled] = [h for layer in layers for h in layer.held]
+    held[filled] = list(chain.from_iterable(layer.held for layer in layers))
     written = np.zeros((len(layers), 5), int)
-    written[filled] = [note.finger for note in notes]
+    written[filled] = list(map(_FINGER, notes))
     return sizes, pitch, held, written
+
+
+_PITCH, _FINGER, _END = attrgetter("pitch"), attrgetter("finger"), attrgetter("end")
 
 
 def _finger_state(sizes, pitches, held_notes, shape, hand):
@@ -756,7 +761,8 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
                 costs[rows, :m, :k] = edge_total(parts, ease[idx][:, None, None])
                 costs[rows, :m, :k] += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
                 moves[rows, :m, :k] = _move_bits(parts)
-        edge = np.take(costs, inverse, axis=0) + cut_short_costs(layers, layer_pitches, layer_held, onsets, hand, spans)
+        edge = np.take(costs, inverse, axis=0)
+        edge += cut_short_costs(layers, layer_pitches, layer_held, onsets, hand, spans)
         edge[:, :5, :5] += _black_key_ends(hand, sizes, layer_pitches[:, 0], onsets)
     return Trellis(hand, layers, fingers, valid, node, edge, state, onsets, sizes, written, moves, inverse)
 
@@ -790,7 +796,7 @@ def cut_short_costs(layers, pitches, held, onsets, hand, spans: FingerSpans) -> 
         return out
     filled = pitches >= 0
     ends = np.full((L, 5), -np.inf)
-    ends[filled] = [note.end for layer in layers for note in layer.notes]
+    ends[filled] = list(map(_END, chain.from_iterable(layer.notes for layer in layers)))
     u = hand_units(np.maximum(pitches, 0), hand)
     lo, hi = np.where(filled, u, np.inf).min(axis=1), np.where(filled, u, -np.inf).max(axis=1)
     width = np.maximum(hi[1:, None], u[:-1]) - np.minimum(lo[1:, None], u[:-1])  # (L - 1, 5)
