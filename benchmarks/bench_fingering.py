@@ -8,6 +8,7 @@ scripts/evaluate_performance.py calls REAL_SCORES), timed one after another as o
 """
 
 import argparse
+import os
 import time
 from dataclasses import replace
 from functools import partial
@@ -18,6 +19,7 @@ from synthetic import SHARED_DATA, best_of
 
 from piano_anim.assets import keyboard
 from piano_anim.assets.finger_spans import finger_spans
+from piano_anim.fingering import trellis
 from piano_anim.fingering.evaluate import (
     CATEGORIES,
     HELD_OUT_ROOTS,
@@ -84,11 +86,20 @@ def speed():
 ROUNDS = 7  # interleaved rounds of the plan and the port, for the real pieces
 
 
+def _timed(fn) -> tuple[float, float]:
+    """(wall seconds, process seconds) of one call of ``fn``: on a shared machine the
+    process time (CPU seconds of this process) varies less with the load."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    fn()
+    return time.perf_counter() - wall, time.process_time() - cpu
+
+
 def real_speed(files=()):
     """Real pieces, each distinct (no piece repeated), against the Performer port on the
     same chords in the same run: ROUNDS rounds, each timing the plan and then the port,
     so that both see the same load (the port's cost table, built once as at its import,
-    not counted). Best and median of each; plan / port per round, best and median."""
+    and the planner's tables of finger moves, made once a hand size, not counted). Best and median of each, in wall and process time,
+    and the load average; plan / port per round, best and median."""
     pianobooster = sorted((SHARED_DATA / "midi" / "pianobooster").glob("*.mid"))
     pieces = {
         "classical + Piano Booster": one_after_another(CLASSICAL + pianobooster),
@@ -98,25 +109,36 @@ def real_speed(files=()):
         pieces[f"the {len(files)} pieces given"] = one_after_another(files)
     t0 = time.perf_counter()
     tables = performer_port.cost_tables()
+    port_tables = time.perf_counter() - t0
+    trellis._TABLES.clear()  # made again here, to be timed
+    t0 = time.perf_counter()
+    for hand in ("R", "L"):
+        trellis._move_tables(hand, finger_spans())
     print(
         f"\nreal pieces: this planner and the Performer port, {ROUNDS} interleaved rounds"
-        f" (the port's cost table: {time.perf_counter() - t0:.2f} s, once)"
+        f" (made once, not counted: the port's cost table {port_tables:.2f} s, the planner's"
+        f" tables of finger moves {time.perf_counter() - t0:.2f} s a hand size)"
     )
     print(
-        f"  {'piece':36s} {'notes':>6s} {'plan (s) best / median':>23s} {'us/note':>8s}"
-        f" {'port (s) best / median':>23s} {'plan / port best / median':>26s}"
+        f"  {'piece':36s} {'notes':>6s} {'time':>7s} {'plan (s) best / median':>23s} {'us/note':>8s}"
+        f" {'port (s) best / median':>23s} {'plan / port best / median':>26s}  load"
     )
     for name, notes in pieces.items():
         chords = chords_of(notes)
+        load = os.getloadavg()[0]
         plan, port = [], []
         for _ in range(ROUNDS):
-            plan.append(best_of(partial(plan_fingering, chords), repeat=1)[0])
-            port.append(best_of(partial(performer_port.fingering_both, chords, tables), repeat=1)[0])
-        ratio = [a / b for a, b in zip(plan, port)]
-        print(
-            f"  {name:36s} {len(notes):6d} {min(plan):13.3f} / {median(plan):.3f} {1e6 * min(plan) / len(notes):8.1f}"
-            f" {min(port):13.3f} / {median(port):.3f} {min(ratio):16.2f} / {median(ratio):.2f}"
-        )
+            plan.append(_timed(partial(plan_fingering, chords)))
+            port.append(_timed(partial(performer_port.fingering_both, chords, tables)))
+        load = f"{load:.1f}-{os.getloadavg()[0]:.1f}"
+        for column, kind in ((0, "wall"), (1, "process")):
+            a, b = [t[column] for t in plan], [t[column] for t in port]
+            ratio = [x / y for x, y in zip(a, b)]
+            print(
+                f"  {name:36s} {len(notes):6d} {kind:>7s} {min(a):13.3f} / {median(a):.3f}"
+                f" {1e6 * min(a) / len(notes):8.1f} {min(b):13.3f} / {median(b):.3f}"
+                f" {min(ratio):16.2f} / {median(ratio):.2f}  {load}"
+            )
 
 
 # Figures the planner reached on the Beringer book (tests/test_fingering.py keeps floors

@@ -1,6 +1,8 @@
 """What the fingering planner hands to the posing stage."""
 
+from collections import deque
 from dataclasses import dataclass, field, replace
+from itertools import repeat
 
 from ..score.model import Chord, Note, Notice, Performance
 
@@ -41,20 +43,16 @@ _SET_FIELDS = tuple(getattr(FingeredChord, name).__set__ for name in FingeredCho
 
 def fingered_chords(*columns) -> tuple[FingeredChord, ...]:
     """FingeredChords from columns of their fields in order (chord, fingers, finger_x,
-    cost, flags, held), set slot by slot: the dataclass's frozen __init__ takes twice as
-    long, which tells for the 10,000 chords of a long piece."""
-    new = object.__new__
-    set_chord, set_fingers, set_x, set_cost, set_flags, set_held = _SET_FIELDS
-    out = []
-    for chord, fingers, x, cost, flags, held in zip(*columns, strict=True):
-        fc = new(FingeredChord)
-        set_chord(fc, chord)
-        set_fingers(fc, fingers)
-        set_x(fc, x)
-        set_cost(fc, cost)
-        set_flags(fc, flags)
-        set_held(fc, held)
-        out.append(fc)
+    cost, flags, held), made empty and set slot by slot, each slot of all at once (map
+    runs the slots' setters without a Python frame a chord): the dataclass's frozen
+    __init__ takes several times as long, which tells for the 10,000 chords of a long
+    piece."""
+    n = len(columns[0])
+    if any(len(column) != n for column in columns):
+        raise ValueError("fingered_chords: columns of different lengths")
+    out = list(map(object.__new__, repeat(FingeredChord, n)))
+    for set_slot, column in zip(_SET_FIELDS, columns, strict=True):
+        deque(map(set_slot, out, column), maxlen=0)
     return tuple(out)
 
 
