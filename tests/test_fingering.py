@@ -16,7 +16,15 @@ from piano_anim.assets.finger_spans import finger_spans
 from piano_anim.cli import main
 from piano_anim.fingering import solver as solver_module
 from piano_anim.fingering import trellis as trellis_module
-from piano_anim.fingering.constants import LIFT_AND_MOVE_S, OCCUPIED, REUSE_COST, ROLL_DELAY, UNPLAYABLE
+from piano_anim.fingering.constants import (
+    LIFT_AND_MOVE_S,
+    OCCUPIED,
+    REUSE_COST,
+    ROLL_DELAY,
+    THUMB_ON_BLACK_BESIDE_WHITE,
+    TRANSITION_SPAN_WEIGHT,
+    UNPLAYABLE,
+)
 from piano_anim.fingering.evaluate import (
     chords_of,
     corpus_match_rates,
@@ -163,6 +171,69 @@ def test_dynamic_programming_takes_steps_that_cost_less_than_nothing():
     assert solver_module._least_sums([trellis], [solver_module._steps(trellis)]) is None
     assert cost == pytest.approx(brute, rel=1e-12)
     assert path_cost(trellis, path) == pytest.approx(cost, rel=1e-12)
+
+
+def _moves_by_arithmetic(prev, nxt, spans):
+    """shape_costs' sums of the finger moves as its arithmetic gives them on every node
+    pair (the fingers' keys side by side, not looked up): stretch, crossing (with the
+    thumb passage's shape), thumb on black beside a white key, the MOVE_* kinds, and
+    the fingers hurried."""
+    shape = prev["pitch"].shape[:2] + nxt["pitch"].shape[1:2] + (5,)
+
+    def full(key):
+        return np.broadcast_to(prev[key][:, :, None], shape), np.broadcast_to(nxt[key][:, None], shape)
+
+    (p_pitch, n_pitch), (p_black, n_black), (p_pos, n_pos) = full("pitch"), full("black"), full("pos")
+    args = (p_pitch, n_pitch, p_black, n_black, p_pos, n_pos)
+    stretch, cross, passage = np.zeros(shape[:3]), np.zeros(shape[:3]), np.zeros(shape[:3])
+    bits = np.zeros(shape[:3], np.uint8)
+    for _, _, terms, crossing, bit in trellis_module._finger_moves(*args, spans):
+        for t in terms:
+            stretch += t
+        cross += crossing
+        bits |= bit.astype(np.uint8)
+    for _, _, t in trellis_module._passage_terms(*args):
+        passage += t
+    thumb_black = trellis_module._thumb_black_by_white_step(
+        n_black[..., 0], n_pitch[..., 0], p_pitch, p_black
+    ) + trellis_module._thumb_black_by_white_step(p_black[..., 0], p_pitch[..., 0], n_pitch, n_black)
+    struck = (n_pitch >= 0) & ~np.broadcast_to(nxt["held"][:, None], shape)
+    moved = struck & (p_pitch >= 0) & (p_pitch != n_pitch)
+    hurried = moved & ~trellis_module._hurry_exempt(*args, spans)
+    return stretch, cross + passage, thumb_black, bits, hurried.sum(axis=3)
+
+
+def test_finger_moves_looked_up_are_the_moves_arithmetic():
+    """shape_costs looks each move of a finger to another up by the two keys alone
+    (trellis._move_tables): on every node pair of real layers (chords, held notes, lines;
+    both hands, three hand sizes) the same floats as the moves' arithmetic on the
+    fingers' keys side by side. A cost of a move that came to depend on more than its
+    two keys would show here."""
+    rng = np.random.default_rng(3)
+    for hand in ("R", "L"):
+        chords = [dataclasses.replace(c, hand=hand) for c in _random_piece(rng, 80)]
+        if hand == "L":  # below middle C
+            chords = [
+                dataclasses.replace(
+                    c, notes=tuple(dataclasses.replace(n, pitch=n.pitch - 24, hand="L") for n in c.notes)
+                )
+                for c in chords
+            ]
+        for size in ("S", "M", "L"):
+            spans = finger_spans(size)
+            state = build_trellis(tuple(chords), hand, spans).state
+            prev, nxt = {k: v[:-1] for k, v in state.items()}, {k: v[1:] for k, v in state.items()}
+            parts = trellis_module.shape_costs(prev, nxt, spans)
+            stretch, cross, thumb_black, bits, hurried = _moves_by_arithmetic(prev, nxt, spans)
+            n_struck = ((nxt["pitch"] >= 0) & ~nxt["held"]).sum(axis=2)[:, None, :]
+            shift = (n_struck > 1) & (((prev["pitch"] >= 0) & ~prev["held"]).sum(axis=2)[:, :, None] > 1)
+            assert np.array_equal(parts["stretch"], TRANSITION_SPAN_WEIGHT * np.where(shift, 0.0, stretch))
+            assert np.array_equal(parts["cross"], np.where(shift, 0.0, cross))
+            assert np.array_equal(parts["thumb_black"], np.where(shift, 0.0, THUMB_ON_BLACK_BESIDE_WHITE * thumb_black))
+            for name, bit in (("thumb_under", 1), ("finger_over", 2), ("jump", 4)):
+                assert np.array_equal(parts[name], ((bits & bit) > 0) & ~shift), name
+            assert np.array_equal(parts["hurried"], np.where(shift, np.minimum(hurried, 1), hurried))
+            assert parts["cross"].any() and parts["stretch"].any()  # the piece has passages and stretches
 
 
 # --- piano rules ----------------------------------------------------------------
