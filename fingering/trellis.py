@@ -464,6 +464,7 @@ _GRID = np.arange(-1, 128)
 # next chord's thumb, and with the previous chord's
 _THUMB_NEXT, _THUMB_BEFORE = 32, 64
 _TABLES: dict[tuple, _MoveTables] = {}
+_KEPT_TABLES = 6  # both hands of three hand sizes (some 7 MB each): the oldest go first
 
 
 def _move_tables(hand: str, spans: FingerSpans) -> _MoveTables:
@@ -502,6 +503,8 @@ def _move_tables(hand: str, spans: FingerSpans) -> _MoveTables:
             terms[0].imag = np.ravel(cross)
             moves.append((a, b, terms, (np.ravel(bit) | thumb_bits(a, b)).astype(np.uint8), passage.get((a, b))))
         exempt = _hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans).ravel()
+        if len(_TABLES) >= _KEPT_TABLES:
+            del _TABLES[next(iter(_TABLES))]
         _TABLES[key] = _MoveTables(moves, exempt)
     return _TABLES[key]
 
