@@ -17,7 +17,9 @@ the hand could hold both.
 """
 
 from dataclasses import dataclass
-from itertools import combinations
+from functools import partial
+from itertools import chain, combinations, repeat
+from operator import attrgetter
 from typing import NamedTuple
 
 import numpy as np
@@ -75,6 +77,9 @@ class Layer(NamedTuple):  # a tuple: one is made per chord, and a dataclass take
     @property
     def continues(self) -> bool:  # the upper part of a rolled chord (Chord.continues)
         return self.chord.continues
+
+
+_new_layer = partial(tuple.__new__, Layer)  # a Layer from a tuple of its fields, without Python calls
 
 
 @dataclass(frozen=True)
@@ -152,8 +157,10 @@ def playable_each(note_sets, hand, spans: FingerSpans) -> np.ndarray:
     for idx in by_size.values():
         # in_hand_order's pitches: sorted, from the thumb's side
         pitches = np.array([sorted([x.pitch for x in note_sets[i]], reverse=hand == "L") for i in idx])
+        one, kind = _first_of_each(pitches)  # each distinct chord once
+        pitches = pitches[one]
         costs = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans, pitches)
-        ok[idx] = costs.min(axis=1) < UNPLAYABLE
+        ok[idx] = (costs.min(axis=1) < UNPLAYABLE)[kind]
     return ok
 
 
@@ -165,39 +172,62 @@ def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tu
     starts = [n.start for c in chords for n in c.notes]
     ends = [n.end for c in chords for n in c.notes]
     first = np.cumsum([0] + [len(c.notes) for c in chords[:-1]])
-    onsets = np.minimum.reduceat(starts, first).tolist() if chords else []  # Chord.start, all at once
-    last = np.maximum.reduceat(ends, first).tolist() if chords else []
-    layers = []
-    sounding: list[Note] = []  # notes of earlier layers still held
-    carried = False  # the last layer holds notes of earlier ones
-    fits: dict[tuple[int, ...], bool] = {}
-    for chord, onset, end in zip(chords, onsets, [-np.inf, *last[:-1]]):
-        limit = onset + HOLD_MARGIN_S
-        if carried or end > limit:  # else nothing of the last layer sounds on
+    onsets = np.minimum.reduceat(starts, first) if chords else np.zeros(0)  # Chord.start, all at once
+    last = np.maximum.reduceat(ends, first) if chords else np.zeros(0)
+    # A layer is its chord (in hand order, nothing held) unless a note of the last layer
+    # sounds on into it (or the last one holds notes of earlier ones): made all at once,
+    # then the others one by one, from the first on.
+    own = [c.notes for c in chords] if hand == "R" else [c.notes[::-1] for c in chords]
+    layers = list(map(_new_layer, zip(chords, own, [(False,) * len(n) for n in own], onsets.tolist(), repeat(False))))
+    limits = (onsets + HOLD_MARGIN_S).tolist()
+    sounds_on = np.flatnonzero(last[:-1] > onsets[1:] + HOLD_MARGIN_S) + 1
+    fits = _fits_held(chords, own, limits, sounds_on.tolist(), hand, spans)
+    done = 0  # the layers before it are made
+    for i in sounds_on.tolist():
+        if i < done:
+            continue
+        carried = True
+        while carried and i < len(chords):  # the layer after one that holds notes too
+            chord, limit = chords[i], limits[i]
             struck = {n.pitch for n in chord.notes}
-            sounding = [n for n in sounding if n.end > limit and n.pitch not in struck]
-        else:
-            sounding = []
-        if chord.continues:
-            held = _still_held(sounding, chord.notes, hand, spans)
-        elif sounding:
-            both = tuple(sorted(n.pitch for n in sounding + list(chord.notes)))
-            if both not in fits:  # the same notes held under the same chord come back often
-                fits[both] = playable(sounding + list(chord.notes), hand, spans)
-            held = sounding if fits[both] else []
-        else:
-            held = []
-        if held:
-            notes = tuple(in_hand_order(held + list(chord.notes), hand))
-            held_ids = {id(n) for n in held}
-            flags = tuple(id(n) in held_ids for n in notes)
-        else:  # the chord's notes are in pitch order already
-            notes = chord.notes if hand == "R" else chord.notes[::-1]
-            flags = (False,) * len(notes)
-        layers.append(Layer(chord, notes, flags, onset, len(held) < len(sounding)))
-        sounding = list(notes)
-        carried = bool(held)
+            sounding = [n for n in layers[i - 1].notes if n.end > limit and n.pitch not in struck]
+            if chord.continues:
+                held = _still_held(sounding, chord.notes, hand, spans)
+            elif sounding:
+                both = tuple(sorted(n.pitch for n in sounding + list(chord.notes)))
+                if both not in fits:  # the same notes held under the same chord come back often
+                    fits[both] = playable(sounding + list(chord.notes), hand, spans)
+                held = sounding if fits[both] else []
+            else:
+                held = []
+            if held:
+                notes = tuple(in_hand_order(held + list(chord.notes), hand))
+                held_ids = {id(n) for n in held}
+                flags = tuple(id(n) in held_ids for n in notes)
+            else:  # the chord's notes are in pitch order already
+                notes, flags = own[i], (False,) * len(own[i])
+            layers[i] = _new_layer((chord, notes, flags, layers[i].onset, len(held) < len(sounding)))
+            carried = bool(held)
+            i += 1
+        done = i
     return tuple(layers)
+
+
+def _fits_held(chords, own, limits, sounds_on, hand, spans: FingerSpans) -> dict[tuple[int, ...], bool]:
+    """For build_layers, whether the hand holds the notes that sound on into each chord
+    of ``sounds_on`` (indices) with the chord, for each distinct set of keys (sorted
+    pitches): all at once, for the notes the last chord's own layer (``own``) would hold;
+    build_layers asks playable of the others as it meets them."""
+    sets: dict[tuple[int, ...], list[Note]] = {}
+    for i in sounds_on:
+        chord, limit = chords[i], limits[i]
+        if chord.continues:
+            continue
+        struck = {n.pitch for n in chord.notes}
+        sounding = [n for n in own[i - 1] if n.end > limit and n.pitch not in struck]
+        if sounding:
+            sets.setdefault(tuple(sorted(n.pitch for n in sounding + list(chord.notes))), sounding + list(chord.notes))
+    return dict(zip(sets, playable_each(list(sets.values()), hand, spans).tolist()))
 
 
 def one_hand_shape(parts, hand, spans: FingerSpans) -> bool:
@@ -236,16 +266,20 @@ def _still_held(sounding, notes, hand, spans: FingerSpans) -> list[Note]:
 def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Per layer: its number of notes (L,), their pitches (L, 5), held flags (L, 5) and
     written fingers (L, 5), in the layer's note order, padded with -1, False and 0."""
-    sizes = np.array([len(layer.notes) for layer in layers], int)
+    by_layer = [layer.notes for layer in layers]
+    sizes = np.fromiter(map(len, by_layer), int, len(layers))
     filled = np.arange(5) < sizes[:, None]
-    notes = [note for layer in layers for note in layer.notes]
+    notes = list(chain.from_iterable(by_layer))  # (map and attrgetter: no Python frame a note)
     pitch = np.full((len(layers), 5), -1)
-    pitch[filled] = [note.pitch for note in notes]
+    pitch[filled] = list(map(_PITCH, notes))
     held = np.zeros((len(layers), 5), bool)
-    held[filled] = [h for layer in layers for h in layer.held]
+    held[filled] = list(chain.from_iterable(layer.held for layer in layers))
     written = np.zeros((len(layers), 5), int)
-    written[filled] = [note.finger for note in notes]
+    written[filled] = list(map(_FINGER, notes))
     return sizes, pitch, held, written
+
+
+_PITCH, _FINGER, _END = attrgetter("pitch"), attrgetter("finger"), attrgetter("end")
 
 
 def _finger_state(sizes, pitches, held_notes, shape, hand):
@@ -362,20 +396,142 @@ def _off_chord_shape(ring, interval, black):
     return ((interval >= 5) if ring else (interval <= 4)) & ~((interval == 4) & black)
 
 
-def _passage_shape(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos):
-    """THUMB_PASSAGE_SHAPE per node pair (transition_costs' (T, m, k) arrays) where the
-    thumb passes under the ring finger, or the ring finger crosses over the thumb, a
-    fourth or more: a broken chord takes that with the middle finger by the little one
-    (_off_chord_shape), and an arpeggio is its broken chord, the thumb passing to where
-    the little finger would play. (The ring finger on a third is left to the spans: the
-    book begins lines on black keys 2 3 1, B-flat C-sharp E.)"""
-    cost = np.zeros(p_pitch.shape[:3])
+def _passage_terms(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos):
+    """THUMB_PASSAGE_SHAPE where the thumb passes under the ring finger, or the ring
+    finger crosses over the thumb, a fourth or more: a broken chord takes that with the
+    middle finger by the little one (_off_chord_shape), and an arpeggio is its broken
+    chord, the thumb passing to where the little finger would play. (The ring finger on a
+    third is left to the spans: the book begins lines on black keys 2 3 1, B-flat C-sharp
+    E.) Per move (a, b, its cost) in the order shape_costs adds them."""
     for a, b in ((3, 0), (0, 3)):  # 0-based: the ring finger and the thumb
         inverted = (b - a) * (n_pos[..., b] - p_pos[..., a]) < 0
         interval = np.abs(n_pitch[..., b] - p_pitch[..., a])
         wrong = _off_chord_shape(True, interval, p_black[..., a] | n_black[..., b])
-        cost += THUMB_PASSAGE_SHAPE * (inverted & wrong)
-    return cost
+        yield a, b, THUMB_PASSAGE_SHAPE * (inverted & wrong)
+
+
+def _finger_moves(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans: FingerSpans):
+    """The moves of a finger a that played at ``p_*`` to another finger b that now plays
+    at ``n_*`` (0-based; pitch -1 and position NaN where a finger does not play), in the
+    order shape_costs adds them: per move (a, b, the terms it adds to the stretch in turn,
+    its crossing cost, its MOVE_* bit where the two pass)."""
+    for a in range(5):
+        for b in range(5):
+            if a == b:
+                continue
+            # Finger a played at p, finger b now plays at q.
+            step = n_pos[..., b] - p_pos[..., a]
+            inverted = (b - a) * step < 0
+            lo, hi = min(a, b) + 1, max(a, b) + 1
+            # In order: for a legato move the hand spans both keys for a moment, as a
+            # chord (Parncutt et al.'s consecutive-note stretch rules); a leap too wide
+            # for that is a shift of the hand, no worse than a jump.
+            span = pair_cost(lo, hi, np.where(np.isnan(step), spans.min_rel[lo, hi], np.abs(step)), spans)
+            # Whether the fingers reach is Parncutt et al.'s test, in semitones: key
+            # centres overstate a step to a black key (E-G-sharp, a major third, is
+            # within 3-4's practical span: arpeggios of dominant sevenths).
+            interval = np.abs(n_pitch[..., b] - p_pitch[..., a])
+            reach = interval * WHITE_KEYS_PER_SEMITONE * spans.scale <= spans.max_prac[lo, hi] + 1e-9
+            span = np.where(reach & (span >= UNPLAYABLE), span - UNPLAYABLE + STRETCH_WITHIN_SEMITONES, span)
+            span = np.minimum(span, JUMP_COST)
+            stretch = [np.where(inverted, 0, span)]
+            if (lo, hi) in ((3, 5), (4, 5)):
+                # Ring finger for a third next to the little finger (RING_BY_LITTLE); either
+                # for a major third with a black key, which the book takes with both (D F# A D,
+                # left hand: 5 3 2 1; A C# E A, right hand, C# E A C#: 1 2 4 5).
+                wrong = _off_chord_shape(lo == 4, interval, p_black[..., a] | n_black[..., b])
+                stretch.append(np.where(inverted | np.isnan(step), 0, RING_BY_LITTLE * wrong))
+            if lo == 1 and hi < 5:
+                cross = np.where(inverted, _crossing_cost(p_black[..., a], n_black[..., b], a, b, interval), 0)
+                bit = MOVE_THUMB_UNDER if b == 0 else MOVE_FINGER_OVER
+            else:
+                cross = np.where(inverted, JUMP_COST, 0)
+                bit = MOVE_JUMP
+            yield a, b, stretch, cross, bit * inverted
+
+
+class _MoveTables(NamedTuple):
+    # per move of _finger_moves (and the thumb's to the thumb): (a, b, its terms (the
+    # stretch's real, the first's imaginary part its crossing cost), its MOVE_* and
+    # _THUMB_* bits, its _passage_terms cost or None)
+    moves: list
+    hurry_exempt: np.ndarray  # _hurry_exempt of one finger
+
+
+# The keys a table covers: pitch -1 (a finger that does not play), then MIDI's 0..127.
+_GRID = np.arange(-1, 128)
+# Bits of _MoveTables.moves beside the MOVE_* ones: _thumb_black_by_white_step with the
+# next chord's thumb, and with the previous chord's
+_THUMB_NEXT, _THUMB_BEFORE = 32, 64
+_TABLES: dict[tuple, _MoveTables] = {}
+_KEPT_TABLES = 6  # both hands of three hand sizes (some 7 MB each): the oldest go first
+
+
+def _move_tables(hand: str, spans: FingerSpans) -> _MoveTables:
+    """_finger_moves and _passage_terms of every two keys (flat, indexed by the first
+    key's place in _GRID times len(_GRID) plus the second's), computed by the same
+    arithmetic as on the trellis's arrays, so the same floats; made once a hand and
+    hand size."""
+    key = (hand, *(np.asarray(v).tobytes() for v in vars(spans).values()))
+    if key not in _TABLES:
+        n = len(_GRID)
+        p_pitch = np.broadcast_to(_GRID[:, None, None], (n, n, 5))
+        n_pitch = np.broadcast_to(_GRID[None, :, None], (n, n, 5))
+        black = _BLACK[_GRID] & (_GRID >= 0)
+        pos = np.where(_GRID >= 0, hand_units(np.maximum(_GRID, 0), hand), np.nan)
+        p_black, n_black = (
+            np.broadcast_to(black[i], (n, n, 5)) for i in ((slice(None), None, None), (None, slice(None), None))
+        )
+        p_pos, n_pos = (
+            np.broadcast_to(pos[i], (n, n, 5)) for i in ((slice(None), None, None), (None, slice(None), None))
+        )
+        args = (p_pitch, n_pitch, p_black, n_black, p_pos, n_pos)
+        passage = {(a, b): np.ravel(t).astype(float) for a, b, t in _passage_terms(*args)}
+        p_pitch, n_pitch, p_black, n_black, p_pos, n_pos = (x[..., 0] for x in args)  # one finger
+        # the thumb's test of each finger's key (the same for all five columns of args)
+        thumb_next = _thumb_black_by_white_step(n_black, n_pitch, args[0], args[2]).ravel() > 0
+        thumb_before = _thumb_black_by_white_step(p_black, p_pitch, args[1], args[3]).ravel() > 0
+
+        def thumb_bits(a, b):
+            return _THUMB_NEXT * (thumb_next & (b == 0)) | _THUMB_BEFORE * (thumb_before & (a == 0))
+
+        moves: list = [(0, 0, [], thumb_bits(0, 0).astype(np.uint8), None)]  # the thumb on both
+        for a, b, stretch, cross, bit in _finger_moves(*args, spans):
+            terms = [np.zeros(n * n, complex) for _ in stretch]
+            for t, s in zip(terms, stretch):
+                t.real = np.ravel(s)
+            terms[0].imag = np.ravel(cross)
+            moves.append((a, b, terms, (np.ravel(bit) | thumb_bits(a, b)).astype(np.uint8), passage.get((a, b))))
+        exempt = _hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans).ravel()
+        if len(_TABLES) >= _KEPT_TABLES:
+            del _TABLES[next(iter(_TABLES))]
+        _TABLES[key] = _MoveTables(moves, exempt)
+    return _TABLES[key]
+
+
+def _again(p_pitch, n_pitch, shape) -> np.ndarray:
+    """Per node pair and finger (``shape``: (T, m, k, 5)), whether the next node's finger
+    strikes a key the previous node played or held (of _finger_state's pitches)."""
+    played = np.sort(p_pitch, axis=2)
+    if (played == played[:, :1]).all():  # every node plays its layer's keys (valid nodes do)
+        keys = p_pitch[:, 0, None, :]  # (T, 1, 5)
+        hit = np.zeros(n_pitch.shape, bool)
+        for a in range(5):
+            hit |= (n_pitch == keys[..., a : a + 1]) & (keys[..., a : a + 1] >= 0)
+        return np.ascontiguousarray(np.broadcast_to(hit[:, None], shape))
+    p_full = np.ascontiguousarray(np.broadcast_to(p_pitch[:, :, None, :], shape))
+    n_full = np.ascontiguousarray(np.broadcast_to(n_pitch[:, None, :, :], shape))
+    again = np.zeros(shape, bool)
+    for a in range(5):
+        again |= (n_full == p_full[..., a : a + 1]) & (p_full[..., a : a + 1] >= 0)
+    return again
+
+
+def _hand_of(prev: dict, nxt: dict) -> str:
+    """The hand of _finger_state arrays: their positions are the keys' hand units."""
+    pitch, pos = prev["pitch"], prev["pos"]
+    playing = pitch >= 0
+    return "R" if np.array_equal(pos[playing], _UNITS[pitch[playing]]) else "L"
 
 
 def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans) -> dict:
@@ -402,28 +558,19 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans) -> dict:
     """The components of transition_costs that the keys alone decide (all but the time
     between the onsets), and the fingers lifted (``lifts``) and hurried (``hurried``)
     that timed_costs weighs by it: the same two chords cost the same at any tempo."""
-    # Each finger's arrays for every (prev, next) node pair, made once: numpy broadcasts
-    # over so short a last axis (5 fingers) many times slower than it works on whole arrays.
+    # (T, m, k, 5): per (prev, next) node pair and finger. numpy broadcasts over so short
+    # a last axis (5 fingers) many times slower than it works on whole arrays: arrays
+    # used more than once are made whole.
     shape = prev["pitch"].shape[:2] + nxt["pitch"].shape[1:2] + (5,)
-
-    def full(before, after):
-        return np.ascontiguousarray(np.broadcast_to(before[:, :, None, :], shape)), np.ascontiguousarray(
-            np.broadcast_to(after[:, None, :, :], shape)
-        )
-
-    p_pitch, n_pitch = full(prev["pitch"], nxt["pitch"])
-    p_black, n_black = full(prev["black"], nxt["black"])
-    _, n_held = full(prev["held"], nxt["held"])
-    p_plays, other_key = p_pitch >= 0, p_pitch != n_pitch
+    other_key = prev["pitch"][:, :, None, :] != nxt["pitch"][:, None, :, :]
+    p_plays, n_held = (prev["pitch"] >= 0)[:, :, None], nxt["held"][:, None]
     struck_here = (nxt["pitch"] >= 0) & ~nxt["held"]  # (T, k, 5)
     struck = np.ascontiguousarray(np.broadcast_to(struck_here[:, None], shape))
     moved = struck & p_plays & other_key
     reused = _count(moved)
     # C_keep: keys of the previous chord (played or held) struck again by another finger.
-    again = np.zeros(shape, bool)
-    for a in range(5):
-        again |= (n_pitch == p_pitch[..., a : a + 1]) & p_plays[..., a : a + 1]
-    keep = KEEP_FINGER_COST * _count(struck & again & other_key)
+    struck_again = struck & _again(prev["pitch"], nxt["pitch"], shape)
+    keep = KEEP_FINGER_COST * _count(struck_again & other_key)
     # ... not where the key joins a fuller chord: that is fingered as a whole (A4 with 2,
     # then A4 D5 F#5 with 1 2 4, not with 2 4 5 at the edge of the 4-5 span)
     keep = np.where(_count(nxt["pitch"] >= 0)[:, None, :] > _count(prev["pitch"] >= 0)[:, :, None], 0.0, keep)
@@ -433,69 +580,50 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans) -> dict:
     n_struck = _count(struck_here)[:, None, :]
     n_was_struck = _count((prev["pitch"] >= 0) & ~prev["held"])[:, :, None]
     shift = (n_struck > 1) & (n_was_struck > 1)
-    same_chord = (_count(struck & again) == n_struck) & (n_struck == n_was_struck)
+    same_chord = (_count(struck_again) == n_struck) & (n_struck == n_was_struck)
     keep = np.where(shift & ~same_chord, 0.0, keep)
     # A chord struck again with another hand shape costs C_keep for each of its keys.
     keep = np.where(shift & same_chord & (keep > 0), KEEP_FINGER_COST * n_struck, keep)
     lifts = np.where(shift, ~same_chord, reused)
-    p_pos, n_pos = full(prev["pos"], nxt["pos"])
-    hurried = _count(moved & ~_hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans))
+    # Each move of a finger depends on the two keys alone: looked up (_move_tables), by
+    # the first key's place in _GRID times len(_GRID) plus the second's.
+    tables = _move_tables(_hand_of(prev, nxt), spans)
+    row, col = (prev["pitch"] + 1) * len(_GRID), nxt["pitch"] + 1
+    hurried = _count(moved & ~np.take(tables.hurry_exempt, row[:, :, None, :] + col[:, None, :, :], mode="clip"))
     hurried = np.where(shift, np.minimum(hurried, 1), hurried)
 
     substitution = SUBSTITUTION_COST * _any(n_held & other_key)
 
-    thumb_black = THUMB_ON_BLACK_BESIDE_WHITE * (
-        _thumb_black_by_white_step(n_black[..., 0], n_pitch[..., 0], p_pitch, p_black)
-        + _thumb_black_by_white_step(p_black[..., 0], p_pitch[..., 0], n_pitch, n_black)
-    )
-
     travel = TRAVEL_PER_KEY * _total(np.abs(prev["tips"][:, :, None, :] - nxt["tips"][:, None, :, :]))
     travel = np.where(shift, travel / 5, travel)  # a hand shift moves the five as one: their mean
 
-    thumb_under = np.zeros(shape[:3], bool)
-    finger_over = np.zeros(shape[:3], bool)
-    jump = np.zeros(shape[:3], bool)
-    cross = np.zeros(shape[:3])
-    stretch = np.zeros(shape[:3])
-    for a in range(5):
-        for b in range(5):
-            if a == b:
-                continue
-            # Finger a played at p, finger b now plays at q.
-            step = n_pos[..., b] - p_pos[..., a]
-            inverted = (b - a) * step < 0
-            lo, hi = min(a, b) + 1, max(a, b) + 1
-            # In order: for a legato move the hand spans both keys for a moment, as a
-            # chord (Parncutt et al.'s consecutive-note stretch rules); a leap too wide
-            # for that is a shift of the hand, no worse than a jump.
-            span = pair_cost(lo, hi, np.where(np.isnan(step), spans.min_rel[lo, hi], np.abs(step)), spans)
-            # Whether the fingers reach is Parncutt et al.'s test, in semitones: key
-            # centres overstate a step to a black key (E-G-sharp, a major third, is
-            # within 3-4's practical span: arpeggios of dominant sevenths).
-            interval = np.abs(n_pitch[..., b] - p_pitch[..., a])
-            reach = interval * WHITE_KEYS_PER_SEMITONE * spans.scale <= spans.max_prac[lo, hi] + 1e-9
-            span = np.where(reach & (span >= UNPLAYABLE), span - UNPLAYABLE + STRETCH_WITHIN_SEMITONES, span)
-            span = np.minimum(span, JUMP_COST)
-            stretch += np.where(inverted, 0, span)
-            if (lo, hi) in ((3, 5), (4, 5)):
-                # Ring finger for a third next to the little finger (RING_BY_LITTLE); either
-                # for a major third with a black key, which the book takes with both (D F# A D,
-                # left hand: 5 3 2 1; A C# E A, right hand, C# E A C#: 1 2 4 5).
-                wrong = _off_chord_shape(lo == 4, interval, p_black[..., a] | n_black[..., b])
-                stretch += np.where(inverted | np.isnan(step), 0, RING_BY_LITTLE * wrong)
-            if lo == 1 and hi < 5:
-                cross += np.where(inverted, _crossing_cost(p_black[..., a], n_black[..., b], a, b, interval), 0)
-                (thumb_under if b == 0 else finger_over)[...] |= inverted
-            else:
-                cross += np.where(inverted, JUMP_COST, 0)
-                jump |= inverted
+    # The stretch and the crossing costs added up at once: as the real and imaginary
+    # parts of complex numbers, added part by part (so each part's floats as alone).
+    both = np.zeros(shape[:3], complex)
+    passage = np.zeros(shape[:3])
+    bits = np.zeros(shape[:3], np.uint8)
+    term, cost, bit = np.empty(shape[:3], complex), np.empty(shape[:3]), np.empty(shape[:3], np.uint8)
+    for a, b, terms, move_bit, passage_cost in tables.moves:
+        at = row[:, :, None, a] + col[:, None, :, b]
+        for t in terms:
+            both += np.take(t, at, out=term, mode="clip")
+        bits |= np.take(move_bit, at, out=bit, mode="clip")
+        if passage_cost is not None:
+            passage += np.take(passage_cost, at, out=cost, mode="clip")
+    stretch, cross = both.real, both.imag
+    # _thumb_black_by_white_step: any finger's key against the thumb's, either way
+    thumb_black = THUMB_ON_BLACK_BESIDE_WHITE * (
+        ((bits & _THUMB_NEXT) > 0).astype(float) + ((bits & _THUMB_BEFORE) > 0)
+    )
+    thumb_under, finger_over = (bits & MOVE_THUMB_UNDER) > 0, (bits & MOVE_FINGER_OVER) > 0
+    jump = (bits & MOVE_JUMP) > 0
     return {
         "lifts": lifts,
         "hurried": hurried,
         "substitution": substitution,
         "keep": keep,
         "travel": travel,
-        "cross": np.where(shift, 0.0, cross + _passage_shape(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos)),
+        "cross": np.where(shift, 0.0, cross + passage),
         "thumb_black": np.where(shift, 0.0, thumb_black),  # a line's rule, not a hand shift's
         "stretch": TRANSITION_SPAN_WEIGHT * np.where(shift, 0.0, stretch),
         "thumb_under": thumb_under & ~shift,
@@ -580,25 +708,26 @@ def _first_of_each(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> Trellis:
     layers = build_layers(chords, hand, spans)
     L = len(layers)
-    fingers = np.zeros((L, MAX_CHOICES, 5), int)
-    valid = np.zeros((L, MAX_CHOICES), bool)
-    node = np.full((L, MAX_CHOICES), np.inf)
     sizes, layer_pitches, layer_held, written = _layer_notes(layers)
-    for n in range(1, 6):
-        idx = np.flatnonzero(sizes == n)
-        if not len(idx):
-            continue
-        m = len(COMBOS[n])
-        pitches = layer_pitches[idx, :n]
-        node[idx, :m] = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans, pitches)
-        valid[idx, :m] = True
-        fingers[idx, :m, :n] = COMBOS[n]
     # Music repeats itself: each distinct layer (its keys and held notes) and each
     # distinct transition between two (the keys and held notes of both, the time between
     # them, the ease, a roll) is costed once.
     filled = np.arange(5) < sizes[:, None]
     keys = np.column_stack([layer_pitches, np.where(filled, layer_held, -1)]).astype(float)
     one, kind = _first_of_each(keys)
+    fingers = np.zeros((len(one), MAX_CHOICES, 5), int)
+    valid = np.zeros((len(one), MAX_CHOICES), bool)
+    node = np.full((len(one), MAX_CHOICES), np.inf)
+    for n in range(1, 6):
+        idx = np.flatnonzero(sizes[one] == n)
+        if not len(idx):
+            continue
+        m = len(COMBOS[n])
+        pitches = layer_pitches[one[idx], :n]
+        node[idx, :m] = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans, pitches)
+        valid[idx, :m] = True
+        fingers[idx, :m, :n] = COMBOS[n]
+    fingers, valid, node = (np.take(v, kind, axis=0) for v in (fingers, valid, node))
     state = _finger_state(sizes[one], layer_pitches[one], layer_held[one], (len(one), MAX_CHOICES), hand)
     state = {key: np.take(v, kind, axis=0) for key, v in state.items()}  # np.take: faster than v[kind]
     continues = np.array([chord.continues for chord in chords], bool)
@@ -635,7 +764,8 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
                 costs[rows, :m, :k] = edge_total(parts, ease[idx][:, None, None])
                 costs[rows, :m, :k] += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
                 moves[rows, :m, :k] = _move_bits(parts)
-        edge = np.take(costs, inverse, axis=0) + cut_short_costs(layers, layer_pitches, layer_held, onsets, hand, spans)
+        edge = np.take(costs, inverse, axis=0)
+        edge += cut_short_costs(layers, layer_pitches, layer_held, onsets, hand, spans)
         edge[:, :5, :5] += _black_key_ends(hand, sizes, layer_pitches[:, 0], onsets)
     return Trellis(hand, layers, fingers, valid, node, edge, state, onsets, sizes, written, moves, inverse)
 
@@ -669,7 +799,7 @@ def cut_short_costs(layers, pitches, held, onsets, hand, spans: FingerSpans) -> 
         return out
     filled = pitches >= 0
     ends = np.full((L, 5), -np.inf)
-    ends[filled] = [note.end for layer in layers for note in layer.notes]
+    ends[filled] = list(map(_END, chain.from_iterable(layer.notes for layer in layers)))
     u = hand_units(np.maximum(pitches, 0), hand)
     lo, hi = np.where(filled, u, np.inf).min(axis=1), np.where(filled, u, -np.inf).max(axis=1)
     width = np.maximum(hi[1:, None], u[:-1]) - np.minimum(lo[1:, None], u[:-1])  # (L - 1, 5)
