@@ -19,6 +19,7 @@ from .constants import (
     SAME_KEY_OTHER_FINGER,
     SCALE_GROUP,
     THUMB_ON_BLACK,
+    TURN_ON_BLACK,
     WEAK_FINGER,
 )
 from .trellis import OCTAVE, Trellis, hand_units
@@ -237,6 +238,32 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
     return replace(trellis, node=node)
 
 
+def _black_lead_in(hand, run, begin, pitches, thumb) -> np.ndarray:
+    """Of runs one after another (_one_after_another's ``run``, ``begin``, ``pitches``),
+    the notes a right-hand run rising from a black key plays before its first white key,
+    where that is a leap (an arpeggio's: a scale passage is led in by _scale_fingers)
+    and the first plan puts the thumb there (``thumb``, per note): the first with the
+    index (2), the others with the finger their spans give (-1); 0 for every other note."""
+    lead = np.zeros(len(pitches), int)
+    if hand != "R":
+        return lead
+    for r, i in enumerate(begin.tolist()):
+        j = i
+        while j < len(pitches) and run[j] == r and _BLACK[pitches[j]]:
+            j += 1
+        if (
+            j < len(pitches)
+            and run[j] == r
+            and j > i
+            and thumb[j]
+            and pitches[i + 1] > pitches[i]
+            and pitches[j] - pitches[j - 1] > 2
+        ):
+            lead[i:j] = -1
+            lead[i] = 2
+    return lead
+
+
 def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Trellis:
     """Node costs that favour, within each run, the finger a first plan (``path``) gave
     most often to the same pitch class: a run is learnt as one pattern that repeats at
@@ -247,14 +274,30 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     if not lines:
         return trellis
     first = trellis.fingers[np.arange(len(path)), path, 0]
-    at, run, _, _, pitches, outer = _one_after_another(trellis, lines)
+    at, run, begin, _, pitches, outer = _one_after_another(trellis, lines)
     pcs = pitches % OCTAVE
     inner = ~outer
     counts = np.zeros((len(lines), OCTAVE, 6), int)
     np.add.at(counts, (run[inner], pcs[inner], first[at][inner]), len(at))  # the inner notes outweigh
     np.add.at(counts, (run, pcs, first[at]), 1)
     usual = counts.argmax(axis=2)[run, pcs]  # ties: the lowest finger, as np.bincount's argmax
-    node[at, :5] += SAME_KEY_OTHER_FINGER * (trellis.fingers[at, :5, 0] != usual[:, None])
+    lead = _black_lead_in(trellis.hand, run, begin, pitches, first[at] == 1)
+    usual = np.where(lead > 0, lead, usual)
+    off = (trellis.fingers[at, :5, 0] != usual[:, None]) & (lead >= 0)[:, None]
+    # A turn on a black key on the little finger's side keeps the pattern's finger
+    # (D7 from G: ... A 3 C-sharp 4 A 3, not C-sharp 5 with the little finger on the black key).
+    units = hand_units(pitches, trellis.hand)
+    turn = np.zeros(len(at), bool)
+    turn[1:-1] = outer[1:-1] & (run[:-2] == run[1:-1]) & (run[2:] == run[1:-1])
+    turn[1:-1] &= (units[1:-1] > units[:-2]) & (units[1:-1] > units[2:]) & _BLACK[pitches[1:-1]]
+    turn &= counts[run, pcs].sum(axis=1) >= len(at)  # the inner notes have the key
+    # ... an arpeggio's, reached over more than an octave (a broken chord turns within
+    # its hand shape, the little finger on the black key as in its block chord)
+    corners = np.flatnonzero(outer)
+    before = corners[np.maximum(np.searchsorted(corners, np.arange(len(at))) - 1, 0)]
+    turn &= np.abs(pitches - pitches[before]) > OCTAVE
+    weight = np.where(turn, TURN_ON_BLACK, SAME_KEY_OTHER_FINGER)
+    node[at, :5] += weight[:, None] * off
     return replace(trellis, node=node)
 
 

@@ -1,0 +1,62 @@
+"""Right-hand arpeggios as Beringer & Dunhill finger them where a line meets a black key:
+a run rising from a black key is led in by the index, and an arpeggio's top turn on a
+black key keeps the finger the key takes within the run."""
+
+from piano_anim.fingering.evaluate import chords_of, playability
+from piano_anim.fingering.planner import plan_fingering
+from piano_anim.score.model import Note
+
+
+def note(pitch, start, end, hand="R"):
+    return Note(pitch, start, end, 80, hand, 0, 0)
+
+
+def arpeggio(pitches, start=0.0):
+    """Semiquavers up ``pitches`` and back down, the last note held."""
+    line = pitches + pitches[-2::-1]
+    notes = [note(p, start + 0.125 * i, start + 0.125 * i + 0.12) for i, p in enumerate(line)]
+    notes[-1] = note(line[-1], notes[-1].start, notes[-1].start + 0.5)
+    return notes
+
+
+def right_hand(notes):
+    plan = plan_fingering(chords_of(notes))
+    assert playability(plan, notes).problems == 0
+    return [fc.fingers[0] for fc in plan.hands["R"].chords]
+
+
+def test_a_run_rising_from_a_black_key_begins_with_the_index():
+    """C minor in root position, then from E-flat (first inversion), two octaves each: the
+    second begins E-flat 2 G 1, though E-flat takes 3 within it (E-flat G C: 3 1 2)."""
+    root = arpeggio([60, 63, 67, 72, 75, 79, 84])
+    first = arpeggio([63, 67, 72, 75, 79, 84, 87], start=root[-1].end + 0.1)
+    fingers = right_hand(root + first)
+    second = fingers[len(root) :]
+    assert second[:2] == [2, 1]
+    assert second[3] == 3  # E-flat 5 within the run
+
+
+def test_two_black_keys_lead_in_with_the_index_and_the_fingers_their_spans_give():
+    """D-flat major from A-flat (A-flat D-flat F), after the root position: A-flat 2
+    D-flat 4 F 1, the thumb on the first white key (the book's 2 4 1, not 2 3 1)."""
+    root = arpeggio([61, 65, 68, 73, 77, 80, 85])
+    second = arpeggio([68, 73, 77, 80, 85, 89, 92], start=root[-1].end + 0.1)
+    fingers = right_hand(root + second)
+    assert fingers[len(root) : len(root) + 3] == [2, 4, 1]
+
+
+def test_an_arpeggios_top_turn_on_a_black_key_keeps_the_runs_finger():
+    """The dominant seventh of D from G (G A C-sharp E), two octaves: C-sharp takes 4 in
+    every octave, the top C-sharp too (not the little finger on the black key)."""
+    pitches = [67, 69, 73, 76, 79, 81, 85]  # G4 A4 C#5 E5 G5 A5 C#6
+    fingers = right_hand(arpeggio(pitches))
+    assert fingers[2] == 4  # C#5 within the run
+    assert fingers[6] == 4  # C#6 at the top
+
+
+def test_a_top_turn_on_a_white_key_still_takes_the_little_finger():
+    """C major, two octaves: the top C with the little finger, though C takes the thumb
+    within the run."""
+    fingers = right_hand(arpeggio([60, 64, 67, 72, 76, 79, 84]))
+    assert fingers[6] == 5
+    assert fingers[3] == 1
