@@ -112,8 +112,10 @@ RUN_BREAK_RATIO = 1.5  # a run ends where the next onset comes this much later t
 ANCHOR = 8.0  # per note of a run's anchor key not under the thumb (textbook fingerings; tuned)
 WEAK_FINGER = 2.0  # per note of a scale passage played by the ring finger (Parncutt et al. 1997, rule 5; tuned)
 SAME_KEY_OTHER_FINGER = 2.0  # per note: a key of a run played by a finger not its usual one (tuned)
-# ... at a turn on a black key on the little finger's side (the top of a right-hand
-# arpeggio), where the book keeps the pattern's finger (Beringer & Dunhill: 51 of 53). Tuned.
+# ... at an arpeggio's corner on a black key on the little finger's side (the top of a
+# right-hand one, the bottom of a left-hand one, where it begins, turns or ends), where
+# the book keeps the pattern's finger (D7 from G, top: C-sharp 4, not 5; B-flat major,
+# left hand: B-flat 2 3, not 4). Tuned on the Beringer book (10 to 24 the same).
 TURN_ON_BLACK = 12.0
 SCALE_GROUP = 8.0  # per note of a scale passage off its finger in the textbook scale (as ANCHOR)
 # Per thumb passage within a chord figure (runs.chord_figure_costs): a broken chord is

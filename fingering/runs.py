@@ -264,12 +264,35 @@ def _black_lead_in(hand, run, begin, pitches, thumb) -> np.ndarray:
     return lead
 
 
+def _far_corners(run, pitches, outer, units) -> np.ndarray:
+    """Of runs one after another (_one_after_another's ``run``, ``pitches`` and
+    ``outer``; ``units``: hand units), the ends and turns on the little finger's side of
+    their neighbours in the run, an arpeggio's: more than an octave from the corner
+    before (the first note: after). A broken chord turns within its hand shape, the
+    little finger on a black key as in its block chord."""
+    n = len(pitches)
+    same_before = np.append(False, run[1:] == run[:-1])
+    same_after = np.append(run[:-1] == run[1:], False)
+    far = np.where(same_after, np.append(units[1:], 0.0), -np.inf) < units  # beyond the next note
+    far &= np.where(same_before, np.append(0.0, units[:-1]), -np.inf) < units  # ... and the one before
+    far &= same_before | same_after
+    corners = np.flatnonzero(outer)
+    k = np.searchsorted(corners, np.arange(n))  # each corner's own place among them
+    before = corners[np.maximum(k - 1, 0)]
+    after = corners[np.minimum(k + 1, len(corners) - 1)]
+    other = np.where(same_before, before, after)
+    return outer & far & (np.abs(pitches - pitches[other]) > OCTAVE)
+
+
 def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Trellis:
     """Node costs that favour, within each run, the finger a first plan (``path``) gave
     most often to the same pitch class: a run is learnt as one pattern that repeats at
     the octave, the same key taking the same finger every time. The pattern is what the
     run's inner notes take; its ends and turns, where the hand starts, turns or stops,
-    count only for keys the inner notes do not have."""
+    count only for keys the inner notes do not have. Those ends and turns follow the
+    pattern all the more on a black key at an arpeggio's little-finger end
+    (TURN_ON_BLACK, _far_corners), and a right-hand run rising from a black key begins
+    with the index (_black_lead_in)."""
     node = trellis.node.copy()
     if not lines:
         return trellis
@@ -284,18 +307,10 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     lead = _black_lead_in(trellis.hand, run, begin, pitches, first[at] == 1)
     usual = np.where(lead > 0, lead, usual)
     off = (trellis.fingers[at, :5, 0] != usual[:, None]) & (lead >= 0)[:, None]
-    # A turn on a black key on the little finger's side keeps the pattern's finger
-    # (D7 from G: ... A 3 C-sharp 4 A 3, not C-sharp 5 with the little finger on the black key).
-    units = hand_units(pitches, trellis.hand)
-    turn = np.zeros(len(at), bool)
-    turn[1:-1] = outer[1:-1] & (run[:-2] == run[1:-1]) & (run[2:] == run[1:-1])
-    turn[1:-1] &= (units[1:-1] > units[:-2]) & (units[1:-1] > units[2:]) & _BLACK[pitches[1:-1]]
+    # An arpeggio's corner on a black key on the little finger's side keeps the pattern's
+    # finger (D7 from G, top: ... A 3 C-sharp 4 A 3, not C-sharp 5 on the black key).
+    turn = _far_corners(run, pitches, outer, hand_units(pitches, trellis.hand)) & _BLACK[pitches]
     turn &= counts[run, pcs].sum(axis=1) >= len(at)  # the inner notes have the key
-    # ... an arpeggio's, reached over more than an octave (a broken chord turns within
-    # its hand shape, the little finger on the black key as in its block chord)
-    corners = np.flatnonzero(outer)
-    before = corners[np.maximum(np.searchsorted(corners, np.arange(len(at))) - 1, 0)]
-    turn &= np.abs(pitches - pitches[before]) > OCTAVE
     weight = np.where(turn, TURN_ON_BLACK, SAME_KEY_OTHER_FINGER)
     node[at, :5] += weight[:, None] * off
     return replace(trellis, node=node)

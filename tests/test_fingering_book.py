@@ -60,3 +60,16 @@ def test_a_top_turn_on_a_white_key_still_takes_the_little_finger():
     fingers = right_hand(arpeggio([60, 64, 67, 72, 76, 79, 84]))
     assert fingers[6] == 5
     assert fingers[3] == 1
+
+
+def test_a_left_hand_arpeggio_begins_and_ends_on_a_black_key_with_the_runs_finger():
+    """B-flat major, left hand, two octaves up from B-flat 2 and back: B-flat takes 3
+    within the run (B-flat 3 D 2 F 1), and so at the bottom where the line begins and
+    ends (not the ring finger)."""
+    line = [46, 50, 53, 58, 62, 65, 70]  # B-flat 2 to B-flat 4
+    notes = [note(n.pitch, n.start, n.end, "L") for n in arpeggio(line)]
+    plan = plan_fingering(chords_of(notes))
+    assert playability(plan, notes).problems == 0
+    fingers = [fc.fingers[0] for fc in plan.hands["L"].chords]
+    assert fingers[3] == fingers[9] == 3  # B-flat 3, up and down
+    assert fingers[0] == fingers[-1] == 3

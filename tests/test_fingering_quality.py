@@ -100,20 +100,13 @@ def test_a_right_hand_line_ends_on_a_black_key_with_the_index():
 # arpeggios_common_b_major is a copy of arpeggios_common_bflat_major (B-flat's notes and
 # fingers), broken_chords_f_minor of broken_chords_f_major.
 MISSES = {
-    ("arpeggios_common_b_major", "L"): 2,
-    ("arpeggios_common_bflat_major", "L"): 2,
     ("arpeggios_common_fsharp_minor", "L"): 2,
     ("arpeggios_dim7_aflat", "R"): 1,
-    ("arpeggios_dim7_e", "L"): 1,
-    ("arpeggios_dim7_fsharp", "L"): 2,
-    ("arpeggios_dim7_g", "L"): 1,
     ("arpeggios_dom7_aflat", "R"): 2,
-    ("arpeggios_dom7_b", "L"): 6,
+    ("arpeggios_dom7_b", "L"): 5,
     ("arpeggios_dom7_c", "L"): 1,
     ("arpeggios_dom7_d", "L"): 1,
     ("arpeggios_dom7_dflat", "R"): 2,
-    ("arpeggios_dom7_eflat", "L"): 2,
-    ("arpeggios_dom7_fsharp", "L"): 2,
     ("broken_chords_b_minor", "R"): 1,
     ("scales_a_major", "L"): 1,
     ("scales_b_major", "L"): 58,
