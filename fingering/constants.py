@@ -73,14 +73,6 @@ RING_BY_LITTLE = 1.0
 # every 1 2 X group of Beringer & Dunhill's arpeggios). Per passage of the ring finger a
 # fourth or more (the middle finger on a third is left to the spans); tuned on the book.
 THUMB_PASSAGE_SHAPE = 2.0
-# A right-hand line that begins on a black key, the next key a white one above, begins on
-# the index finger, the thumb on the first white key after it ("those beginning on a black
-# note in any position in the right hand begin on the second finger, the thumb on the
-# first white key following", The Musician, May 1921, "Fingering Seventh Chords"), and
-# Beringer & Dunhill end such a line the same way back: the finger crossing over the
-# thumb onto its last note, a black key, is the index. Per line's end (the beginning is
-# left to the run's pattern: docs/tuning-log.md); tuned on the Beringer book.
-BLACK_KEY_END = 4.0
 # An onset this much later than the one before it came (a longer note, a rest) leaves the
 # hand time: the lifting and moving costs (C_f but its haste, C_c, jumps, C_r) shrink by
 # prev. gap / this gap (C_keep does not: a key struck again keeps its finger).
@@ -112,11 +104,16 @@ RUN_BREAK_RATIO = 1.5  # a run ends where the next onset comes this much later t
 ANCHOR = 8.0  # per note of a run's anchor key not under the thumb (textbook fingerings; tuned)
 WEAK_FINGER = 2.0  # per note of a scale passage played by the ring finger (Parncutt et al. 1997, rule 5; tuned)
 SAME_KEY_OTHER_FINGER = 2.0  # per note: a key of a run played by a finger not its usual one (tuned)
-# ... at an arpeggio's corner on a black key on the little finger's side (the top of a
-# right-hand one, the bottom of a left-hand one, where it begins, turns or ends), where
-# the book keeps the pattern's finger (D7 from G, top: C-sharp 4, not 5; B-flat major,
-# left hand: B-flat 2 3, not 4). Tuned on the Beringer book (10 to 24 the same).
-TURN_ON_BLACK = 12.0
+# ... where a run turns, begins or ends on a black key, per note off the finger its rule
+# gives: at an arpeggio's corner on the little finger's side (the top of a right-hand one,
+# the bottom of a left-hand one) the run's own finger (D7 from G, top: C-sharp 4, not 5;
+# B-flat major, left hand: B-flat 2 3, not 4), Beringer & Dunhill keeping it at 51 of 53
+# right-hand tops; where a right-hand arpeggio begins on black keys, the index on the
+# first ("those beginning on a black note in any position in the right hand begin on the
+# second finger, the thumb on the first white key following", The Musician, May 1921,
+# "Fingering Seventh Chords"), and the book ends such a line the same way back. Tuned on
+# the Beringer book (10 to 24 the same).
+BLACK_KEY_CORNER = 12.0
 SCALE_GROUP = 8.0  # per note of a scale passage off its finger in the textbook scale (as ANCHOR)
 # Per thumb passage within a chord figure (runs.chord_figure_costs): a broken chord is
 # fingered as its block chord, one hand shape (teachers; Beringer & Dunhill). Tuned.

@@ -11,6 +11,7 @@ from ..assets import keyboard
 from ..assets.finger_spans import WHITE_KEYS_PER_SEMITONE
 from .constants import (
     ANCHOR,
+    BLACK_KEY_CORNER,
     CHORD_FIGURE_PASSAGE,
     CHORD_SHAPE,
     FIFTH_ON_BLACK,
@@ -19,7 +20,6 @@ from .constants import (
     SAME_KEY_OTHER_FINGER,
     SCALE_GROUP,
     THUMB_ON_BLACK,
-    TURN_ON_BLACK,
     WEAK_FINGER,
 )
 from .trellis import OCTAVE, Trellis, hand_units
@@ -238,29 +238,31 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
     return replace(trellis, node=node)
 
 
-def _black_lead_in(hand, run, begin, pitches, thumb) -> np.ndarray:
-    """Of runs one after another (_one_after_another's ``run``, ``begin``, ``pitches``),
-    the notes a right-hand run rising from a black key plays before its first white key,
-    where that is a leap (an arpeggio's: a scale passage is led in by _scale_fingers)
-    and the first plan puts the thumb there (``thumb``, per note): the first with the
-    index (2), the others with the finger their spans give (-1); 0 for every other note."""
+def _black_lead_in(hand, run, begin, count, pitches, thumb) -> np.ndarray:
+    """Of runs one after another (_one_after_another's ``run``, ``begin``, ``count``,
+    ``pitches``), the notes a right-hand run rising from a black key plays before its
+    first white key, where that is a leap (an arpeggio's: a scale passage is led in by
+    _scale_fingers) and the first plan puts the thumb there (``thumb``, per note): the
+    first with the index (2), the others with the finger their spans give (-1); and
+    the same way back, the notes after a falling run's last white key to its end on a
+    black key, the last with the index; 0 for every other note."""
     lead = np.zeros(len(pitches), int)
     if hand != "R":
         return lead
-    for r, i in enumerate(begin.tolist()):
+    black = _BLACK[pitches]
+    for i, n in zip(begin.tolist(), count.tolist()):
         j = i
-        while j < len(pitches) and run[j] == r and _BLACK[pitches[j]]:
+        while j < i + n and black[j]:
             j += 1
-        if (
-            j < len(pitches)
-            and run[j] == r
-            and j > i
-            and thumb[j]
-            and pitches[i + 1] > pitches[i]
-            and pitches[j] - pitches[j - 1] > 2
-        ):
+        if i < j < i + n and thumb[j] and pitches[i + 1] > pitches[i] and pitches[j] - pitches[j - 1] > 2:
             lead[i:j] = -1
             lead[i] = 2
+        end = k = i + n - 1
+        while k >= i and black[k]:
+            k -= 1
+        if i <= k < end and thumb[k] and pitches[k + 1] < pitches[k] and pitches[k] - pitches[k + 1] > 2:
+            lead[k + 1 : end + 1] = -1
+            lead[end] = 2
     return lead
 
 
@@ -289,29 +291,29 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     most often to the same pitch class: a run is learnt as one pattern that repeats at
     the octave, the same key taking the same finger every time. The pattern is what the
     run's inner notes take; its ends and turns, where the hand starts, turns or stops,
-    count only for keys the inner notes do not have. Those ends and turns follow the
-    pattern all the more on a black key at an arpeggio's little-finger end
-    (TURN_ON_BLACK, _far_corners), and a right-hand run rising from a black key begins
-    with the index (_black_lead_in)."""
+    count only for keys the inner notes do not have. On a black key they weigh
+    BLACK_KEY_CORNER: an arpeggio's corners on the little finger's side keep the pattern
+    (_far_corners), and a right-hand arpeggio begins and ends on black keys with the
+    index, the thumb on the white key next to them (_black_lead_in)."""
     node = trellis.node.copy()
     if not lines:
         return trellis
     first = trellis.fingers[np.arange(len(path)), path, 0]
-    at, run, begin, _, pitches, outer = _one_after_another(trellis, lines)
+    at, run, begin, count, pitches, outer = _one_after_another(trellis, lines)
     pcs = pitches % OCTAVE
     inner = ~outer
     counts = np.zeros((len(lines), OCTAVE, 6), int)
     np.add.at(counts, (run[inner], pcs[inner], first[at][inner]), len(at))  # the inner notes outweigh
     np.add.at(counts, (run, pcs, first[at]), 1)
     usual = counts.argmax(axis=2)[run, pcs]  # ties: the lowest finger, as np.bincount's argmax
-    lead = _black_lead_in(trellis.hand, run, begin, pitches, first[at] == 1)
+    lead = _black_lead_in(trellis.hand, run, begin, count, pitches, first[at] == 1)
     usual = np.where(lead > 0, lead, usual)
     off = (trellis.fingers[at, :5, 0] != usual[:, None]) & (lead >= 0)[:, None]
     # An arpeggio's corner on a black key on the little finger's side keeps the pattern's
     # finger (D7 from G, top: ... A 3 C-sharp 4 A 3, not C-sharp 5 on the black key).
     turn = _far_corners(run, pitches, outer, hand_units(pitches, trellis.hand)) & _BLACK[pitches]
     turn &= counts[run, pcs].sum(axis=1) >= len(at)  # the inner notes have the key
-    weight = np.where(turn, TURN_ON_BLACK, SAME_KEY_OTHER_FINGER)
+    weight = np.where(turn | (lead > 0), BLACK_KEY_CORNER, SAME_KEY_OTHER_FINGER)
     node[at, :5] += weight[:, None] * off
     return replace(trellis, node=node)
 

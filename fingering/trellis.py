@@ -31,7 +31,6 @@ from ..assets.finger_spans import (
 )
 from ..score.model import Chord, Note
 from .constants import (
-    BLACK_KEY_END,
     BREATH_RATIO,
     CHORD_SHAPE,
     CROSS_COST,
@@ -537,22 +536,6 @@ def _breaks_roll(parts: dict) -> np.ndarray:
     return (parts["moved"] > 0) | (parts["substitution"] > 0) | parts["inverted"]
 
 
-def _black_key_ends(hand, sizes, pitches, onsets) -> np.ndarray:
-    """BLACK_KEY_END (L - 1, 5, 5) per right-hand transition between single notes
-    (``pitches``: the layers' first notes) into the last note of a line (the last one,
-    or one before a breath, see breath_ease) on a black key, from the thumb on a white
-    key a third or more above, with a finger but the index crossing over."""
-    cost = np.zeros((len(sizes) - 1, 5, 5))
-    if hand != "R" or len(sizes) < 2:
-        return cost
-    a, b = pitches[:-1], pitches[1:]
-    ends = (sizes[:-1] == 1) & (sizes[1:] == 1) & np.append(breath_ease(onsets)[1:] < 1, True)
-    ends &= _BLACK[b] & ~_BLACK[a] & (a - b >= 3)
-    cost[ends, 0, :] = BLACK_KEY_END
-    cost[ends, 0, 1] = 0.0
-    return cost
-
-
 # Odd multipliers of _first_of_each's hash, one per column.
 _MIX = np.random.default_rng(0).integers(1, 2**63, 64, dtype=np.uint64) | np.uint64(1)
 
@@ -636,7 +619,6 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
                 costs[rows, :m, :k] += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
                 moves[rows, :m, :k] = _move_bits(parts)
         edge = np.take(costs, inverse, axis=0) + cut_short_costs(layers, layer_pitches, layer_held, onsets, hand, spans)
-        edge[:, :5, :5] += _black_key_ends(hand, sizes, layer_pitches[:, 0], onsets)
     return Trellis(hand, layers, fingers, valid, node, edge, state, onsets, sizes, written, moves, inverse)
 
 

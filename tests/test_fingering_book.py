@@ -73,3 +73,12 @@ def test_a_left_hand_arpeggio_begins_and_ends_on_a_black_key_with_the_runs_finge
     fingers = [fc.fingers[0] for fc in plan.hands["L"].chords]
     assert fingers[3] == fingers[9] == 3  # B-flat 3, up and down
     assert fingers[0] == fingers[-1] == 3
+
+
+def test_a_right_hand_arpeggio_enters_and_leaves_its_black_keys_with_the_index():
+    """The dominant seventh of B from F-sharp (F-sharp A-sharp C-sharp E), two octaves up
+    and back: in with 2 3 4 and the thumb on E, out the same way back, 4 3 2, the index
+    on the last F-sharp (not the thumb on the black key)."""
+    fingers = right_hand(arpeggio([66, 70, 73, 76, 78, 82, 85, 88, 90]))
+    assert fingers[:4] == [2, 3, 4, 1]
+    assert fingers[-4:] == [1, 4, 3, 2]
