@@ -238,14 +238,27 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
     return replace(trellis, node=node)
 
 
-def _black_lead_in(hand, run, begin, count, pitches, thumb) -> np.ndarray:
+def _ways(run, pitches, outer) -> tuple[np.ndarray, np.ndarray]:
+    """Of runs one after another (_one_after_another's ``run``, ``pitches`` and
+    ``outer``), per note the semitones from the end or turn before it in its run and to
+    the one after it (0 where there is none)."""
+    corners = np.flatnonzero(outer)
+    k = np.searchsorted(corners, np.arange(len(pitches)))  # a corner's own place among them
+    before = corners[np.maximum(k - 1, 0)]
+    after = corners[np.minimum(np.where(outer, k + 1, k), len(corners) - 1)]
+    back = np.where(run[before] == run, np.abs(pitches - pitches[before]), 0)
+    on = np.where(run[after] == run, np.abs(pitches[after] - pitches), 0)
+    return back, on
+
+
+def _black_lead_in(hand, run, begin, count, pitches, far_from, far_to, thumb) -> np.ndarray:
     """Of runs one after another (_one_after_another's ``run``, ``begin``, ``count``,
-    ``pitches``), the notes a right-hand run rising from a black key plays before its
-    first white key, where that is a leap (an arpeggio's: a scale passage is led in by
-    _scale_fingers) and the first plan puts the thumb there (``thumb``, per note): the
-    first with the index (2), the others with the finger their spans give (-1); and
-    the same way back, the notes after a falling run's last white key to its end on a
-    black key, the last with the index; 0 for every other note."""
+    ``pitches``), the notes a right-hand arpeggio (``far_to`` its first note, more than
+    an octave to the next turn) rising from a black key plays before its first white key,
+    reached by a leap, where the first plan puts the thumb there (``thumb``, per note):
+    the first with the index (2), the others with the finger their spans give (-1); and
+    the same way back, from a falling arpeggio's last white key to its end on a black key
+    (``far_from`` that end), the last with the index; 0 for every other note."""
     lead = np.zeros(len(pitches), int)
     if hand != "R":
         return lead
@@ -254,36 +267,36 @@ def _black_lead_in(hand, run, begin, count, pitches, thumb) -> np.ndarray:
         j = i
         while j < i + n and black[j]:
             j += 1
-        if i < j < i + n and thumb[j] and pitches[i + 1] > pitches[i] and pitches[j] - pitches[j - 1] > 2:
+        if i < j < i + n and far_to[i] and thumb[j] and pitches[i + 1] > pitches[i] and pitches[j] - pitches[j - 1] > 2:
             lead[i:j] = -1
             lead[i] = 2
         end = k = i + n - 1
         while k >= i and black[k]:
             k -= 1
-        if i <= k < end and thumb[k] and pitches[k + 1] < pitches[k] and pitches[k] - pitches[k + 1] > 2:
+        if (
+            i <= k < end
+            and far_from[end]
+            and thumb[k]
+            and pitches[k + 1] < pitches[k]
+            and pitches[k] - pitches[k + 1] > 2
+        ):
             lead[k + 1 : end + 1] = -1
             lead[end] = 2
     return lead
 
 
-def _far_corners(run, pitches, outer, units) -> np.ndarray:
+def _far_corners(run, pitches, outer, units, back, on) -> np.ndarray:
     """Of runs one after another (_one_after_another's ``run``, ``pitches`` and
-    ``outer``; ``units``: hand units), the ends and turns on the little finger's side of
-    their neighbours in the run, an arpeggio's: more than an octave from the corner
-    before (the first note: after). A broken chord turns within its hand shape, the
-    little finger on a black key as in its block chord."""
-    n = len(pitches)
+    ``outer``; ``units``: hand units; ``back``, ``on``: _ways), the ends and turns on the
+    little finger's side of their neighbours in the run, an arpeggio's: more than an
+    octave from the corner before (the first note: after). A broken chord turns within
+    its hand shape, the little finger on a black key as in its block chord."""
     same_before = np.append(False, run[1:] == run[:-1])
     same_after = np.append(run[:-1] == run[1:], False)
     far = np.where(same_after, np.append(units[1:], 0.0), -np.inf) < units  # beyond the next note
     far &= np.where(same_before, np.append(0.0, units[:-1]), -np.inf) < units  # ... and the one before
     far &= same_before | same_after
-    corners = np.flatnonzero(outer)
-    k = np.searchsorted(corners, np.arange(n))  # each corner's own place among them
-    before = corners[np.maximum(k - 1, 0)]
-    after = corners[np.minimum(k + 1, len(corners) - 1)]
-    other = np.where(same_before, before, after)
-    return outer & far & (np.abs(pitches - pitches[other]) > OCTAVE)
+    return outer & far & (np.where(same_before, back, on) > OCTAVE)
 
 
 def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Trellis:
@@ -306,12 +319,13 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     np.add.at(counts, (run[inner], pcs[inner], first[at][inner]), len(at))  # the inner notes outweigh
     np.add.at(counts, (run, pcs, first[at]), 1)
     usual = counts.argmax(axis=2)[run, pcs]  # ties: the lowest finger, as np.bincount's argmax
-    lead = _black_lead_in(trellis.hand, run, begin, count, pitches, first[at] == 1)
+    back, on = _ways(run, pitches, outer)
+    lead = _black_lead_in(trellis.hand, run, begin, count, pitches, back > OCTAVE, on > OCTAVE, first[at] == 1)
     usual = np.where(lead > 0, lead, usual)
     off = (trellis.fingers[at, :5, 0] != usual[:, None]) & (lead >= 0)[:, None]
     # An arpeggio's corner on a black key on the little finger's side keeps the pattern's
     # finger (D7 from G, top: ... A 3 C-sharp 4 A 3, not C-sharp 5 on the black key).
-    turn = _far_corners(run, pitches, outer, hand_units(pitches, trellis.hand)) & _BLACK[pitches]
+    turn = _far_corners(run, pitches, outer, hand_units(pitches, trellis.hand), back, on) & _BLACK[pitches]
     turn &= counts[run, pcs].sum(axis=1) >= len(at)  # the inner notes have the key
     weight = np.where(turn | (lead > 0), BLACK_KEY_CORNER, SAME_KEY_OTHER_FINGER)
     node[at, :5] += weight[:, None] * off
