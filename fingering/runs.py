@@ -289,14 +289,17 @@ def _far_corners(run, pitches, outer, units, back, on) -> np.ndarray:
     """Of runs one after another (_one_after_another's ``run``, ``pitches`` and
     ``outer``; ``units``: hand units; ``back``, ``on``: _ways), the ends and turns on the
     little finger's side of their neighbours in the run, an arpeggio's: more than an
-    octave from the corner before (the first note: after). A broken chord turns within
-    its hand shape, the little finger on a black key as in its block chord."""
+    octave from the corner before (the first note: after), reached by a leap. A broken
+    chord turns within its hand shape, the little finger on a black key as in its block
+    chord."""
     same_before = np.append(False, run[1:] == run[:-1])
     same_after = np.append(run[:-1] == run[1:], False)
     far = np.where(same_after, np.append(units[1:], 0.0), -np.inf) < units  # beyond the next note
     far &= np.where(same_before, np.append(0.0, units[:-1]), -np.inf) < units  # ... and the one before
     far &= same_before | same_after
-    return outer & far & (np.where(same_before, back, on) > OCTAVE)
+    # reached by a leap: a scale turns with the fingers it has left
+    leap = np.abs(np.where(same_before, np.diff(pitches, prepend=0), np.append(np.diff(pitches), 0))) > 2
+    return outer & far & leap & (np.where(same_before, back, on) > OCTAVE)
 
 
 def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Trellis:
