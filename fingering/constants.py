@@ -104,15 +104,16 @@ RUN_BREAK_RATIO = 1.5  # a run ends where the next onset comes this much later t
 ANCHOR = 8.0  # per note of a run's anchor key not under the thumb (textbook fingerings; tuned)
 WEAK_FINGER = 2.0  # per note of a scale passage played by the ring finger (Parncutt et al. 1997, rule 5; tuned)
 SAME_KEY_OTHER_FINGER = 2.0  # per note: a key of a run played by a finger not its usual one (tuned)
-# ... where a run turns, begins or ends on a black key, per note off the finger its rule
-# gives: at an arpeggio's corner on the little finger's side (the top of a right-hand one,
-# the bottom of a left-hand one) the run's own finger (D7 from G, top: C-sharp 4, not 5;
-# B-flat major, left hand: B-flat 2 3, not 4), Beringer & Dunhill keeping it at 51 of 53
-# right-hand tops; where a right-hand arpeggio begins on black keys, the index on the
-# first ("those beginning on a black note in any position in the right hand begin on the
-# second finger, the thumb on the first white key following", The Musician, May 1921,
-# "Fingering Seventh Chords"), and the book ends such a line the same way back. Tuned on
-# the Beringer book (10 to 24 the same).
+# ... where an arpeggio turns, begins or ends on a black key, per note off the finger its
+# rule gives: at a corner on the little finger's side (the top of a right-hand one, the
+# bottom of a left-hand one) the run's own finger (D7 from G, top: C-sharp 4, not 5;
+# B-flat major, left hand: B-flat 2 3, not 4), as Beringer & Dunhill keep it at 51 of 53
+# right-hand tops; at a turn on the thumb's side the index (53 of 53 left-hand tops);
+# where a right-hand arpeggio begins on black keys, the index on the first ("those
+# beginning on a black note in any position in the right hand begin on the second
+# finger, the thumb on the first white key following", The Musician, May 1921,
+# "Fingering Seventh Chords"), and the book ends such a line the same way back. Tuned
+# on the Beringer book (10 to 24 the same).
 BLACK_KEY_CORNER = 12.0
 SCALE_GROUP = 8.0  # per note of a scale passage off its finger in the textbook scale (as ANCHOR)
 # Per thumb passage within a chord figure (runs.chord_figure_costs): a broken chord is

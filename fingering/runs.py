@@ -240,14 +240,16 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
 
 def _ways(run, pitches, outer) -> tuple[np.ndarray, np.ndarray]:
     """Of runs one after another (_one_after_another's ``run``, ``pitches`` and
-    ``outer``), per note the semitones from the end or turn before it in its run and to
-    the one after it (0 where there is none)."""
+    ``outer``), per note whether it ends an arpeggio's way from the end or turn before it
+    in its run, and whether it begins one to the next: more than an octave, over five
+    notes or more, beyond one hand position (a broken chord of four notes is not one)."""
     corners = np.flatnonzero(outer)
-    k = np.searchsorted(corners, np.arange(len(pitches)))  # a corner's own place among them
+    idx = np.arange(len(pitches))
+    k = np.searchsorted(corners, idx)  # a corner's own place among them
     before = corners[np.maximum(k - 1, 0)]
     after = corners[np.minimum(np.where(outer, k + 1, k), len(corners) - 1)]
-    back = np.where(run[before] == run, np.abs(pitches - pitches[before]), 0)
-    on = np.where(run[after] == run, np.abs(pitches[after] - pitches), 0)
+    back = (run[before] == run) & (np.abs(pitches - pitches[before]) > OCTAVE) & (idx - before >= 4)
+    on = (run[after] == run) & (np.abs(pitches[after] - pitches) > OCTAVE) & (after - idx >= 4)
     return back, on
 
 
@@ -288,8 +290,9 @@ def _black_lead_in(hand, run, begin, count, pitches, far_from, far_to, thumb) ->
 def _far_corners(run, pitches, outer, units, back, on) -> np.ndarray:
     """Of runs one after another (_one_after_another's ``run``, ``pitches`` and
     ``outer``; ``units``: hand units; ``back``, ``on``: _ways), the ends and turns on the
-    little finger's side of their neighbours in the run, an arpeggio's: more than an
-    octave from the corner before (the first note: after), reached by a leap. A broken
+    side of their neighbours in the run that ``units`` grow to, an arpeggio's: at the
+    end of its way from the corner before (the first note: of the way after), reached by
+    a leap. A broken
     chord turns within its hand shape, the little finger on a black key as in its block
     chord."""
     same_before = np.append(False, run[1:] == run[:-1])
@@ -299,7 +302,7 @@ def _far_corners(run, pitches, outer, units, back, on) -> np.ndarray:
     far &= same_before | same_after
     # reached by a leap: a scale turns with the fingers it has left
     leap = np.abs(np.where(same_before, np.diff(pitches, prepend=0), np.append(np.diff(pitches), 0))) > 2
-    return outer & far & leap & (np.where(same_before, back, on) > OCTAVE)
+    return outer & far & leap & np.where(same_before, back, on)
 
 
 def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Trellis:
@@ -309,8 +312,9 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     run's inner notes take; its ends and turns, where the hand starts, turns or stops,
     count only for keys the inner notes do not have. On a black key they weigh
     BLACK_KEY_CORNER: an arpeggio's corners on the little finger's side keep the pattern
-    (_far_corners), and a right-hand arpeggio begins and ends on black keys with the
-    index, the thumb on the white key next to them (_black_lead_in)."""
+    and its turns on the thumb's side take the index (_far_corners), and a right-hand
+    arpeggio begins and ends on black keys with the index, the thumb on the white key
+    next to them (_black_lead_in)."""
     node = trellis.node.copy()
     if not lines:
         return trellis
@@ -323,14 +327,21 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     np.add.at(counts, (run, pcs, first[at]), 1)
     usual = counts.argmax(axis=2)[run, pcs]  # ties: the lowest finger, as np.bincount's argmax
     back, on = _ways(run, pitches, outer)
-    lead = _black_lead_in(trellis.hand, run, begin, count, pitches, back > OCTAVE, on > OCTAVE, first[at] == 1)
+    lead = _black_lead_in(trellis.hand, run, begin, count, pitches, back, on, first[at] == 1)
     usual = np.where(lead > 0, lead, usual)
     off = (trellis.fingers[at, :5, 0] != usual[:, None]) & (lead >= 0)[:, None]
     # An arpeggio's corner on a black key on the little finger's side keeps the pattern's
-    # finger (D7 from G, top: ... A 3 C-sharp 4 A 3, not C-sharp 5 on the black key).
-    turn = _far_corners(run, pitches, outer, hand_units(pitches, trellis.hand), back, on) & _BLACK[pitches]
+    # finger (D7 from G, top: ... A 3 C-sharp 4 A 3, not C-sharp 5 on the black key);
+    # where it turns on the thumb's side, the index takes the black key (B7, left hand,
+    # top: ... A-sharp 3 C-sharp 2 A-sharp 3, not the thumb on C-sharp).
+    units = hand_units(pitches, trellis.hand)
+    turn = _far_corners(run, pitches, outer, units, back, on) & _BLACK[pitches]
     turn &= counts[run, pcs].sum(axis=1) >= len(at)  # the inner notes have the key
-    weight = np.where(turn | (lead > 0), BLACK_KEY_CORNER, SAME_KEY_OTHER_FINGER)
+    inside = np.append(False, run[1:] == run[:-1]) & np.append(run[:-1] == run[1:], False)
+    thumb_turn = _far_corners(run, pitches, outer, -units, back, on) & _BLACK[pitches] & inside & (lead == 0)
+    usual = np.where(thumb_turn, 2, usual)
+    off = (trellis.fingers[at, :5, 0] != usual[:, None]) & (lead >= 0)[:, None]
+    weight = np.where(turn | thumb_turn | (lead > 0), BLACK_KEY_CORNER, SAME_KEY_OTHER_FINGER)
     node[at, :5] += weight[:, None] * off
     return replace(trellis, node=node)
 

@@ -82,3 +82,15 @@ def test_a_right_hand_arpeggio_enters_and_leaves_its_black_keys_with_the_index()
     fingers = right_hand(arpeggio([66, 70, 73, 76, 78, 82, 85, 88, 90]))
     assert fingers[:4] == [2, 3, 4, 1]
     assert fingers[-4:] == [1, 4, 3, 2]
+
+
+def test_a_left_hand_arpeggio_turns_on_a_black_key_with_the_index():
+    """The dominant seventh of B from E, left hand, two octaves up and back: at the top the
+    index takes C-sharp 6, the fingers crossing over the thumb on E5 before it (E5 1 F-sharp
+    4 A-sharp 3 C-sharp 2), not the thumb on the black key."""
+    line = [64, 66, 70, 73, 76, 78, 82, 85]  # E4 F#4 A#4 C#5 E5 F#5 A#5 C#6
+    notes = [note(n.pitch, n.start, n.end, "L") for n in arpeggio(line)]
+    plan = plan_fingering(chords_of(notes))
+    assert playability(plan, notes).problems == 0
+    fingers = [fc.fingers[0] for fc in plan.hands["L"].chords]
+    assert fingers[4:9] == [1, 4, 3, 2, 3]

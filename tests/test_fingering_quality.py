@@ -102,7 +102,7 @@ def test_a_right_hand_line_ends_on_a_black_key_with_the_index():
 MISSES = {
     ("arpeggios_common_fsharp_minor", "L"): 2,
     ("arpeggios_dim7_aflat", "R"): 1,
-    ("arpeggios_dom7_b", "L"): 5,
+    ("arpeggios_dom7_b", "L"): 2,
     ("arpeggios_dom7_c", "L"): 1,
     ("arpeggios_dom7_d", "L"): 1,
     ("broken_chords_b_minor", "R"): 1,
