@@ -129,8 +129,8 @@ TARGET = 100.0
 REACHED = {
     ("scales", "R"): 99.5,
     ("scales", "L"): 94.3,
-    ("arpeggios", "R"): 98.9,
-    ("arpeggios", "L"): 99.1,
+    ("arpeggios", "R"): 100.0,
+    ("arpeggios", "L"): 99.8,
     ("broken_chords", "R"): 99.9,
     ("broken_chords", "L"): 100.0,
 }

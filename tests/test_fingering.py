@@ -520,8 +520,8 @@ def test_cli_writes_pig_json_and_chart(tmp_path, shared_data):
 BERINGER_FLOORS = {
     ("scales", "R"): 0.994,
     ("scales", "L"): 0.94,
-    ("arpeggios", "R"): 0.985,
-    ("arpeggios", "L"): 0.988,
+    ("arpeggios", "R"): 0.999,
+    ("arpeggios", "L"): 0.997,
     ("broken_chords", "R"): 0.998,
     ("broken_chords", "L"): 1.0,
 }

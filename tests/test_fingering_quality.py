@@ -98,7 +98,9 @@ def test_a_right_hand_line_ends_on_a_black_key_with_the_index():
 # second and third sections give the textbook fingers two notes early (B2 2 C#3 1 D#3 4
 # ... is 4 3 2 1 4 3 2 1 shifted by two), which no fingering of the notes matches;
 # arpeggios_common_b_major is a copy of arpeggios_common_bflat_major (B-flat's notes and
-# fingers), broken_chords_f_minor of broken_chords_f_major.
+# fingers), broken_chords_f_minor of broken_chords_f_major. Probably one more:
+# arpeggios_dom7_d's left hand E4 3 C#4 2 A3 1, the index crossing over the middle finger
+# on the way down, the only such step within a line of the book (the line's own C#3 is 4).
 MISSES = {
     ("arpeggios_common_fsharp_minor", "L"): 2,
     ("arpeggios_dim7_aflat", "R"): 1,
@@ -125,14 +127,15 @@ def test_beringer_piece(shared_data, piece):
 
 def test_the_tuning_holds_on_the_keys_held_out(shared_data):
     """33 of the 84 pieces (the keys evaluate.HELD_OUT_ROOTS) were kept out of the tuning;
-    they match as well as the rest (99.3 % against 98.3 %)."""
+    they match as well as the rest (99.7 % against 98.8 %, 99.9 % without the data's
+    defects)."""
     folder = shared_data / "beringer" / "fingering"
     pieces = beringer_pieces(folder)
     held = {p for p in pieces if held_out(p)}
     assert len(held) == 33
     rates = corpus_match_rates(folder, pieces=held)
     hits, total = (sum(x) for x in zip(*rates.values()))
-    assert total > 3000 and hits / total >= 0.99
+    assert total > 3000 and hits / total >= 0.995
     for category in ("scales", "arpeggios", "broken_chords"):
         for hand in ("R", "L"):
             assert rates[category, hand][0] / rates[category, hand][1] >= 0.985, (category, hand)
