@@ -113,7 +113,7 @@ SAME_KEY_OTHER_FINGER = 2.0  # per note: a key of a run played by a finger not i
 # beginning on a black note in any position in the right hand begin on the second
 # finger, the thumb on the first white key following", The Musician, May 1921,
 # "Fingering Seventh Chords"), and the book ends such a line the same way back. Tuned
-# on the Beringer book (10 to 24 the same).
+# on the Beringer book's tuned keys (10 to 24 the same there; docs/tuning-log.md).
 BLACK_KEY_CORNER = 12.0
 SCALE_GROUP = 8.0  # per note of a scale passage off its finger in the textbook scale (as ANCHOR)
 # Per thumb passage within a chord figure (runs.chord_figure_costs): a broken chord is

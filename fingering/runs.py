@@ -255,8 +255,8 @@ def _ways(run, pitches, outer) -> tuple[np.ndarray, np.ndarray]:
 
 def _black_lead_in(hand, run, begin, count, pitches, far_from, far_to, thumb) -> np.ndarray:
     """Of runs one after another (_one_after_another's ``run``, ``begin``, ``count``,
-    ``pitches``), the notes a right-hand arpeggio (``far_to`` its first note, more than
-    an octave to the next turn) rising from a black key plays before its first white key,
+    ``pitches``), the notes a right-hand arpeggio (``far_to`` its first note: _ways)
+    rising from a black key plays before its first white key,
     reached by a leap, where the first plan puts the thumb there (``thumb``, per note):
     the first with the index (2), the others with the finger their spans give (-1); and
     the same way back, from a falling arpeggio's last white key to its end on a black key
@@ -292,9 +292,8 @@ def _far_corners(run, pitches, outer, units, back, on) -> np.ndarray:
     ``outer``; ``units``: hand units; ``back``, ``on``: _ways), the ends and turns on the
     side of their neighbours in the run that ``units`` grow to, an arpeggio's: at the
     end of its way from the corner before (the first note: of the way after), reached by
-    a leap. A broken
-    chord turns within its hand shape, the little finger on a black key as in its block
-    chord."""
+    a leap. A broken chord turns within its hand shape, the little finger on a black key
+    as in its block chord."""
     same_before = np.append(False, run[1:] == run[:-1])
     same_after = np.append(run[:-1] == run[1:], False)
     far = np.where(same_after, np.append(units[1:], 0.0), -np.inf) < units  # beyond the next note
@@ -329,7 +328,6 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     back, on = _ways(run, pitches, outer)
     lead = _black_lead_in(trellis.hand, run, begin, count, pitches, back, on, first[at] == 1)
     usual = np.where(lead > 0, lead, usual)
-    off = (trellis.fingers[at, :5, 0] != usual[:, None]) & (lead >= 0)[:, None]
     # An arpeggio's corner on a black key on the little finger's side keeps the pattern's
     # finger (D7 from G, top: ... A 3 C-sharp 4 A 3, not C-sharp 5 on the black key);
     # where it turns on the thumb's side, the index takes the black key (B7, left hand,
