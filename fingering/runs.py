@@ -11,6 +11,7 @@ from ..assets import keyboard
 from ..assets.finger_spans import WHITE_KEYS_PER_SEMITONE
 from .constants import (
     ANCHOR,
+    BLACK_KEY_CORNER,
     CHORD_FIGURE_PASSAGE,
     CHORD_SHAPE,
     FIFTH_ON_BLACK,
@@ -237,24 +238,109 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
     return replace(trellis, node=node)
 
 
+def _ways(run, pitches, outer) -> tuple[np.ndarray, np.ndarray]:
+    """Of runs one after another (_one_after_another's ``run``, ``pitches`` and
+    ``outer``), per note whether it ends an arpeggio's way from the end or turn before it
+    in its run, and whether it begins one to the next: more than an octave, over five
+    notes or more, beyond one hand position (a broken chord of four notes is not one)."""
+    corners = np.flatnonzero(outer)
+    idx = np.arange(len(pitches))
+    k = np.searchsorted(corners, idx)  # a corner's own place among them
+    before = corners[np.maximum(k - 1, 0)]
+    after = corners[np.minimum(np.where(outer, k + 1, k), len(corners) - 1)]
+    back = (run[before] == run) & (np.abs(pitches - pitches[before]) > OCTAVE) & (idx - before >= 4)
+    on = (run[after] == run) & (np.abs(pitches[after] - pitches) > OCTAVE) & (after - idx >= 4)
+    return back, on
+
+
+def _black_lead_in(hand, run, begin, count, pitches, far_from, far_to, thumb) -> np.ndarray:
+    """Of runs one after another (_one_after_another's ``run``, ``begin``, ``count``,
+    ``pitches``), the notes a right-hand arpeggio (``far_to`` its first note: _ways)
+    rising from a black key plays before its first white key,
+    reached by a leap, where the first plan puts the thumb there (``thumb``, per note):
+    the first with the index (2), the others with the finger their spans give (-1); and
+    the same way back, from a falling arpeggio's last white key to its end on a black key
+    (``far_from`` that end), the last with the index; 0 for every other note."""
+    lead = np.zeros(len(pitches), int)
+    if hand != "R":
+        return lead
+    black = _BLACK[pitches]
+    for i, n in zip(begin.tolist(), count.tolist()):
+        j = i
+        while j < i + n and black[j]:
+            j += 1
+        if i < j < i + n and far_to[i] and thumb[j] and pitches[i + 1] > pitches[i] and pitches[j] - pitches[j - 1] > 2:
+            lead[i:j] = -1
+            lead[i] = 2
+        end = k = i + n - 1
+        while k >= i and black[k]:
+            k -= 1
+        if (
+            i <= k < end
+            and far_from[end]
+            and thumb[k]
+            and pitches[k + 1] < pitches[k]
+            and pitches[k] - pitches[k + 1] > 2
+        ):
+            lead[k + 1 : end + 1] = -1
+            lead[end] = 2
+    return lead
+
+
+def _far_corners(run, pitches, outer, units, back, on) -> np.ndarray:
+    """Of runs one after another (_one_after_another's ``run``, ``pitches`` and
+    ``outer``; ``units``: hand units; ``back``, ``on``: _ways), the ends and turns on the
+    side of their neighbours in the run that ``units`` grow to, an arpeggio's: at the
+    end of its way from the corner before (the first note: of the way after), reached by
+    a leap. A broken chord turns within its hand shape, the little finger on a black key
+    as in its block chord."""
+    same_before = np.append(False, run[1:] == run[:-1])
+    same_after = np.append(run[:-1] == run[1:], False)
+    far = np.where(same_after, np.append(units[1:], 0.0), -np.inf) < units  # beyond the next note
+    far &= np.where(same_before, np.append(0.0, units[:-1]), -np.inf) < units  # ... and the one before
+    far &= same_before | same_after
+    # reached by a leap: a scale turns with the fingers it has left
+    leap = np.abs(np.where(same_before, np.diff(pitches, prepend=0), np.append(np.diff(pitches), 0))) > 2
+    return outer & far & leap & np.where(same_before, back, on)
+
+
 def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Trellis:
     """Node costs that favour, within each run, the finger a first plan (``path``) gave
     most often to the same pitch class: a run is learnt as one pattern that repeats at
     the octave, the same key taking the same finger every time. The pattern is what the
     run's inner notes take; its ends and turns, where the hand starts, turns or stops,
-    count only for keys the inner notes do not have."""
+    count only for keys the inner notes do not have. On a black key they weigh
+    BLACK_KEY_CORNER: an arpeggio's corners on the little finger's side keep the pattern
+    and its turns on the thumb's side take the index (_far_corners), and a right-hand
+    arpeggio begins and ends on black keys with the index, the thumb on the white key
+    next to them (_black_lead_in)."""
     node = trellis.node.copy()
     if not lines:
         return trellis
     first = trellis.fingers[np.arange(len(path)), path, 0]
-    at, run, _, _, pitches, outer = _one_after_another(trellis, lines)
+    at, run, begin, count, pitches, outer = _one_after_another(trellis, lines)
     pcs = pitches % OCTAVE
     inner = ~outer
     counts = np.zeros((len(lines), OCTAVE, 6), int)
     np.add.at(counts, (run[inner], pcs[inner], first[at][inner]), len(at))  # the inner notes outweigh
     np.add.at(counts, (run, pcs, first[at]), 1)
     usual = counts.argmax(axis=2)[run, pcs]  # ties: the lowest finger, as np.bincount's argmax
-    node[at, :5] += SAME_KEY_OTHER_FINGER * (trellis.fingers[at, :5, 0] != usual[:, None])
+    back, on = _ways(run, pitches, outer)
+    lead = _black_lead_in(trellis.hand, run, begin, count, pitches, back, on, first[at] == 1)
+    usual = np.where(lead > 0, lead, usual)
+    # An arpeggio's corner on a black key on the little finger's side keeps the pattern's
+    # finger (D7 from G, top: ... A 3 C-sharp 4 A 3, not C-sharp 5 on the black key);
+    # where it turns on the thumb's side, the index takes the black key (B7, left hand,
+    # top: ... A-sharp 3 C-sharp 2 A-sharp 3, not the thumb on C-sharp).
+    units = hand_units(pitches, trellis.hand)
+    turn = _far_corners(run, pitches, outer, units, back, on) & _BLACK[pitches]
+    turn &= counts[run, pcs].sum(axis=1) >= len(at)  # the inner notes have the key
+    inside = np.append(False, run[1:] == run[:-1]) & np.append(run[:-1] == run[1:], False)
+    thumb_turn = _far_corners(run, pitches, outer, -units, back, on) & _BLACK[pitches] & inside & (lead == 0)
+    usual = np.where(thumb_turn, 2, usual)
+    off = (trellis.fingers[at, :5, 0] != usual[:, None]) & (lead >= 0)[:, None]
+    weight = np.where(turn | thumb_turn | (lead > 0), BLACK_KEY_CORNER, SAME_KEY_OTHER_FINGER)
+    node[at, :5] += weight[:, None] * off
     return replace(trellis, node=node)
 
 
