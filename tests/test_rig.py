@@ -23,23 +23,6 @@ def rigs(bpy_empty):
     return bpy, out
 
 
-def _swing_twist_deg(rig, bone):
-    """Evaluated local rotation as (swing about local X, swing about local Z, twist
-    about Y) in degrees: the parametrisation Blender's IK limits apply to."""
-    from mathutils import Euler, Quaternion
-
-    from piano_anim.blender import hand_rig as hr
-
-    e = hr.local_euler_deg(rig.armature, bone)
-    q = Euler([np.radians(e[a]) for a in "xyz"], "XYZ").to_quaternion()
-    tw = Quaternion((q.w, 0.0, q.y, 0.0))
-    tw.normalize()
-    sw = q @ tw.inverted()
-    axis, ang = sw.to_axis_angle()
-    s = np.degrees(np.array(axis) * ang)
-    return s[0], s[2], float(np.degrees(2 * np.arctan2(tw.y, tw.w)))
-
-
 def _limit_violation(rig, finger):
     """Largest excursion (degrees) of any chain joint outside its limits, locked axes
     counting as limits (0, 0)."""
@@ -53,13 +36,10 @@ def _limit_violation(rig, finger):
 
 
 def _ik_angles(rig, joint, bone):
-    """A joint's angles in the parametrisation its IK limits apply to: swing + twist for
-    the thumb's 3-DOF CMC (one bone), XYZ Euler for the rest (one-axis bones: a split MCP
-    is Rz @ Rx, see hand_rig)."""
+    """A joint's angles in the parametrisation its IK limits apply to: XYZ Euler (a split
+    MCP is Rz @ Rx, the thumb's CMC (Rz @ Ry) @ Rx, see hand_rig)."""
     from piano_anim.blender import hand_rig as hr
 
-    if "y" in joint.limits:
-        return dict(zip("xzy", _swing_twist_deg(rig, bone)))
     return hr.local_euler_deg(rig.armature, bone)
 
 
@@ -161,6 +141,8 @@ def test_locked_axes_have_no_effect(rigs):
         pbs[b3].location = (0.01, 0.01, 0.0)
     for i in range(1, 5):
         pbs[f"palm.0{i}.R"].rotation_euler = (0.3, 0.2, 0.4)  # metacarpals are rigid
+    pbs["thumb.01.R"].rotation_euler[1:] = np.radians([10, 20])  # the CMC's y and z are on its spread bone
+    pbs[rig.spread_bone(1)].rotation_euler.x = np.radians(30)
     pbs["thumb.02.R"].rotation_euler.z = np.radians(40)
     pbs["thumb.01.R"].location = (0.0, 0.02, 0.0)
     bpy.context.view_layer.update()
@@ -181,6 +163,34 @@ def test_fk_rotation_beyond_limits_is_clamped(rigs):
     pb.rotation_euler.x = np.radians(150)
     bpy.context.view_layer.update()
     assert hr.local_euler_deg(rig.armature, "f_middle.02.L")["x"] == pytest.approx(100, abs=0.01)
+
+
+def test_thumb_ik_reaches_the_corners_of_its_cmc_limits(rigs):
+    """The thumb's CMC is free about x, y and z: its IK keeps the same rectangle of XYZ
+    Euler limits as FK and the posing model (the spread bone turns z and y, the
+    ``.01`` bone x), so a pad its FK puts there with the CMC near two limits at once
+    (outside a swing cone's ellipse) is reached from the relaxed curl, inside the limits."""
+    bpy, r = rigs
+    from piano_anim.blender import hand_rig as hr
+
+    for side, rig in r.items():
+        hr.set_wrist(rig, (0.0, -0.08, 0.06), (8, 0, 0))
+        f = rig.geometry.finger(1)
+        (x0, x1), (y0, y1), (z0, z1) = (f.joints[0].limits[a] for a in "xyz")
+        worst = 0.0
+        for cx, cy, cz in ((x0, 0, z0), (x0, 0, z1), (x1, 0, z0), (x1, 0, z1), (x1, y1, z0), (x0, y0, z1)):
+            angles = [{"x": 0.9 * cx, "y": 0.9 * cy, "z": 0.9 * cz}, {"x": 20.0}, {"x": 20.0}]
+            rig.set_ik_influence(1, 0.0)
+            hr.set_fk(rig, 1, angles)
+            bpy.context.view_layer.update()
+            pad = rig.fingertip_world(1)
+            hr.set_fk(rig, 1, hr.natural_curl(side, 1))
+            rig.place_ik_target(1, pad)
+            rig.set_ik_influence(1, 1.0)
+            bpy.context.view_layer.update()
+            worst = max(worst, float(np.linalg.norm(rig.fingertip_world(1) - pad)))
+            assert _limit_violation(rig, 1) < 0.5, (side, cx, cy, cz)
+        assert worst < 1e-4, (side, worst)
 
 
 def _numeric_reach(finger, local_target, margin=2.0):

@@ -19,6 +19,9 @@ Bones (Rigify / human meta-rig names; ``s`` is ``R`` or ``L``):
                                     axes), child of the metacarpal, not deforming. The
                                     MCP's rotation is this bone's z then ``.01``'s x,
                                     Rz @ Rx, exactly the XYZ Euler (x, 0, z) of the joint.
+    ``thumb.spread.s``              the same for the thumb's CMC: its z and y turns
+                                    (child of ``hand.s``), then ``thumb.01``'s x:
+                                    (Rz @ Ry) @ Rx, the XYZ Euler (x, y, z) of the joint.
     ``ik.<finger>.s``               IK target (e.g. ``ik.f_index.R``), no parent: its head
                                     is where the pad goes; pose ``location`` is an offset
                                     from its rest position in armature axes.
@@ -57,7 +60,12 @@ quaternion's x and z (semi-axes sin(limit / 2)), not to the rectangle of the Eul
 limits: an extended finger turned sideways (MCP near both limits, which posing allows)
 was measured 3 mm short of its target. Two one-axis bones are two revolute IK segments,
 each clamped to its own range, so the rig's IK holds the same rectangle as posing and
-the ``Limits`` constraints. The thumb's CMC (3 DOF) stays one bone.
+the ``Limits`` constraints. The thumb's CMC as one 3-DOF bone was a swing cone plus a
+twist: with x and z near their limits together (a thumb passing under, or stretched
+along the keys) the cone clamped it and the twist ran to its limit, the pad 2-6 mm short
+of reachable targets and into its key. Its spread bone is free about Y and Z, which the
+solver makes a hinge about Z with a twist about Y (IK_QElbowSegment: Rz @ Ry, each clamped
+to its own range), and ``thumb.01`` a revolute X: the same rectangle again.
 FK (IK influence 0) uses the Euler channels, clamped by the ``Limits`` constraint.
 
 Generation is staged as in Rigify (bones by name; one edit-mode session per armature):
@@ -97,22 +105,24 @@ def pole_bone(rig_name, side):
 
 
 def spread_bone(finger, side):
-    """Name of the spread bone of a ``hand_geometry.FingerGeometry`` (None: the thumb,
-    whose base joint is free about all three axes and stays one bone)."""
-    return f"{finger.rig_name}.{SPREAD}.{side}" if set(finger.joints[0].limits) == {"x", "z"} else None
+    """Name of the spread bone of a ``hand_geometry.FingerGeometry``: its base joint's
+    turns other than x (an MCP's z, the thumb's CMC y and z); None for a one-axis joint."""
+    limits = finger.joints[0].limits
+    return f"{finger.rig_name}.{SPREAD}.{side}" if "z" in limits and len(limits) > 1 else None
 
 
 def joint_bones(finger, side):
     """Per joint of a finger's chain, base to tip: the bones that turn it, each as (name,
     XYZ Euler channels it takes, its free axes' limits). One bone with all three channels,
-    or for a split MCP its spread bone (z) and its ``.01`` bone (x)."""
+    or for a split base joint its spread bone (z, and the thumb's y) and its ``.01`` bone (x)."""
     spread = spread_bone(finger, side)
     out = []
     for i, joint in enumerate(finger.joints):
         name = f"{joint.bone}.{side}"
         if i == 0 and spread:
-            lim = joint.limits
-            out.append([(spread, (2,), {"z": lim["z"]}), (name, (0,), {"x": lim["x"]})])
+            turns = {a: lim for a, lim in sorted(joint.limits.items()) if a != "x"}
+            channels = tuple("xyz".index(a) for a in turns)
+            out.append([(spread, channels, turns), (name, (0,), {"x": joint.limits["x"]})])
         else:
             out.append([(name, (0, 1, 2), joint.limits)])
     return out
@@ -143,7 +153,7 @@ class HandRig:
         return tuple(f"{b}.{self.side}" for b in self.geometry.finger(finger).bones)
 
     def spread_bone(self, finger: int):
-        """The bone holding the MCP's side-to-side turn of finger 2..5 (None for 1)."""
+        """The bone holding the base joint's side-to-side turn (and the thumb's CMC twist)."""
         return spread_bone(self.geometry.finger(finger), self.side)
 
     def joint_bones(self, finger: int):
@@ -259,7 +269,15 @@ def _generate_bones(arm_obj, geo):
         joints = np.asarray(f.base) + np.outer(np.r_[0, np.cumsum(f.chain_lengths)], d)
         spread = spread_bone(f, s)
         if spread:  # half the proximal's length, only to be seen and picked
-            parent = new(spread, joints[0], (joints[0] + joints[1]) / 2, palmar, parent, connect=True, deform=False)
+            parent = new(
+                spread,
+                joints[0],
+                (joints[0] + joints[1]) / 2,
+                palmar,
+                parent,
+                connect=bool(f.metacarpal_bone),
+                deform=False,
+            )
         for i, bone in enumerate(f.bones):
             parent = new(
                 bone,

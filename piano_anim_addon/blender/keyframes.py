@@ -9,8 +9,8 @@ Channels (``s`` is ``R`` or ``L``; see ``blender.scene`` and ``blender.hand_rig`
     ``Hand.s``: ``pose.bones["hand.s"].location`` / ``.rotation_euler`` (wrist),
         ``pose.bones["ik.<finger>.s"].location`` (IK targets; the keyboard-frame target
         converted to the bone's rest axes), ``pose.bones["<tip>.03.s"].constraints["IK"]
-        .influence`` and ``pose.bones["<bone>.s"].rotation_euler`` (FK angles; an MCP's z on
-        its ``<finger>.spread.s`` bone).
+        .influence`` and ``pose.bones["<bone>.s"].rotation_euler`` (FK angles; an MCP's z, and
+        the thumb's CMC y and z, on its ``<finger>.spread.s`` bone).
     ``Key.021`` .. ``Key.108``: ``rotation_euler[0]`` (radians), one slot each in the
         shared action ``Piano Performance Keys`` (before Blender 4.4, which has no action
         slots: one action per key).
