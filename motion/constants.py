@@ -95,6 +95,17 @@ HOLD_REACH = 0.05
 # the pad along the key, across it into a neighbour or up off it, whichever way the
 # joint limits let the chain go. Tuned on the shared files (docs/tuning-log.md).
 HELD_REACH_TOL = 0.008
+# ... and until then the held pad's target slides along its key's top to where the
+# finger reaches it from the wrist as it is (fingertips._held_in_reach: the pad stays on
+# the key rather than IK leaving it above or in it), HELD_EDGE inside the key's outline,
+# found in HELD_PROJECTIONS alternating projections (onto the workspace, onto the top).
+HELD_EDGE = 0.002
+HELD_PROJECTIONS = 20
+# A slide is made whole where it leaves the target within the first of these (m) of the
+# workspace (the rig's IK reaches about 1 mm beyond posing's model), not at all from the
+# second on (the hand is leaving: the pad is dragged off the key anyway, and a slide
+# would only take it further), in between in part. Estimates.
+HELD_SLIDE_GAP = (0.001, 0.003)
 # A key held into the next chord's onset (its note ends within LEGATO_OVERLAP of it) that
 # the next pose cannot reach: the wrist arrives only part of the way there, the farthest
 # of LEGATO_SHARES from which the held key stays in reach and the next chord's keys are

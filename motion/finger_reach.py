@@ -14,6 +14,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..assets import hand_geometry as hg
+from ..assets import keyboard as kb
 from ..assets.hand_size import HandSize
 from ..posing.kinematics import hand_model, mirror_rotation, to_hand, to_world, wrist_frames
 from . import constants as C
@@ -131,3 +132,74 @@ def fk_angles(pos, f, wrist_loc, wrist_rot, side, size: HandSize):
         a = np.clip(angles, lim[:, 0], lim[:, 1])
         out[f"{hg.RIG_NAMES[i]}.0{k}"] = mirror_rotation(a) if side == "L" else a
     return out
+
+
+_PITCHES = np.arange(kb.LOWEST_PITCH, kb.HIGHEST_PITCH + 1)
+_RECTS = np.array([kb.key_top_rects(int(p)) for p in _PITCHES])  # (88, 2, 4) front, back part
+_BLACK = _PITCHES[kb.is_black(_PITCHES)]
+_WHITE = _PITCHES[~kb.is_black(_PITCHES)]
+_BLACK_X, _WHITE_X = kb.key_centre_x(_BLACK), kb.key_centre_x(_WHITE)
+
+
+def _nearest(centres, x):
+    j = np.clip(np.searchsorted(centres, x), 1, len(centres) - 1)
+    return np.where(np.abs(x - centres[j - 1]) <= np.abs(x - centres[j]), j - 1, j)
+
+
+def key_under(x, y):
+    """(n,) pitch of the key whose top is under the points (x, y) (n,): a black key where
+    the point is on its top face, else the nearest white key."""
+    j = _nearest(_BLACK_X, x)
+    black = (np.abs(x - _BLACK_X[j]) <= kb.BLACK_KEY_WIDTH / 2) & (y >= kb.BLACK_KEY_FRONT_Y)
+    return np.where(black, _BLACK[j], _WHITE[_nearest(_WHITE_X, x)])
+
+
+def key_angle(pitch, y, z):
+    """(n,) angle of the keys ``pitch`` whose top is at height z at y (kb.key_top_z
+    inverted: z = PZ + (y - PY) tan a + h / cos a, solved for a by fixed point; h / cos a
+    barely moves with a, so a few steps are exact to float precision)."""
+    h = np.where(kb.is_black(pitch), kb.BLACK_KEY_HEIGHT, 0.0) - kb.KEY_PIVOT_Z
+    a = np.zeros(len(z))
+    for _ in range(4):
+        a = np.arctan((z - kb.KEY_PIVOT_Z - h / np.cos(a)) / (y - kb.KEY_PIVOT_Y))
+    return a
+
+
+def on_key_at(pos, xy):
+    """Points ``pos`` (n, 3) on the top of the key under each (pressed or part of the way)
+    moved to ``xy`` (n, 2) on the same key's top at the same angle."""
+    pitch = key_under(pos[:, 0], pos[:, 1])
+    return np.column_stack([xy, kb.key_top_z(pitch, xy[:, 1], key_angle(pitch, pos[:, 1], pos[:, 2]))])
+
+
+def reachable_on_key(pos, f, wrist_loc, wrist_rot, side, size: HandSize):
+    """Held targets of finger f (n, 3; on the top of the key under each, pressed or part
+    of the way) with the wrist at (n, 3) location / Euler rotation, moved along that top
+    (the same part of it, white keys' front or back, HELD_EDGE inside its outline) to
+    where the finger reaches it (alternating projections onto the workspace and onto the
+    top), the whole way where that leaves it within HELD_SLIDE_GAP[0] of the workspace,
+    none of it from HELD_SLIDE_GAP[1] on (linearly between); targets in reach stay."""
+    model = hand_model(size)
+    i = f - 1
+    loc, r = wrist_frames(wrist_loc, wrist_rot, side)
+    h = to_hand(pos, loc, r, side)
+    out = np.linalg.norm(into_workspace(model, i, h, slack=0.0) - h, axis=1) > 0.0
+    if not out.any():
+        return pos
+    p, loc, r = pos[out], loc[out], r[out]
+    pitch = key_under(p[:, 0], p[:, 1])
+    black = kb.is_black(pitch)
+    rect = _RECTS[pitch - kb.LOWEST_PITCH, np.where(black | (p[:, 1] < kb.WHITE_KEY_NOTCH_Y), 0, 1)]
+    lo, hi = rect[:, [0, 2]] + C.HELD_EDGE, rect[:, [1, 3]] - C.HELD_EDGE
+    q = p
+    for _ in range(C.HELD_PROJECTIONS):
+        w = to_world(into_workspace(model, i, to_hand(q, loc, r, side), slack=0.0), loc, r, side)
+        q = on_key_at(p, np.clip(w[:, :2], lo, hi))
+    # a slide that leaves the target out of reach anyway (the hand leaving) is not made
+    hq = to_hand(q, loc, r, side)
+    gap = np.linalg.norm(into_workspace(model, i, hq, slack=0.0) - hq, axis=1)
+    (g0, g1) = C.HELD_SLIDE_GAP
+    keep = np.clip((g1 - gap) / (g1 - g0), 0.0, 1.0)[:, None]
+    res = pos.copy()
+    res[out] = np.where(keep > 0.0, on_key_at(p, p[:, :2] + keep * (q[:, :2] - p[:, :2])), p)
+    return res

@@ -25,7 +25,7 @@ from ..assets import keyboard as kb
 from ..fingering.free_fingers import in_finger_order
 from . import constants as C
 from .finger_dependence import Y_MAX, dependence, sympathy_offsets
-from .finger_reach import fk_angles, reachable_above_keys
+from .finger_reach import fk_angles, key_under, on_key_at, reachable_above_keys, reachable_on_key
 from .hands_apart import clear_of, near_times, over
 from .keys import pad_floor
 from .legato import in_reach
@@ -181,6 +181,7 @@ def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fp
     out = {}
     for f, p in paths.items():
         t, pos, kind = final[f].times, final[f].pos, final[f].kind
+        t, pos, kind = _held_in_reach(t, pos, kind, f, wrist, poses.side, size)
         t, pos, kind = _within_reach(t, pos, kind, f, wrist, poses.side, size, other)
         pos = _above_keys(pos, kind)  # (where the straight pieces between keys pass over black keys)
         blended = _while_blended(t, p.influence)
@@ -297,6 +298,56 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size, other=()):
     if up.any():
         pos[free[up]] = reachable_above_keys(raised[up], f, *_wrist_at(wrist, t[free[up]]), side, size)
     return t, pos, kind
+
+
+def _held_in_reach(t, pos, kind, f, wrist: WristPath, side, size):
+    """Targets on a key in its holds (CONTACT keys where the key is still, with keys added
+    at the wrist's keys there) moved along the key's top into the finger's reach from the
+    wrist as it is at that moment (finger_reach.reachable_on_key): where the wrist sets
+    off or rises while a key is still down, the pad slides on its key instead of IK
+    leaving it short of the target, above the key or in it. The stroke's other CONTACT
+    keys (the strike, the rise) take the nearest hold key's place on the key, so the
+    target does not slide while the key moves."""
+
+    def still(t, pos, kind):  # spans on a key held down (not resting part of the way up)
+        down = np.isclose(pos[:, 2], kb.key_top_z(key_under(pos[:, 0], pos[:, 1]), pos[:, 1], kb.KEY_PRESS_ANGLE))
+        same = (pos[:-1] == pos[1:]).all(axis=1) & down[:-1]
+        return (kind[:-1] == CONTACT) & (kind[1:] == CONTACT) & same
+
+    if len(t) < 2:
+        return t, pos, kind
+    inside = still(t, pos, kind)
+    j = np.clip(np.searchsorted(t, wrist.times, side="right") - 1, 0, len(t) - 2)
+    add = (wrist.times > t[j]) & (wrist.times < t[j + 1]) & inside[j]
+    add &= np.minimum(wrist.times - t[j], t[j + 1] - wrist.times) >= C.MIN_KEY_STEP
+    t, pos, kind = _insert_keys(t, pos, kind, wrist.times[add], CONTACT)
+    inside = still(t, pos, kind)
+    contact = kind == CONTACT
+    run = np.cumsum(~contact)
+    # (a finger riding its key into the next stroke holds twice in one run: left as it is)
+    starts = np.flatnonzero(inside & ~np.insert(inside[:-1], 0, False))
+    rides = np.unique(run[starts])[np.bincount(run[starts])[np.unique(run[starts])] > 1]
+    inside &= ~np.isin(run[:-1], rides)
+    hold = np.zeros(len(t), bool)
+    hold[:-1] |= inside
+    hold[1:] |= inside
+    if not hold.any():
+        return t, pos, kind
+    h = np.flatnonzero(hold)
+    moved = pos.copy()
+    moved[h] = reachable_on_key(pos[h], f, *_wrist_at(wrist, t[h]), side, size)
+    # the other keys of a stroke (one run of CONTACT keys): the nearest hold key's shift
+    other = np.flatnonzero(contact & ~hold)
+    k = np.clip(np.searchsorted(h, other), 1, len(h) - 1) if len(h) > 1 else np.zeros(len(other), int)
+    lo, hi = h[np.maximum(k - 1, 0)], h[k]
+    near = np.where(np.abs(t[other] - t[lo]) <= np.abs(t[hi] - t[other]), lo, hi)
+    near = np.where(run[near] == run[other], near, np.where(run[lo] == run[other], lo, hi))
+    same = (run[near] == run[other]) & ~np.isin(run[other], rides)
+    other, near = other[same], near[same]
+    shift = moved[near, :2] - pos[near, :2]
+    moving = np.abs(shift).max(axis=1) > 0.0
+    moved[other[moving]] = on_key_at(pos[other[moving]], pos[other[moving], :2] + shift[moving])
+    return t, moved, kind
 
 
 def _keep_apart(paths, poses: PoseArrays, only=None):
@@ -469,12 +520,16 @@ def _insert_free_keys(t, pos, kind, times, min_step=0.0):
     keep = ~((i > 0) & (i < len(t)) & (kind[lo] == CONTACT) & (kind[hi] == CONTACT))
     if min_step:
         keep &= np.minimum(np.abs(t[lo] - times), np.abs(t[hi] - times)) >= min_step
-    times = times[keep]
+    return _insert_keys(t, pos, kind, times[keep], WAIT)
+
+
+def _insert_keys(t, pos, kind, times, new_kind):
+    """Keys of kind ``new_kind`` added at ``times``, positions interpolated on the curve."""
     if not len(times):
         return t, pos, kind
     new = interp_rows(times, t, pos)
     t = np.concatenate([t, times])
     pos = np.concatenate([pos, new])
-    kind = np.concatenate([kind, np.full(len(times), WAIT)])
+    kind = np.concatenate([kind, np.full(len(times), new_kind)])
     order = np.argsort(t, kind="stable")
     return t[order], pos[order], kind[order]

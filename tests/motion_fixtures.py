@@ -200,8 +200,9 @@ def deepest_below_keys(motion, step=0.008):
 def strokes_off(motion, plan, samples=4):
     """Fingered notes whose finger's target is not on its key at some instant from the
     strike (the key starts down) to the top of its rise, or whose target is keyed at
-    times the key is not inside that stroke (sub-frames would then disagree); the key's
-    keys of a stroke: strike, its ease keys, onset, hold end, up (motion.keys)."""
+    times the key is not inside that stroke, except in the hold, where the key is still
+    (elsewhere sub-frames would disagree); the key's keys of a stroke: strike, its ease
+    keys, onset, hold end, up (motion.keys)."""
     ease = len(C.STRIKE_EASE_AT)
     off = []
     for side, note, finger in fingered_notes(plan):
@@ -210,6 +211,7 @@ def strokes_off(motion, plan, samples=4):
         own = key.times[i - 1 - ease : i + 3]
         tip = motion.hands[side].fingertip_targets[finger]
         inner = tip.times[(tip.times > own[0] + 1e-9) & (tip.times < own[-1] - 1e-9)]
+        inner = inner[(inner < key.times[i] - 1e-9) | (inner > key.times[i + 1] + 1e-9)]
         t = np.union1d(own, np.linspace(own[0], own[-1], samples * len(own)))
         x, y, z = (np.interp(t, tip.times, tip.values[:, d]) for d in range(3))
         a = np.interp(t, key.times, key.values)

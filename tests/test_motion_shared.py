@@ -298,6 +298,9 @@ def test_a_free_thumb_keeps_its_side_of_the_index(shared_data, monkeypatch):
         return {**out, 1: curves[1]}, {**moved, 1: t[:0]}
 
     monkeypatch.setattr(fingertips, "_spaced_free_moves", without_thumb)
+    # (and the held targets where they were planned: a held index slid along its key
+    # leaves the free thumb more room, and the comparison would show less)
+    monkeypatch.setattr(fingertips, "_held_in_reach", lambda t, pos, kind, *_: (t, pos, kind))
     assert build_motion(poses, fps=FPS).report["min_fingertip_distance_R"] < 0.008
 
 

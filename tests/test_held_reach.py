@@ -1,0 +1,88 @@
+"""A held pad's target slides along its key's top into its finger's reach from the wrist
+as it is (motion.finger_reach.reachable_on_key, fingertips._held_in_reach): checked on
+targets a wrist raised or moved along leaves just out of reach, against a search of the
+whole key top, and on the real pipeline's motion."""
+
+import numpy as np
+import pytest
+
+from piano_anim.assets import keyboard as kb
+from piano_anim.assets.hand_size import hand_size
+from piano_anim.motion import constants as C
+from piano_anim.motion import finger_reach as fr
+from piano_anim.posing.kinematics import hand_model, to_hand, wrist_frames
+
+SIZE = hand_size("M")
+MODEL = hand_model(SIZE)
+
+
+def _gap(p, f, loc, rot, side):
+    h = to_hand(p, *wrist_frames(loc, rot, side), side)
+    return np.linalg.norm(fr.into_workspace(MODEL, f - 1, h, slack=0.0) - h, axis=1)
+
+
+def _best_on_key(pitch, f, loc, rot, side, step=0.001):
+    """Smallest gap of any point of the key's pressed top (HELD_EDGE inside the part of
+    it the target is on), by a grid search."""
+    rects = kb.key_top_rects(pitch)
+    out = np.inf
+    for x0, x1, y0, y1 in {rects[0], rects[1]}:
+        xs = np.arange(x0 + C.HELD_EDGE, x1 - C.HELD_EDGE + 1e-9, step)
+        ys = np.arange(y0 + C.HELD_EDGE, y1 - C.HELD_EDGE + 1e-9, step)
+        X, Y = (a.ravel() for a in np.meshgrid(xs, ys))
+        P = np.column_stack([X, Y, kb.key_top_z(np.full(len(X), pitch), Y, kb.KEY_PRESS_ANGLE)])
+        n = len(P)
+        out = min(out, float(_gap(P, f, np.repeat(loc, n, 0), np.repeat(rot, n, 0), side).min()))
+    return out
+
+
+@pytest.mark.parametrize("side", ["R", "L"])
+def test_a_held_target_just_out_of_reach_slides_on_its_key_into_reach(side):
+    rng = np.random.default_rng(5)
+    slid = 0
+    for _ in range(60):
+        f = int(rng.integers(1, 6))
+        pitch = int(rng.integers(48, 73))
+        black = bool(kb.is_black(pitch))
+        y = rng.uniform(0.065, 0.09) if black else rng.uniform(0.01, 0.04)
+        x = float(kb.key_centre_x(pitch)) + rng.uniform(-2, 2) * 1e-3
+        target = np.array([[x, y, float(kb.key_top_z(pitch, y, kb.KEY_PRESS_ANGLE))]])
+        rot = np.radians([[rng.uniform(0, 10), 0.0, rng.uniform(-10, 10)]])
+        # a wrist from which the finger reaches the target, then raised until it does not
+        sign = 1.0 if side == "R" else -1.0
+        base = np.array([[x - sign * (0.02 * (f - 3)), -0.085, 0.03]])
+        lifts = np.arange(0.0, 0.06, 0.0005)
+        gaps = np.array([_gap(target, f, base + [[0, 0, dz]], rot, side)[0] for dz in lifts])
+        inside = np.flatnonzero(gaps <= 0.0)
+        if not len(inside):
+            continue
+        loc = base + [[0, 0, lifts[inside[-1]] + rng.uniform(0.001, 0.006)]]
+        gap = _gap(target, f, loc, rot, side)[0]
+        if gap <= 0.0:
+            continue
+        out = fr.reachable_on_key(target, f, loc, rot, side, SIZE)[0]
+        # on the same key's pressed top, inside its outline
+        assert fr.key_under(out[:1], out[1:2])[0] == pitch
+        assert out[2] == pytest.approx(float(kb.key_top_z(pitch, out[1], kb.KEY_PRESS_ANGLE)), abs=1e-9)
+        best = _best_on_key(pitch, f, loc, rot, side)
+        after = _gap(out[None], f, loc, rot, side)[0]
+        if best <= 1e-4:  # the key has a place in reach: the slide finds it (or nearly)
+            assert after <= C.HELD_SLIDE_GAP[0], (f, pitch, gap, best, after)
+            slid += 1
+        assert after <= gap + 1e-9  # never further out than it was
+    assert slid >= 10
+
+
+def test_targets_in_reach_or_far_out_of_it_stay():
+    loc = np.array([[0.0, -0.085, 0.045]])
+    rot = np.radians([[5.0, 0.0, 0.0]])
+    for f, pitch in ((1, 55), (3, 60), (5, 67)):
+        y = 0.02
+        x = float(kb.key_centre_x(pitch))
+        target = np.array([[x, y, float(kb.key_top_z(pitch, y, kb.KEY_PRESS_ANGLE))]])
+        for far in (0.0, 0.05):  # as it is, and the wrist 5 cm away along the keys
+            here = loc + [[far, 0.0, 0.0]]
+            g = _gap(target, f, here, rot, "R")[0]
+            out = fr.reachable_on_key(target, f, here, rot, "R", SIZE)
+            if g <= 0.0 or far:
+                np.testing.assert_array_equal(out, target)
