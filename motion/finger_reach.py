@@ -191,10 +191,17 @@ def reachable_on_key(pos, f, wrist_loc, wrist_rot, side, size: HandSize):
     black = kb.is_black(pitch)
     rect = _RECTS[pitch - kb.LOWEST_PITCH, np.where(black | (p[:, 1] < kb.WHITE_KEY_NOTCH_Y), 0, 1)]
     lo, hi = rect[:, [0, 2]] + C.HELD_EDGE, rect[:, [1, 3]] - C.HELD_EDGE
-    q = p
+    q = p.copy()
+    act = np.arange(len(p))  # the targets not yet in reach
     for _ in range(C.HELD_PROJECTIONS):
-        w = to_world(into_workspace(model, i, to_hand(q, loc, r, side), slack=0.0), loc, r, side)
-        q = on_key_at(p, np.clip(w[:, :2], lo, hi))
+        hq = to_hand(q[act], loc[act], r[act], side)
+        inside = into_workspace(model, i, hq, slack=0.0)
+        moves = np.linalg.norm(inside - hq, axis=1) > 0.0
+        act, inside = act[moves], inside[moves]
+        if not len(act):
+            break
+        w = to_world(inside, loc[act], r[act], side)
+        q[act] = on_key_at(p[act], np.clip(w[:, :2], lo[act], hi[act]))
     # a slide that leaves the target out of reach anyway (the hand leaving) is not made
     hq = to_hand(q, loc, r, side)
     gap = np.linalg.norm(into_workspace(model, i, hq, slack=0.0) - hq, axis=1)
