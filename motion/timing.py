@@ -117,11 +117,13 @@ def release_by(strokes: KeyStrokes, rows, latest_up) -> KeyStrokes:
     finger, which rides it up): each starts rising its own release time sooner, never
     before a short hold, and where even that leaves no time it rises faster, in no less
     than MIN_RISE_TIME (a finger that leaves sooner would leave the key rising by itself)."""
-    hold, up = strokes.hold_end.copy(), strokes.up.copy()
-    rising = up[rows] - hold[rows]
-    hold[rows] = np.minimum(hold[rows], np.maximum(latest_up - rising, strokes.onset[rows] + C.MIN_HOLD_TIME))
-    up[rows] = np.minimum(hold[rows] + rising, np.maximum(latest_up, hold[rows] + C.MIN_RISE_TIME))
-    return replace(strokes, hold_end=hold, up=up)
+
+    def sooner(hold, up, onset, latest):
+        rising = up - hold
+        hold = np.minimum(hold, np.maximum(latest - rising, onset + C.MIN_HOLD_TIME))
+        return hold, np.minimum(hold + rising, _up_in_time(hold, latest))
+
+    return _up_by(strokes, rows, latest_up, sooner)
 
 
 def rise_by(strokes: KeyStrokes, rows, latest_up) -> KeyStrokes:
@@ -129,11 +131,25 @@ def rise_by(strokes: KeyStrokes, rows, latest_up) -> KeyStrokes:
     riding the key up must leave with its hand): each rises faster, in no less than
     MIN_RISE_TIME, held down longer so that it is still half way up when it was (the
     sound ends there), as far as the time allows."""
+
+    def faster(hold, up, _onset, latest):
+        new_up = _up_in_time(hold, latest)
+        rise = np.clip(2.0 * (new_up - (hold + up) / 2), C.MIN_RISE_TIME, new_up - hold)
+        return new_up - rise, new_up
+
+    return _up_by(strokes, rows, latest_up, faster)
+
+
+def _up_in_time(hold, latest_up):
+    """Up by ``latest_up``, but never in less than MIN_RISE_TIME after ``hold``."""
+    return np.maximum(latest_up, hold + C.MIN_RISE_TIME)
+
+
+def _up_by(strokes: KeyStrokes, rows, latest_up, times) -> KeyStrokes:
+    """The strokes with rows ``rows`` that would be up later than ``latest_up`` given the
+    (hold end, up) times ``times(hold, up, onset, latest_up)`` (arrays over those rows)."""
     hold, up = strokes.hold_end.copy(), strokes.up.copy()
-    sooner = latest_up < up[rows]
-    rows, latest_up = rows[sooner], latest_up[sooner]
-    h, u = hold[rows], up[rows]
-    new_up = np.maximum(latest_up, h + C.MIN_RISE_TIME)
-    rise = np.clip(2.0 * (new_up - (h + u) / 2), C.MIN_RISE_TIME, new_up - h)
-    hold[rows], up[rows] = new_up - rise, new_up
+    late = latest_up < up[rows]
+    rows, latest_up = rows[late], latest_up[late]
+    hold[rows], up[rows] = times(hold[rows], up[rows], strokes.onset[rows], latest_up)
     return replace(strokes, hold_end=hold, up=up)
