@@ -191,6 +191,9 @@ def build_motion(pose_plan: PosePlan, fps: float = 30.0) -> PerformanceMotion:
     cut = np.flatnonzero(np.isfinite(latest))
     before = strokes.hold_end.copy()
     strokes = release_by(strokes, cut, latest[cut])
+    # a limit that leaves the key down as long as it was is not why it rises early: its
+    # own timing is (the key is struck again, by either hand)
+    why[strokes.hold_end > before - C.MIN_KEY_STEP] = 0
     for side, hp in plans.items():  # the fingers ride their keys up, faster where the hand moves on
         strokes = rise_by(strokes, *ride_limits(hp, strokes, wrists[side], hand_model(hand_size)))
     report["notes_released_early"] = int((strokes.hold_end < before - C.MIN_KEY_STEP).sum())

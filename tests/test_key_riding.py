@@ -103,3 +103,21 @@ def test_where_the_hand_leaves_as_its_keys_rise_they_are_up_while_the_fingers_re
     key = motion.keys[60]
     hold, up = key.times[HOLD], key.times[HOLD + 1]
     assert abs(at(wrist, up, 0) - at(wrist, hold, 0)) > 0.005
+
+
+def test_a_key_the_other_hand_strikes_again_is_unheld_as_struck_again():
+    """The demo's D4: the left hand holds G3 B3 D4, the right hand strikes D4 before its
+    end, and the left hand's fingers go on to their next chord later. The key rises for
+    the right hand's strike (its own timing), not for the left finger's next note."""
+    from test_motion_rules import build
+
+    from piano_anim.motion import build as motion_build
+
+    left = [(p, 0.0, 1.2, 70, "L") for p in (55, 59, 62)] + [(p, 1.25, 2.4, 70, "L") for p in (53, 57, 60)]
+    _, plan, motion = build([*left, (62, 0.3, 0.6, 80, "R")])
+    d4 = next(n for n in plan.performance.notes if n.pitch == 62 and n.hand == "L")
+    assert motion.unheld[d4].reason == motion_build.UNHELD_REASONS[0]
+    assert motion.unheld[d4].release_s < 0.3
+    # where no other stroke comes, its next chord's limit is the reason, as before
+    _, plan, alone = build(left)
+    assert alone.unheld and all(u.reason == motion_build.UNHELD_REASONS[2] for u in alone.unheld.values())
