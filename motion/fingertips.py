@@ -240,6 +240,9 @@ def _spaced_free_moves(curves, poses: PoseArrays):
     free = ~fixed[0] & ~_crossing_at(poses, T)
     held = np.clip(u[0] - (new[1] - C.MIN_MOVING_GAP), 0.0, C.THUMB_HOLD_OFF_MAX)
     new[0] = np.where(free, u[0] - held, u[0])
+    # a hold-off comes and goes at FREE_SHIFT_SPEED at most (as a finger leaves its key or
+    # a neighbour leaves its own)
+    new = u + np.stack([_eased(T, d, C.FREE_SHIFT_SPEED) for d in new - u])
     out = dict(curves)
     moved_at = {}
     for f in range(1, 6):
@@ -257,6 +260,22 @@ def _spaced_free_moves(curves, poses: PoseArrays):
         pos[own, 0] = np.interp(t[own], tm, xm)
         out[f] = dedupe(t, pos, kind)
     return out, moved_at
+
+
+def _eased(t, d, speed):
+    """The offsets ``d`` (at increasing times ``t``; 0 where the target is its own) cut
+    down so that they change by at most ``speed`` per second: the largest |d'| <= |d| of
+    the same sign (0 where d changes sign)."""
+    return gradual(t, np.minimum(d, 0.0), speed) - gradual(t, -np.maximum(d, 0.0), speed)
+
+
+def _eased_from(t, d, anchor, speed):
+    """Offsets ``d`` (n, k) at increasing times ``t`` shortened near the ``anchor`` keys
+    (bool (n,), where they are 0) to ``speed`` times the time to the nearest of them, so
+    that a target leaves an anchor, or comes back to it, at that speed at most."""
+    room = speed * _time_to(t, anchor)
+    norm = np.linalg.norm(d, axis=1)
+    return d * np.minimum(1.0, room / np.maximum(norm, 1e-12))[:, None]
 
 
 def _crossing_at(poses: PoseArrays, t):
@@ -287,6 +306,7 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size, other=()):
     free = np.flatnonzero(~_with_neighbours(kind == CONTACT))
     if not len(free):
         return t, pos, kind
+    before = pos
     pos = pos.copy()
     pos[free] += wrist.away_at(t[free])  # an idle hand's fingers go aside with it
     pos[free] = clear_of(t[free], pos[free], other, side)
@@ -296,7 +316,11 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size, other=()):
     up = raised[:, 2] > pos[free, 2]
     if up.any():
         pos[free[up]] = reachable_above_keys(raised[up], f, *_wrist_at(wrist, t[free[up]]), side, size)
-    return t, pos, kind
+    # moved from the keys that stay at FREE_SHIFT_SPEED at most (a key inserted beside an
+    # approach key would otherwise leave it in one step)
+    kept = np.ones(len(t), bool)
+    kept[free] = False
+    return t, before + _eased_from(t, pos - before, kept, C.FREE_SHIFT_SPEED), kind
 
 
 def _keep_apart(paths, poses: PoseArrays, only=None):
@@ -335,7 +359,7 @@ def _keep_apart(paths, poses: PoseArrays, only=None):
                 plays = ~thumb_free & ~waiting
                 if only is not None and f == 1:  # (but a thumb the spacing held off over an
                     # index rising off its key passes over that)
-                    plays |= np.interp(t, q.times, _time_to_contact(q.times, q.kind)) < C.LIFTOFF_TIME
+                    plays |= np.interp(t, q.times, _time_to(q.times, q.kind == CONTACT)) < C.LIFTOFF_TIME
                 close &= plays
                 if f == 2:  # ... except an index right over the thumb: it rises over it
                     dy = p.pos[free, 1] - np.interp(t, q.times, q.pos[:, 1])
@@ -346,13 +370,13 @@ def _keep_apart(paths, poses: PoseArrays, only=None):
         lift[free] = z - p.pos[free, 2]
         # at once, so the next finger sees this one raised and passes over it, not level
         p.pos[:, 2] += np.minimum(
-            gradual(p.times, lift, C.CROSS_LIFT_SPEED), C.CROSS_LIFT_SPEED * _time_to_contact(p.times, p.kind)
+            gradual(p.times, lift, C.CROSS_LIFT_SPEED), C.CROSS_LIFT_SPEED * _time_to(p.times, p.kind == CONTACT)
         )
 
 
-def _time_to_contact(t, kind):
-    """Time from each key to the nearest CONTACT key (0 at contacts, inf without any)."""
-    ct = t[kind == CONTACT]
+def _time_to(t, mask):
+    """Time from each key to the nearest key of ``mask`` (0 at those, inf without any)."""
+    ct = t[mask]
     if not len(ct):
         return np.full(len(t), np.inf)
     i = np.searchsorted(ct, t)

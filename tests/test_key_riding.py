@@ -43,6 +43,21 @@ def test_every_finger_is_on_its_key_from_the_strike_to_the_top_of_its_rise(playe
     assert not strokes_off(motion, plan)
 
 
+def test_no_fingertip_target_steps(played):
+    """The targets move on from a ride's end, a neighbour's stroke or a key they cannot
+    reach continuously: never more than the evaluator's JUMP_DISTANCE within JUMP_TIME
+    (the chord leaps' free fingers were held off beside a neighbour, or pulled into
+    reach next to an approach, in one step)."""
+    from piano_anim.blender.evaluate import JUMP_DISTANCE, JUMP_TIME
+
+    _, motion = played
+    for side, hand in motion.hands.items():
+        for f, c in hand.fingertip_targets.items():
+            j = np.searchsorted(c.times, c.times + JUMP_TIME, "right") - 1
+            step = np.linalg.norm(c.values[j] - c.values, axis=1)
+            assert step.max() <= JUMP_DISTANCE, (side, f, c.times[np.argmax(step)], step.max())
+
+
 def test_a_key_whose_finger_must_leave_at_once_rises_faster_with_it():
     notes = [Note(60, 0.0, 0.3, 90, "R", 0, 0), Note(62, 1.0, 1.3, 90, "R", 0, 0)]
     strokes = key_timing(notes)
