@@ -201,9 +201,9 @@ HANDS_SHIFT_SPEED = 0.5  # m/s: how fast such a shift comes and goes (estimate, 
 # (tip-base distance of the extended finger) from the wrist as it is at that moment, so
 # IK reaches it rather than stretching the chain towards it (and the pad into the keys).
 REACH_SLACK = 0.004
-# m/s: how fast a free target's shifts (held off beside a neighbour, pulled into reach
-# beside a stroke's approach and lift-off, which are not) come and go, never in one step
-# (estimate: a fingertip's fast speed in its hand, the evaluator's FAST_FINGER_SPEED)
+# m/s: how fast a free target's pull into reach comes and goes beside the keys that are
+# not pulled (a stroke's approach and lift-off), never in one step (estimate: a
+# fingertip's fast speed in its hand, the evaluator's FAST_FINGER_SPEED)
 FREE_SHIFT_SPEED = 1.0
 # A free thumb (waiting or on its way, not beside a stroke) keeps its MCP and IP flexed
 # at least this much (degrees; the IP follows the MCP, posing.constants.THUMB_IP_PER_MCP):

@@ -240,9 +240,6 @@ def _spaced_free_moves(curves, poses: PoseArrays):
     free = ~fixed[0] & ~_crossing_at(poses, T)
     held = np.clip(u[0] - (new[1] - C.MIN_MOVING_GAP), 0.0, C.THUMB_HOLD_OFF_MAX)
     new[0] = np.where(free, u[0] - held, u[0])
-    # a hold-off comes and goes at FREE_SHIFT_SPEED at most (as a finger leaves its key or
-    # a neighbour leaves its own)
-    new = u + np.stack([_eased(T, d, C.FREE_SHIFT_SPEED) for d in new - u])
     out = dict(curves)
     moved_at = {}
     for f in range(1, 6):
@@ -260,13 +257,6 @@ def _spaced_free_moves(curves, poses: PoseArrays):
         pos[own, 0] = np.interp(t[own], tm, xm)
         out[f] = dedupe(t, pos, kind)
     return out, moved_at
-
-
-def _eased(t, d, speed):
-    """The offsets ``d`` (at increasing times ``t``; 0 where the target is its own) cut
-    down so that they change by at most ``speed`` per second: the largest |d'| <= |d| of
-    the same sign (0 where d changes sign)."""
-    return gradual(t, np.minimum(d, 0.0), speed) - gradual(t, -np.maximum(d, 0.0), speed)
 
 
 def _eased_from(t, d, anchor, speed):

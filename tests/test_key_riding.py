@@ -44,10 +44,10 @@ def test_every_finger_is_on_its_key_from_the_strike_to_the_top_of_its_rise(playe
 
 
 def test_no_fingertip_target_steps(played):
-    """The targets move on from a ride's end, a neighbour's stroke or a key they cannot
-    reach continuously: never more than the evaluator's JUMP_DISTANCE within JUMP_TIME
-    (the chord leaps' free fingers were held off beside a neighbour, or pulled into
-    reach next to an approach, in one step)."""
+    """A free target pulled into the finger's reach fades into the approach and lift-off
+    keys beside a stroke, which are not pulled: never more than the evaluator's
+    JUMP_DISTANCE within JUMP_TIME (in the chord leaps a key added next to an approach
+    key was pulled into reach and the approach key was not, a step of several cm)."""
     from piano_anim.blender.evaluate import JUMP_DISTANCE, JUMP_TIME
 
     _, motion = played
