@@ -201,10 +201,6 @@ HANDS_SHIFT_SPEED = 0.5  # m/s: how fast such a shift comes and goes (estimate, 
 # (tip-base distance of the extended finger) from the wrist as it is at that moment, so
 # IK reaches it rather than stretching the chain towards it (and the pad into the keys).
 REACH_SLACK = 0.004
-# m/s: how fast a free target's pull into reach comes and goes beside the keys that are
-# not pulled (a stroke's approach and lift-off), never in one step (estimate: a
-# fingertip's fast speed in its hand, the evaluator's FAST_FINGER_SPEED)
-FREE_SHIFT_SPEED = 1.0
 # A free thumb (waiting or on its way, not beside a stroke) keeps its MCP and IP flexed
 # at least this much (degrees; the IP follows the MCP, posing.constants.THUMB_IP_PER_MCP):
 # its target is drawn towards its base until the coupled chain is that curled, as a

@@ -259,15 +259,6 @@ def _spaced_free_moves(curves, poses: PoseArrays):
     return out, moved_at
 
 
-def _eased_from(t, d, anchor, speed):
-    """Offsets ``d`` (n, k) at increasing times ``t`` shortened near the ``anchor`` keys
-    (bool (n,), where they are 0) to ``speed`` times the time to the nearest of them, so
-    that a target leaves an anchor, or comes back to it, at that speed at most."""
-    room = speed * _time_to(t, anchor)
-    norm = np.linalg.norm(d, axis=1)
-    return d * np.minimum(1.0, room / np.maximum(norm, 1e-12))[:, None]
-
-
 def _crossing_at(poses: PoseArrays, t):
     """(len(t),) bool: at times t the hand is in a crossover (the chord sounding or the
     next one passes the thumb under or a finger over)."""
@@ -296,7 +287,6 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size, other=()):
     free = np.flatnonzero(~_with_neighbours(kind == CONTACT))
     if not len(free):
         return t, pos, kind
-    before = pos
     pos = pos.copy()
     pos[free] += wrist.away_at(t[free])  # an idle hand's fingers go aside with it
     pos[free] = clear_of(t[free], pos[free], other, side)
@@ -306,11 +296,7 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size, other=()):
     up = raised[:, 2] > pos[free, 2]
     if up.any():
         pos[free[up]] = reachable_above_keys(raised[up], f, *_wrist_at(wrist, t[free[up]]), side, size)
-    # moved from the keys that stay at FREE_SHIFT_SPEED at most (a key inserted beside an
-    # approach key would otherwise leave it in one step)
-    kept = np.ones(len(t), bool)
-    kept[free] = False
-    return t, before + _eased_from(t, pos - before, kept, C.FREE_SHIFT_SPEED), kind
+    return t, pos, kind
 
 
 def _keep_apart(paths, poses: PoseArrays, only=None):
@@ -349,7 +335,7 @@ def _keep_apart(paths, poses: PoseArrays, only=None):
                 plays = ~thumb_free & ~waiting
                 if only is not None and f == 1:  # (but a thumb the spacing held off over an
                     # index rising off its key passes over that)
-                    plays |= np.interp(t, q.times, _time_to(q.times, q.kind == CONTACT)) < C.LIFTOFF_TIME
+                    plays |= np.interp(t, q.times, _time_to_contact(q.times, q.kind)) < C.LIFTOFF_TIME
                 close &= plays
                 if f == 2:  # ... except an index right over the thumb: it rises over it
                     dy = p.pos[free, 1] - np.interp(t, q.times, q.pos[:, 1])
@@ -360,13 +346,13 @@ def _keep_apart(paths, poses: PoseArrays, only=None):
         lift[free] = z - p.pos[free, 2]
         # at once, so the next finger sees this one raised and passes over it, not level
         p.pos[:, 2] += np.minimum(
-            gradual(p.times, lift, C.CROSS_LIFT_SPEED), C.CROSS_LIFT_SPEED * _time_to(p.times, p.kind == CONTACT)
+            gradual(p.times, lift, C.CROSS_LIFT_SPEED), C.CROSS_LIFT_SPEED * _time_to_contact(p.times, p.kind)
         )
 
 
-def _time_to(t, mask):
-    """Time from each key to the nearest key of ``mask`` (0 at those, inf without any)."""
-    ct = t[mask]
+def _time_to_contact(t, kind):
+    """Time from each key to the nearest CONTACT key (0 at contacts, inf without any)."""
+    ct = t[kind == CONTACT]
     if not len(ct):
         return np.full(len(t), np.inf)
     i = np.searchsorted(ct, t)

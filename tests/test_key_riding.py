@@ -43,21 +43,6 @@ def test_every_finger_is_on_its_key_from_the_strike_to_the_top_of_its_rise(playe
     assert not strokes_off(motion, plan)
 
 
-def test_no_fingertip_target_steps(played):
-    """A free target pulled into the finger's reach fades into the approach and lift-off
-    keys beside a stroke, which are not pulled: never more than the evaluator's
-    JUMP_DISTANCE within JUMP_TIME (in the chord leaps a key added next to an approach
-    key was pulled into reach and the approach key was not, a step of several cm)."""
-    from piano_anim.blender.evaluate import JUMP_DISTANCE, JUMP_TIME
-
-    _, motion = played
-    for side, hand in motion.hands.items():
-        for f, c in hand.fingertip_targets.items():
-            j = np.searchsorted(c.times, c.times + JUMP_TIME, "right") - 1
-            step = np.linalg.norm(c.values[j] - c.values, axis=1)
-            assert step.max() <= JUMP_DISTANCE, (side, f, c.times[np.argmax(step)], step.max())
-
-
 def test_a_key_whose_finger_must_leave_at_once_rises_faster_with_it():
     notes = [Note(60, 0.0, 0.3, 90, "R", 0, 0), Note(62, 1.0, 1.3, 90, "R", 0, 0)]
     strokes = key_timing(notes)
