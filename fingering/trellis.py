@@ -526,20 +526,13 @@ def _again(p_pitch, n_pitch, shape) -> np.ndarray:
     return again
 
 
-def _hand_of(prev: dict, nxt: dict) -> str:
-    """The hand of _finger_state arrays: their positions are the keys' hand units."""
-    pitch, pos = prev["pitch"], prev["pos"]
-    playing = pitch >= 0
-    return "R" if np.array_equal(pos[playing], _UNITS[pitch[playing]]) else "L"
-
-
-def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans) -> dict:
+def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans, hand: str) -> dict:
     """Eq. 2 between every node pair of consecutive layers, by component.
 
     ``prev`` and ``nxt`` hold _finger_state arrays of shape (T, m, 5) and (T, k, 5);
-    ``gap`` (T,) is the time between the onsets. Returns (T, m, k) arrays.
+    ``gap`` (T,) is the time between the onsets; ``hand`` "R" or "L". Returns (T, m, k) arrays.
     """
-    return timed_costs(shape_costs(prev, nxt, spans), gap)
+    return timed_costs(shape_costs(prev, nxt, spans, hand), gap)
 
 
 def timed_costs(shape: dict, gap: np.ndarray) -> dict:
@@ -553,7 +546,7 @@ def timed_costs(shape: dict, gap: np.ndarray) -> dict:
     return {"reuse": reuse, "hurry": hurry, **{k: v for k, v in shape.items() if k not in ("lifts", "hurried")}}
 
 
-def shape_costs(prev: dict, nxt: dict, spans: FingerSpans) -> dict:
+def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str) -> dict:
     """The components of transition_costs that the keys alone decide (all but the time
     between the onsets), and the fingers lifted (``lifts``) and hurried (``hurried``)
     that timed_costs weighs by it: the same two chords cost the same at any tempo."""
@@ -586,7 +579,7 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans) -> dict:
     lifts = np.where(shift, ~same_chord, reused)
     # Each move of a finger depends on the two keys alone: looked up (_move_tables), by
     # the first key's place in _GRID times len(_GRID) plus the second's.
-    tables = _move_tables(_hand_of(prev, nxt), spans)
+    tables = _move_tables(hand, spans)
     row, col = (prev["pitch"] + 1) * len(_GRID), nxt["pitch"] + 1
     hurried = _count(moved & ~np.take(tables.hurry_exempt, row[:, :, None, :] + col[:, None, :, :], mode="clip"))
     hurried = np.where(shift, np.minimum(hurried, 1), hurried)
@@ -738,7 +731,7 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
                 at = first[one_pair[pairs]]
                 prev = {key: v[at, :m] for key, v in state.items()}
                 nxt = {key: v[at + 1, :k] for key, v in state.items()}
-                shape = shape_costs(prev, nxt, spans)
+                shape = shape_costs(prev, nxt, spans, hand)
                 slot = np.full(len(one_pair), -1)
                 slot[pairs] = np.arange(len(pairs))
                 rows = np.flatnonzero(slot[pair_of] >= 0)  # the distinct transitions of these pairs

@@ -223,7 +223,7 @@ def test_finger_moves_looked_up_are_the_moves_arithmetic():
             spans = finger_spans(size)
             state = build_trellis(tuple(chords), hand, spans).state
             prev, nxt = {k: v[:-1] for k, v in state.items()}, {k: v[1:] for k, v in state.items()}
-            parts = trellis_module.shape_costs(prev, nxt, spans)
+            parts = trellis_module.shape_costs(prev, nxt, spans, hand)
             stretch, cross, thumb_black, bits, hurried = _moves_by_arithmetic(prev, nxt, spans)
             n_struck = ((nxt["pitch"] >= 0) & ~nxt["held"]).sum(axis=2)[:, None, :]
             shift = (n_struck > 1) & (((prev["pitch"] >= 0) & ~prev["held"]).sum(axis=2)[:, :, None] > 1)
@@ -380,7 +380,7 @@ def _reuse_cost(first, second, gap, finger=1):
     trellis = build_trellis(chords_of([note(first, 0.0, 0.9 * gap), note(second, gap)])["R"], "R", spans)
     prev = {k: v[:1] for k, v in trellis.state.items()}
     nxt = {k: v[1:2] for k, v in trellis.state.items()}
-    parts = transition_costs(prev, nxt, np.array([gap]), spans)
+    parts = transition_costs(prev, nxt, np.array([gap]), spans, "R")
     return float(parts["reuse"][0, finger - 1, finger - 1] + parts["hurry"][0, finger - 1, finger - 1])
 
 

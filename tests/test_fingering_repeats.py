@@ -149,7 +149,7 @@ def test_changing_fingers_on_a_struck_key_costs_c_keep_even_after_a_rest():
     # C_keep for each of its keys, however many fingers change.
     state = trellis.state
     parts = transition_costs(
-        {k: v[:1] for k, v in state.items()}, {k: v[1:2] for k, v in state.items()}, np.array([0.25]), spans
+        {k: v[:1] for k, v in state.items()}, {k: v[1:2] for k, v in state.items()}, np.array([0.25]), spans, "R"
     )
     assert parts["keep"][0, same, same] == 0
     assert parts["keep"][0, same, other] == 3 * KEEP_FINGER_COST
@@ -168,7 +168,11 @@ def test_a_key_joining_a_fuller_chord_is_fingered_with_the_chord():
     trellis = build_trellis(chords_of(notes)["R"], "R", finger_spans())
     state = trellis.state
     parts = transition_costs(
-        {k: v[1:2] for k, v in state.items()}, {k: v[2:3] for k, v in state.items()}, np.array([0.3]), finger_spans()
+        {k: v[1:2] for k, v in state.items()},
+        {k: v[2:3] for k, v in state.items()},
+        np.array([0.3]),
+        finger_spans(),
+        "R",
     )
     assert not parts["keep"].any()
 
