@@ -309,3 +309,9 @@ def test_mid_note_over_the_holdable_notes_leaves_a_note_marked_not_holdable_out(
     g = rep.figures()
     assert rep.mid_ok == rep.mid_holdable_ok == 2
     assert g["mid_share"] == pytest.approx(2 / 3) and g["mid_holdable_share"] == 1.0
+    # a note marked that passes its mid-note sample is left out too (E4 marked, C4 not)
+    other = {**record, "notes": [dict(n) for n in record["notes"]]}
+    next(n for n in other["notes"] if n["pitch"] == E4).update(hold_reason="re-struck", release_s=1e9)
+    rep = ev.evaluate_loaded(result, other)
+    assert rep.mid_ok == 2 and rep.mid_holdable_ok == 1
+    assert rep.figures()["mid_holdable_share"] == pytest.approx(1 / 2)

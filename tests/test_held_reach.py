@@ -76,6 +76,7 @@ def test_a_held_target_just_out_of_reach_slides_on_its_key_into_reach(side):
 def test_targets_in_reach_or_far_out_of_it_stay():
     loc = np.array([[0.0, -0.085, 0.045]])
     rot = np.radians([[5.0, 0.0, 0.0]])
+    in_reach = 0
     for f, pitch in ((1, 55), (3, 60), (5, 67)):
         y = 0.02
         x = float(kb.key_centre_x(pitch))
@@ -86,3 +87,5 @@ def test_targets_in_reach_or_far_out_of_it_stay():
             out = fr.reachable_on_key(target, f, here, rot, "R", SIZE)
             if g <= 0.0 or far:
                 np.testing.assert_array_equal(out, target)
+            in_reach += g <= 0.0
+    assert in_reach  # the case of a target in reach was looked at
