@@ -24,7 +24,9 @@ the lowest k notes go to the left hand and the rest to the right. A choice costs
 
 Each state carries its own path's hand positions and held notes, so the costs see the
 real context of that path; the best ``BEAM`` paths into each split are kept, since a
-held note's price comes only later. What a split of a group costs apart from that
+held note's price comes only later, and of paths whose hands stand at the same places
+(they part only long before, their positions having since converged) only the cheapest,
+so that the beam keeps a real alternative. What a split of a group costs apart from that
 context (its notes' span, centre, home and hint costs) is worked out for every group at
 once with prefix sums.
 """
@@ -45,6 +47,8 @@ from .constants import (
     MAX_NOTES_PER_HAND,
     MAX_SPAN,
     REACH,
+    RUN_COST,
+    RUN_GAP,
     SPAN_PENALTY,
     STRETCH_COST,
     TEXTURE_COST,
@@ -130,13 +134,14 @@ def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) ->
     # and the right hand struck in the group before), held a tuple of (pitch, end). Only
     # the current layer keeps states; the trace keeps (back, k).
     no_keys: tuple[tuple[int, float], ...] = ()
-    current = [(0.0, _NOWHERE, _NOWHERE, no_keys, no_keys, 0, 0)]
+    current = [(0.0, _NOWHERE, _NOWHERE, no_keys, no_keys, 0, 0, -1)]
     trace: list[list[tuple[int, int]]] = []
     for a, b in zip(bounds[:-1], bounds[1:]):
         t = t_of[a]
         m = b - a
+        quick = m == 1 and a > 0 and t - t_of[a - 1] <= RUN_GAP  # a single note close on the last
         contexts: list[list[tuple[tuple[tuple[int, float], ...], tuple[int, int, int]]]] = []
-        for *_, held_l, held_r, _, _ in current:
+        for _, _, _, held_l, held_r, *_ in current:
             still = []
             for held in (held_l, held_r):
                 kept = tuple(x for x in held if x[1] > t + 1e-9)
@@ -152,7 +157,7 @@ def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) ->
             centre_l = (pitch_sum[a + k] - pitch_sum[a]) / k if k else _NOWHERE
             centre_r = (pitch_sum[b] - pitch_sum[a + k]) / (m - k) if k < m else _NOWHERE
             options = []
-            for back, (cost, pos_l, pos_r, _, _, last_l, last_r) in enumerate(current):
+            for back, (cost, pos_l, pos_r, _, _, last_l, last_r, run) in enumerate(current):
                 (_, held_at_l), (_, held_at_r) = contexts[back]
                 cost += base
                 if k:
@@ -168,6 +173,8 @@ def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) ->
                         c += CROSS_PENALTY * (left_at - p[a + k])
                     cost += c
                 more_l, more_r = k - last_l, m - k - last_r
+                if quick and run != k and run >= 0:  # a run goes on in the hand playing it
+                    cost += RUN_COST
                 if last_l and last_r and more_l * more_r < 0:  # notes pass from one hand to the other
                     cost += TEXTURE_COST * min(abs(more_l), abs(more_r))
                 options.append((cost, back))
@@ -181,7 +188,9 @@ def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) ->
                 if k < m:
                     pos_r = centre_r if pos_r != pos_r else FOLLOW * centre_r + (1 - FOLLOW) * pos_r
                     kept_r += tuple(zip(p[a + k : b], e[a + k : b]))
-                layer.append((cost, pos_l, pos_r, kept_l, kept_r, k, m - k))
+                last_l, last_r = current[back][5:7]
+                run = k if quick and last_l + last_r == 1 and last_l == k else -1
+                layer.append((cost, pos_l, pos_r, kept_l, kept_r, k, m - k, run))
                 steps.append((back, k))
         trace.append(steps)
         current = layer

@@ -40,7 +40,7 @@ SCORE_FLOORS = {
 SHARED_FLOORS = {
     "bach_invention4": 0.99,
     "bach_prelude": 0.99,
-    "mozart_sonfacile": 0.945,
+    "mozart_sonfacile": 0.96,
     "pachelbel_canon": 0.98,
     "test_chords": 1.0,
     "test_scales": 1.0,
@@ -239,6 +239,19 @@ def test_two_voices_keep_to_their_hands_in_the_middle(hold):
         ends += [t + hold, t + hold, t + 0.6, t + 0.6]
     hands = split_hands(pitches, starts, ends).tolist()
     assert hands[2:] == ["L", "R"] * (len(pitches) // 2 - 1)
+
+
+def test_a_quick_run_stays_in_its_hand():
+    """Mozart's K. 545, bars 11-12: the left hand leaves its bass for a trill C#4-D4 in
+    eighth-of-a-beat notes, then goes on with B3-D4 under the right hand's falling D6 B5
+    G5. The right hand is free and as near, yet a pianist keeps the trill in one hand:
+    a hand does not take over a run the other is playing, note by note."""
+    trill = [(61 if i < 8 else 60) if i % 2 == 0 else 62 for i in range(16)] + [59, 62] * 4 + [59]
+    pitches = [55, 71, 74, 79, 43, 67] + trill + [86, 83, 79]
+    starts = [0.0] * 4 + [0.5, 0.5] + [1.5 + 0.125 * i for i in range(len(trill))] + [3.5, 3.75, 4.0]
+    ends = [0.5] * 4 + [1.0, 1.0] + [t + 0.125 for t in starts[6 : 6 + len(trill)]] + [3.75, 4.0, 4.75]
+    hands = split_hands(pitches, starts, ends).tolist()
+    assert hands == ["L", "R", "R", "R", "L", "R"] + ["L"] * len(trill) + ["R"] * 3
 
 
 def test_empty_and_single_notes():
