@@ -18,15 +18,15 @@ the lowest k notes go to the left hand and the rest to the right. A choice costs
   score's voices keep to their hands (two voices a hand each, a chord and its bass) while
   the music moves, and this follows them through the middle register, where either hand
   reaches as easily;
+- a quick run (single notes close on one another: a trill, a fast figure) stays in the
+  hand playing it: a price for each of its notes the other hand takes, free as it may be;
 - a weak pull of each hand towards its home register (left below, right above middle C);
 - where a score tells the hands (``hints``, e.g. its staves), a price for each note put
   in the other hand.
 
 Each state carries its own path's hand positions and held notes, so the costs see the
 real context of that path; the best ``BEAM`` paths into each split are kept, since a
-held note's price comes only later, and of paths whose hands stand at the same places
-(they part only long before, their positions having since converged) only the cheapest,
-so that the beam keeps a real alternative. What a split of a group costs apart from that
+held note's price comes only later. What a split of a group costs apart from that
 context (its notes' span, centre, home and hint costs) is worked out for every group at
 once with prefix sums.
 """
@@ -131,8 +131,9 @@ def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) ->
     t_of = starts[order].tolist()
 
     # A state: (cost, left position, right position, left held, right held, notes the left
-    # and the right hand struck in the group before), held a tuple of (pitch, end). Only
-    # the current layer keeps states; the trace keeps (back, k).
+    # and the right hand struck in the group before, the hand of a quick run: 1 left, 0
+    # right, -1 none), held a tuple of (pitch, end). Only the current layer keeps states;
+    # the trace keeps (back, k).
     no_keys: tuple[tuple[int, float], ...] = ()
     current = [(0.0, _NOWHERE, _NOWHERE, no_keys, no_keys, 0, 0, -1)]
     trace: list[list[tuple[int, int]]] = []
