@@ -40,11 +40,11 @@ def runs(trellis: Trellis) -> list[np.ndarray]:
     ioi = np.diff(trellis.onsets)
     ends = ~single | np.append(~single[1:], True)  # a run ends after this layer
     ends[1:-1] |= ioi[1:] > RUN_BREAK_RATIO * ioi[:-1]
-    out, start = [], 0
-    for i in np.flatnonzero(ends):
-        out.append(np.arange(start, i + 1))
-        start = i + 1
-    return [r for r in out if single[r].all()]
+    last = np.flatnonzero(ends)
+    first = np.concatenate([[0], last[:-1] + 1]).astype(int)
+    # a chord ends the run before it and its own: every run is single notes or one chord
+    keep = single[first]
+    return [np.arange(a, b + 1) for a, b in zip(first[keep].tolist(), last[keep].tolist())]
 
 
 def _pitches(trellis: Trellis, run: np.ndarray) -> np.ndarray:

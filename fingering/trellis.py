@@ -450,27 +450,43 @@ def _finger_moves(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans: Finge
 
 
 class _MoveTables(NamedTuple):
-    # per move of _finger_moves (and the thumb's to the thumb): (a, b, its terms (the
-    # stretch's real, the first's imaginary part its crossing cost), its MOVE_* and
-    # _THUMB_* bits, its _passage_terms cost or None)
-    moves: list
-    hurry_exempt: np.ndarray  # _hurry_exempt of one finger
+    # Flat, indexed by _move_index: per move of finger a (that played the first key) to
+    # finger b (that plays the second) of _finger_moves, its terms: the stretch's first
+    # (real part) with its crossing cost (imaginary part), the stretch's second
+    # (RING_BY_LITTLE, 0 but for the ring and little fingers), the thumb passage's shape
+    # (_passage_terms, 0 but for the ring finger and the thumb), its MOVE_* and _THUMB_*
+    # bits; 0 where a == b (but the thumb's bits on both) or a finger plays nothing.
+    terms: np.ndarray
+    ring: np.ndarray
+    passage: np.ndarray
+    bits: np.ndarray
+    hurry_exempt: np.ndarray  # _hurry_exempt of one finger, indexed by the two keys alone
 
 
 # The keys a table covers: pitch -1 (a finger that does not play), then MIDI's 0..127.
 _GRID = np.arange(-1, 128)
-# Bits of _MoveTables.moves beside the MOVE_* ones: _thumb_black_by_white_step with the
+_KEY_PAIRS = len(_GRID) ** 2
+# Bits of _MoveTables.bits beside the MOVE_* ones: _thumb_black_by_white_step with the
 # next chord's thumb, and with the previous chord's
 _THUMB_NEXT, _THUMB_BEFORE = 32, 64
 _TABLES: dict[tuple, _MoveTables] = {}
-_KEPT_TABLES = 6  # both hands of three hand sizes (some 7 MB each): the oldest go first
+_KEPT_TABLES = 6  # both hands of three hand sizes (some 14 MB each): the oldest go first
+# The moves with a second stretch term (ring and little fingers) and a passage's shape
+_RING_MOVES = {(2, 4), (4, 2), (3, 4), (4, 3)}
+_PASSAGE_MOVES = {(0, 3), (3, 0)}
+
+
+def _move_index(a, b, first, second):
+    """Place in _MoveTables' arrays of finger a's move from key ``first`` to finger b's
+    on ``second`` (0-based fingers, pitches -1..127): the move's block of _KEY_PAIRS,
+    then the first key's place in _GRID times len(_GRID) plus the second's."""
+    return (5 * np.asarray(a) + b) * _KEY_PAIRS + (np.asarray(first) + 1) * len(_GRID) + np.asarray(second) + 1
 
 
 def _move_tables(hand: str, spans: FingerSpans) -> _MoveTables:
-    """_finger_moves and _passage_terms of every two keys (flat, indexed by the first
-    key's place in _GRID times len(_GRID) plus the second's), computed by the same
-    arithmetic as on the trellis's arrays, so the same floats; made once a hand and
-    hand size."""
+    """_finger_moves and _passage_terms of every two fingers and every two keys (see
+    _MoveTables), computed by the same arithmetic as on the trellis's arrays, so the
+    same floats; made once a hand and hand size."""
     key = (hand, *(np.asarray(v).tobytes() for v in vars(spans).values()))
     if key not in _TABLES:
         n = len(_GRID)
@@ -485,7 +501,10 @@ def _move_tables(hand: str, spans: FingerSpans) -> _MoveTables:
             np.broadcast_to(pos[i], (n, n, 5)) for i in ((slice(None), None, None), (None, slice(None), None))
         )
         args = (p_pitch, n_pitch, p_black, n_black, p_pos, n_pos)
-        passage = {(a, b): np.ravel(t).astype(float) for a, b, t in _passage_terms(*args)}
+        terms, ring = np.zeros((25, n * n), complex), np.zeros((25, n * n))
+        passage, bits = np.zeros((25, n * n)), np.zeros((25, n * n), np.uint8)
+        for a, b, t in _passage_terms(*args):
+            passage[5 * a + b] = np.ravel(t)
         p_pitch, n_pitch, p_black, n_black, p_pos, n_pos = (x[..., 0] for x in args)  # one finger
         # the thumb's test of each finger's key (the same for all five columns of args)
         thumb_next = _thumb_black_by_white_step(n_black, n_pitch, args[0], args[2]).ravel() > 0
@@ -494,18 +513,79 @@ def _move_tables(hand: str, spans: FingerSpans) -> _MoveTables:
         def thumb_bits(a, b):
             return _THUMB_NEXT * (thumb_next & (b == 0)) | _THUMB_BEFORE * (thumb_before & (a == 0))
 
-        moves: list = [(0, 0, [], thumb_bits(0, 0).astype(np.uint8), None)]  # the thumb on both
+        bits[0] = thumb_bits(0, 0)  # the thumb on both
         for a, b, stretch, cross, bit in _finger_moves(*args, spans):
-            terms = [np.zeros(n * n, complex) for _ in stretch]
-            for t, s in zip(terms, stretch):
-                t.real = np.ravel(s)
-            terms[0].imag = np.ravel(cross)
-            moves.append((a, b, terms, (np.ravel(bit) | thumb_bits(a, b)).astype(np.uint8), passage.get((a, b))))
+            terms[5 * a + b].real = np.ravel(stretch[0])
+            terms[5 * a + b].imag = np.ravel(cross)
+            if len(stretch) > 1:
+                ring[5 * a + b] = np.ravel(stretch[1])
+            bits[5 * a + b] = np.ravel(bit) | thumb_bits(a, b)
         exempt = _hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans).ravel()
         if len(_TABLES) >= _KEPT_TABLES:
             del _TABLES[next(iter(_TABLES))]
-        _TABLES[key] = _MoveTables(moves, exempt)
+        _TABLES[key] = _MoveTables(terms.ravel(), ring.ravel(), passage.ravel(), bits.ravel(), exempt)
     return _TABLES[key]
+
+
+def _playing_slots(playing: np.ndarray, count: int, offset: np.ndarray) -> np.ndarray:
+    """Per node (T, m) of ``playing`` fingers (T, m, 5), ``offset`` (T, m, 5) of its
+    ``count`` first fingers that play, in finger order (0 where a node has fewer: a key
+    -1's, see _moves_added). Five slices, not a sort: numpy handles so short an axis
+    slowly."""
+    if count == 5:
+        return offset
+    out = np.zeros(offset.shape[:2] + (count,), offset.dtype)
+    seen = np.zeros(offset.shape[:2], int)
+    for finger in range(5):
+        plays = playing[..., finger]
+        for s in range(min(finger + 1, count)):
+            np.copyto(out[..., s], offset[..., finger], where=plays & (seen == s))
+        seen += plays
+    return out
+
+
+def _moves_added(p_pitch: np.ndarray, n_pitch: np.ndarray, tables: _MoveTables):
+    """The looked-up moves of every finger that plays in the previous node (``p_pitch``,
+    (T, m, 5)) to every one that plays in the next (``n_pitch``, (T, k, 5)), added per
+    node pair in the order of _finger_moves (the finger before, then the finger after,
+    both from the thumb on; a float sum is only exact in its order): (the stretch plus
+    the crossing cost times 1j, the passages' shapes, the bits or-ed), each (T, m, k).
+    A move from or to a finger that plays nothing adds 0 (its keys' entries are 0), so
+    only the fingers that play are looked up: the rows are taken by how many play."""
+    T, m, k = p_pitch.shape[0], p_pitch.shape[1], n_pitch.shape[1]
+    both, passage, bits = np.zeros((T, m, k), complex), np.zeros((T, m, k)), np.zeros((T, m, k), np.uint8)
+    p_at = _move_index(np.arange(5), 0, p_pitch, -1)  # the first finger's and key's part of the index
+    n_at = _move_index(0, np.arange(5), -1, n_pitch)  # ... the second's (in the same block)
+    p_plays, n_plays = p_pitch >= 0, n_pitch >= 0
+    p_count, n_count = _count(p_plays).max(axis=1), _count(n_plays).max(axis=1)
+    # Single notes on both sides apart (one move a node pair), the others together (as
+    # many fingers as the most that play: numpy's calls cost more than the zeros added).
+    single = (p_count == 1) & (n_count == 1)
+    groups = [single, ~single] if single.any() and not single.all() else [slice(None)]
+    for rows in groups:
+        f, g = int(p_count[rows].max()), int(n_count[rows].max())
+        f_least, g_least = int(p_count[rows].min()), int(n_count[rows].min())
+        a = _playing_slots(p_plays[rows], f, p_at[rows])  # (t, m, f)
+        b = _playing_slots(n_plays[rows], g, n_at[rows])  # (t, k, g)
+        t = a.shape[0]
+        acc, cost, bit = np.zeros((t, m, k), complex), np.zeros((t, m, k)), np.zeros((t, m, k), np.uint8)
+        term, value, flag = np.empty((t, m, k), complex), np.empty((t, m, k)), np.empty((t, m, k), np.uint8)
+        real = acc.real
+        for s in range(f):
+            fingers_a = range(s, 5 - f_least + s + 1)  # the fingers the s-th playing finger can be
+            for u in range(g):
+                fingers_b = range(u, 5 - g_least + u + 1)
+                at = a[:, :, None, s] + b[:, None, :, u]
+                acc += np.take(tables.terms, at, out=term, mode="clip")
+                if any((x, y) in _RING_MOVES for x in fingers_a for y in fingers_b):
+                    real += np.take(tables.ring, at, out=value, mode="clip")
+                bit |= np.take(tables.bits, at, out=flag, mode="clip")
+                if any((x, y) in _PASSAGE_MOVES for x in fingers_a for y in fingers_b):
+                    cost += np.take(tables.passage, at, out=value, mode="clip")
+        if isinstance(rows, slice):
+            return acc, cost, bit
+        both[rows], passage[rows], bits[rows] = acc, cost, bit
+    return both, passage, bits
 
 
 def _again(p_pitch, n_pitch, shape) -> np.ndarray:
@@ -577,8 +657,7 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str) -> dict:
     # A chord struck again with another hand shape costs C_keep for each of its keys.
     keep = np.where(shift & same_chord & (keep > 0), KEEP_FINGER_COST * n_struck, keep)
     lifts = np.where(shift, ~same_chord, reused)
-    # Each move of a finger depends on the two keys alone: looked up (_move_tables), by
-    # the first key's place in _GRID times len(_GRID) plus the second's.
+    # Each move of a finger depends on the two keys alone: looked up (_move_tables).
     tables = _move_tables(hand, spans)
     row, col = (prev["pitch"] + 1) * len(_GRID), nxt["pitch"] + 1
     hurried = _count(moved & ~np.take(tables.hurry_exempt, row[:, :, None, :] + col[:, None, :, :], mode="clip"))
@@ -589,19 +668,7 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str) -> dict:
     travel = TRAVEL_PER_KEY * _total(np.abs(prev["tips"][:, :, None, :] - nxt["tips"][:, None, :, :]))
     travel = np.where(shift, travel / 5, travel)  # a hand shift moves the five as one: their mean
 
-    # The stretch and the crossing costs added up at once: as the real and imaginary
-    # parts of complex numbers, added part by part (so each part's floats as alone).
-    both = np.zeros(shape[:3], complex)
-    passage = np.zeros(shape[:3])
-    bits = np.zeros(shape[:3], np.uint8)
-    term, cost, bit = np.empty(shape[:3], complex), np.empty(shape[:3]), np.empty(shape[:3], np.uint8)
-    for a, b, terms, move_bit, passage_cost in tables.moves:
-        at = row[:, :, None, a] + col[:, None, :, b]
-        for t in terms:
-            both += np.take(t, at, out=term, mode="clip")
-        bits |= np.take(move_bit, at, out=bit, mode="clip")
-        if passage_cost is not None:
-            passage += np.take(passage_cost, at, out=cost, mode="clip")
+    both, passage, bits = _moves_added(prev["pitch"], nxt["pitch"], tables)
     stretch, cross = both.real, both.imag
     # _thumb_black_by_white_step: any finger's key against the thumb's, either way
     thumb_black = THUMB_ON_BLACK_BESIDE_WHITE * (
