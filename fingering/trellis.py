@@ -262,9 +262,10 @@ def _still_held(sounding, notes, hand, spans: FingerSpans) -> list[Note]:
     return held
 
 
-def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Per layer: its number of notes (L,), their pitches (L, 5), held flags (L, 5) and
-    written fingers (L, 5), in the layer's note order, padded with -1, False and 0."""
+def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per layer: its number of notes (L,), their pitches (L, 5), held flags (L, 5),
+    written fingers (L, 5) and ends (L, 5), in the layer's note order, padded with -1,
+    False, 0 and -inf."""
     by_layer = [layer.notes for layer in layers]
     sizes = np.fromiter(map(len, by_layer), int, len(layers))
     filled = np.arange(5) < sizes[:, None]
@@ -275,7 +276,9 @@ def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray
     held[filled] = list(chain.from_iterable(layer.held for layer in layers))
     written = np.zeros((len(layers), 5), int)
     written[filled] = list(map(_FINGER, notes))
-    return sizes, pitch, held, written
+    ends = np.full((len(layers), 5), -np.inf)
+    ends[filled] = list(map(_END, notes))
+    return sizes, pitch, held, written, ends
 
 
 _PITCH, _FINGER, _END = attrgetter("pitch"), attrgetter("finger"), attrgetter("end")
@@ -751,7 +754,7 @@ def _first_of_each(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> Trellis:
     layers = build_layers(chords, hand, spans)
     L = len(layers)
-    sizes, layer_pitches, layer_held, written = _layer_notes(layers)
+    sizes, layer_pitches, layer_held, written, ends = _layer_notes(layers)
     # Music repeats itself: each distinct layer (its keys and held notes) and each
     # distinct transition between two (the keys and held notes of both, the time between
     # them, the ease, a roll) is costed once.
@@ -808,7 +811,7 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
                 costs[rows, :m, :k] += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
                 moves[rows, :m, :k] = _move_bits(parts)
         edge = np.take(costs, inverse, axis=0)
-        edge += cut_short_costs(layers, layer_pitches, layer_held, onsets, hand, spans)
+        add_cut_short_costs(edge, layer_pitches, layer_held, ends, onsets, hand, spans)
     return Trellis(hand, layers, fingers, valid, node, edge, state, onsets, sizes, written, moves, inverse)
 
 
@@ -823,8 +826,8 @@ _SAME_FINGER = {
 }
 
 
-def cut_short_costs(layers, pitches, held, onsets, hand, spans: FingerSpans) -> np.ndarray:
-    """C_cut of every edge (L - 1, M, M): per finger that strikes another key in the
+def add_cut_short_costs(edge, pitches, held, ends, onsets, hand, spans: FingerSpans) -> None:
+    """C_cut added to every edge (``edge``, (L - 1, M, M), in place): per finger that strikes another key in the
     next layer while the note it plays or holds in this one sounds, the time that note
     is cut short (from FINGER_LEAVES_S before the onset to the note's end, where that is
     more than HOLD_ALLOWANCE_S) times CUT_SHORT_COST. None where the hand could not hold
@@ -833,15 +836,11 @@ def cut_short_costs(layers, pitches, held, onsets, hand, spans: FingerSpans) -> 
     breath_ease), where the hand lifts at the end of a phrase (Beringer's arpeggios
     start again on the finger that ended them); nor from chord to chord, where the hand
     moves as one (shape_costs' shift: triads stay 1-3-5, and a free finger could not
-    follow the old key as the hand sets off for the new chord). ``pitches`` and ``held``: the layers'
-    (L, 5) note slots, as _layer_notes gives them."""
-    L = len(layers)
-    out = np.zeros((max(L - 1, 0), MAX_CHOICES, MAX_CHOICES))
-    if L < 2:
-        return out
+    follow the old key as the hand sets off for the new chord). ``pitches``, ``held`` and ``ends``: the
+    layers' (L, 5) note slots, as _layer_notes gives them."""
+    if len(pitches) < 2:
+        return
     filled = pitches >= 0
-    ends = np.full((L, 5), -np.inf)
-    ends[filled] = list(map(_END, chain.from_iterable(layer.notes for layer in layers)))
     u = hand_units(np.maximum(pitches, 0), hand)
     lo, hi = np.where(filled, u, np.inf).min(axis=1), np.where(filled, u, -np.inf).max(axis=1)
     width = np.maximum(hi[1:, None], u[:-1]) - np.minimum(lo[1:, None], u[:-1])  # (L - 1, 5)
@@ -852,20 +851,22 @@ def cut_short_costs(layers, pitches, held, onsets, hand, spans: FingerSpans) -> 
     # per note slot: how long before its end the note is let go if its finger strikes next
     cut = ends[:-1] - (onsets[1:, None] - FINGER_LEAVES_S)
     cut = np.where(holdable & (cut > HOLD_ALLOWANCE_S), cut, 0.0)
+    rows = np.flatnonzero(_any(cut > 0))  # the others cost nothing
     # per slot pair (s, t): the note of s cut short if t's finger is s's, t struck (not
     # held) on another key (the same key struck again is motion's "struck again")
-    other = (filled & ~held)[1:, None, :] & (pitches[:-1, :, None] != pitches[1:, None, :])
-    pairs = CUT_SHORT_COST * cut[:, :, None] * other  # (L - 1, 5, 5)
-    rows = np.flatnonzero(pairs.any(axis=(1, 2)))
+    other = (filled & ~held)[rows + 1, None, :] & (pitches[rows, :, None] != pitches[rows + 1, None, :])
+    pairs = CUT_SHORT_COST * cut[rows, :, None] * other  # (rows, 5, 5)
+    some = pairs.reshape(len(rows), 25).any(axis=1)
+    rows, pairs = rows[some], pairs[some]
     sizes = filled.sum(axis=1)
     kind = 6 * sizes[rows] + sizes[rows + 1]
     order = np.argsort(kind, kind="stable")
     kinds, starts = np.unique(kind[order], return_index=True)
-    for code, at in zip(kinds.tolist(), np.split(rows[order], starts[1:])):
+    for code, at in zip(kinds.tolist(), np.split(order, starts[1:])):
         n, k = divmod(code, 6)
         m, q = len(COMBOS[n]), len(COMBOS[k])
-        out[at, :m, :q] = (pairs[at, :n, :k].reshape(len(at), n * k) @ _SAME_FINGER[n, k]).reshape(len(at), m, q)
-    return out
+        cost = pairs[at, :n, :k].reshape(len(at), n * k) @ _SAME_FINGER[n, k]
+        edge[rows[at], :m, :q] += cost.reshape(len(at), m, q)
 
 
 def _move_bits(parts: dict) -> np.ndarray:
