@@ -18,13 +18,14 @@ from ..assets.finger_spans import FingerSpans
 from .constants import LOOKAHEAD, NUDGE, OCCUPIED
 
 
-def _neighbour(playing: np.ndarray, j: int, below: bool) -> np.ndarray:
-    """Per layer, the playing finger nearest to j on one side (-1 if none)."""
-    side = range(j - 1, -1, -1) if below else range(j + 1, 5)
-    found = np.full(len(playing), -1)
-    for f in side:
-        found = np.where((found < 0) & playing[:, f], f, found)
-    return found
+def _neighbours(playing: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per layer and finger (L, 5), the playing finger nearest to it on the thumb's side
+    and on the little finger's (-1 if none)."""
+    lower, upper = np.full(playing.shape, -1), np.full(playing.shape, -1)
+    for j in range(1, 5):
+        lower[:, j] = np.where(playing[:, j - 1], j - 1, lower[:, j - 1])
+        upper[:, 4 - j] = np.where(playing[:, 5 - j], 5 - j, upper[:, 5 - j])
+    return lower, upper
 
 
 def in_finger_order(u, movable, gap):
@@ -43,40 +44,36 @@ def in_finger_order(u, movable, gap):
 
 def place_free_fingers(pos: np.ndarray, spans: FingerSpans) -> np.ndarray:
     """Fingertip positions (L, 5) in hand units, from the playing positions ``pos``
-    (L, 5; NaN where a finger plays nothing in that chord)."""
+    (L, 5; NaN where a finger plays nothing in that chord). Steps 2 and 3 for the five
+    fingers at once; the nudges finger by finger, each seeing the fingers placed before."""
     L = len(pos)
     playing = ~np.isnan(pos)
     tips = pos.copy()
-    rows = np.arange(L)
-    for j in range(5):
-        idle = ~playing[:, j]
-        # Step 2: towards the key finger j plays next, nearest chord first.
-        target = np.full(L, np.nan)
-        for k in range(min(LOOKAHEAD, L - 1), 0, -1):
-            ahead = np.full(L, np.nan)
-            ahead[: L - k] = pos[k:, j]
-            target = np.where(np.isnan(ahead), target, ahead)
-        # Not needed soon: the relaxed hand shape around the nearest playing finger.
-        lower, upper = _neighbour(playing, j, True), _neighbour(playing, j, False)
-        nearest = np.where((lower >= 0) & ((upper < 0) | (j - lower <= upper - j)), lower, upper)
-        relaxed = pos[rows, nearest] + (j - nearest)
-        target = np.where(np.isnan(target), relaxed, target)
-        # Step 3: within the comfortable span of the playing neighbours.
-        lo = np.full(L, -np.inf)
-        hi = np.full(L, np.inf)
-        has = lower >= 0
-        a = lower[has]
-        lo[has] = pos[rows[has], a] + spans.min_comf[a + 1, j + 1]
-        hi[has] = pos[rows[has], a] + spans.max_comf[a + 1, j + 1]
-        has = upper >= 0
-        b = upper[has]
-        lo[has] = np.maximum(lo[has], pos[rows[has], b] - spans.max_comf[j + 1, b + 1])
-        hi[has] = np.minimum(hi[has], pos[rows[has], b] - spans.min_comf[j + 1, b + 1])
-        with np.errstate(invalid="ignore"):  # lo + hi is -inf + inf only where unused
-            x = np.where(lo <= hi, np.clip(target, lo, hi), (lo + hi) / 2)
+    fingers = np.arange(5)
+    # Step 2: towards the key each finger plays next, nearest chord first.
+    target = np.full((L, 5), np.nan)
+    for k in range(min(LOOKAHEAD, L - 1), 0, -1):
+        ahead = np.full((L, 5), np.nan)
+        ahead[: L - k] = pos[k:]
+        target = np.where(np.isnan(ahead), target, ahead)
+    # Not needed soon: the relaxed hand shape around the nearest playing finger.
+    lower, upper = _neighbours(playing)
+    nearest = np.where((lower >= 0) & ((upper < 0) | (fingers - lower <= upper - fingers)), lower, upper)
+    relaxed = np.take_along_axis(pos, nearest, axis=1) + (fingers - nearest)
+    target = np.where(np.isnan(target), relaxed, target)
+    # Step 3: within the comfortable span of the playing neighbours.
+    at_lower, at_upper = np.take_along_axis(pos, lower, axis=1), np.take_along_axis(pos, upper, axis=1)
+    lo = np.where(lower >= 0, at_lower + spans.min_comf[lower + 1, fingers + 1], -np.inf)
+    hi = np.where(lower >= 0, at_lower + spans.max_comf[lower + 1, fingers + 1], np.inf)
+    has = upper >= 0
+    lo = np.where(has, np.maximum(lo, at_upper - spans.max_comf[fingers + 1, upper + 1]), lo)
+    hi = np.where(has, np.minimum(hi, at_upper - spans.min_comf[fingers + 1, upper + 1]), hi)
+    with np.errstate(invalid="ignore"):  # lo + hi is -inf + inf only where unused
+        x = np.where(lo <= hi, np.clip(target, lo, hi), (lo + hi) / 2)
+        for j in range(5):
             # The nudge of Figure 4, the other way if that spot is taken.
-            nudged = x + NUDGE[j]
+            nudged = x[:, j] + NUDGE[j]
             near = np.abs(nudged[:, None] - tips) < OCCUPIED
             taken = near[:, 0] | near[:, 1] | near[:, 2] | near[:, 3] | near[:, 4]  # .any(axis=1), faster
-        tips[:, j] = np.where(idle, np.where(taken, x - NUDGE[j], nudged), tips[:, j])
+            tips[:, j] = np.where(playing[:, j], tips[:, j], np.where(taken, x[:, j] - NUDGE[j], nudged))
     return in_finger_order(tips, ~playing, OCCUPIED)

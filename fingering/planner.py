@@ -27,6 +27,7 @@ from .trellis import (
     MOVE_UNPLAYABLE,
     Trellis,
     build_trellis,
+    chord_times,
     one_hand_shape,
     playable,
     playable_each,
@@ -83,7 +84,7 @@ def resolve_overflow(chords: dict, spans: FingerSpans, chord_tolerance: float):
         starts: list[float] = []  # of the other hand's chords, once needed, kept as they change
         for idx in np.flatnonzero(~fits):
             chord = hands[hand][idx]
-            starts = starts or [c.start for c in hands[other]]
+            starts = starts or chord_times(hands[other])[0].tolist()
             notes = chord.notes if hand == "R" else chord.notes[::-1]  # nearest the other first
             reason = f"{len(notes)} notes" if len(notes) > 5 else "span beyond the hand's reach"
             slot = _take_over_slot(hands[other], starts, chord, chord_tolerance)

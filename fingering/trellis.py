@@ -102,6 +102,7 @@ MOVE_THUMB_UNDER, MOVE_FINGER_OVER, MOVE_JUMP, MOVE_SUBSTITUTION, MOVE_UNPLAYABL
 
 _UNITS = keyboard.key_centre_x(np.arange(128)) / keyboard.WHITE_KEY_WIDTH
 _BLACK = keyboard.is_black(np.arange(128))
+_PITCH, _FINGER, _START, _END = attrgetter("pitch"), attrgetter("finger"), attrgetter("start"), attrgetter("end")
 
 
 def hand_units(pitches, hand) -> np.ndarray:
@@ -153,9 +154,11 @@ def playable_each(note_sets, hand, spans: FingerSpans) -> np.ndarray:
     for i, n in enumerate(sizes):
         if 1 < n < 6:
             by_size.setdefault(n, []).append(i)
-    for idx in by_size.values():
+    for n, idx in by_size.items():
         # in_hand_order's pitches: sorted, from the thumb's side
-        pitches = np.array([sorted([x.pitch for x in note_sets[i]], reverse=hand == "L") for i in idx])
+        pitches = np.sort(np.reshape(list(map(_PITCH, chain.from_iterable(note_sets[i] for i in idx))), (-1, n)))
+        if hand == "L":
+            pitches = pitches[:, ::-1]
         one, kind = _first_of_each(pitches)  # each distinct chord once
         pitches = pitches[one]
         costs = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans, pitches)
@@ -167,12 +170,18 @@ def playable(notes, hand, spans: FingerSpans) -> bool:
     return bool(playable_each([tuple(notes)], hand, spans)[0])
 
 
-def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tuple[Layer, ...]:
-    starts = [n.start for c in chords for n in c.notes]
-    ends = [n.end for c in chords for n in c.notes]
+def chord_times(chords) -> tuple[np.ndarray, np.ndarray]:
+    """Chord.start and the last of its notes' ends, of all ``chords`` at once (a min()
+    per chord is a Python frame per note)."""
+    if not chords:
+        return np.zeros(0), np.zeros(0)
+    notes = list(chain.from_iterable(c.notes for c in chords))
     first = np.cumsum([0] + [len(c.notes) for c in chords[:-1]])
-    onsets = np.minimum.reduceat(starts, first) if chords else np.zeros(0)  # Chord.start, all at once
-    last = np.maximum.reduceat(ends, first) if chords else np.zeros(0)
+    return np.minimum.reduceat(list(map(_START, notes)), first), np.maximum.reduceat(list(map(_END, notes)), first)
+
+
+def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tuple[Layer, ...]:
+    onsets, last = chord_times(chords)
     # A layer is its chord (in hand order, nothing held) unless a note of the last layer
     # sounds on into it (or the last one holds notes of earlier ones): made all at once,
     # then the others one by one, from the first on.
@@ -280,8 +289,6 @@ def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray
     ends[filled] = list(map(_END, notes))
     return sizes, pitch, held, written, ends
 
-
-_PITCH, _FINGER, _END = attrgetter("pitch"), attrgetter("finger"), attrgetter("end")
 
 
 def _finger_state(sizes, pitches, held_notes, shape, hand):
