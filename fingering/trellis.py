@@ -537,46 +537,47 @@ def _move_tables(hand: str, spans: FingerSpans) -> _MoveTables:
     return _TABLES[key]
 
 
-def _playing_slots(playing: np.ndarray, count: int, offset: np.ndarray) -> np.ndarray:
-    """Per node (T, m) of ``playing`` fingers (T, m, 5), ``offset`` (T, m, 5) of its
-    ``count`` first fingers that play, in finger order (0 where a node has fewer: a key
-    -1's, see _moves_added). Five slices, not a sort: numpy handles so short an axis
-    slowly."""
-    if count == 5:
-        return offset
-    out = np.zeros(offset.shape[:2] + (count,), offset.dtype)
-    seen = np.zeros(offset.shape[:2], int)
-    for finger in range(5):
-        plays = playing[..., finger]
-        for s in range(min(finger + 1, count)):
-            np.copyto(out[..., s], offset[..., finger], where=plays & (seen == s))
-        seen += plays
-    return out
+# Per set of fingers that play (bit f for finger f, 0-based), those fingers in order,
+# then 5 (no finger) up to five slots
+_SLOT_FINGERS = np.array([[f for f in range(5) if code >> f & 1] + [5] * (5 - code.bit_count()) for code in range(32)])
 
 
-def _moves_added(p_pitch: np.ndarray, n_pitch: np.ndarray, tables: _MoveTables):
+def _playing_slots(playing: np.ndarray, offset: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per node (T, m) of ``playing`` fingers (T, m, 5): how many play, and ``offset``
+    (T, m, 5) of the fingers that play, in finger order, then 0 (a key -1's, see
+    _moves_added) up to five slots."""
+    code = playing[..., 0] + 2 * playing[..., 1] + 4 * playing[..., 2] + 8 * playing[..., 3] + 16 * playing[..., 4]
+    padded = np.concatenate([offset, np.zeros(offset.shape[:2] + (1,), offset.dtype)], axis=2)
+    return _count(playing), np.take_along_axis(padded, _SLOT_FINGERS[code], axis=2)
+
+
+def _moves_added(p_pitch: np.ndarray, n_pitch: np.ndarray, tables: _MoveTables, bits_only: np.ndarray):
     """The looked-up moves of every finger that plays in the previous node (``p_pitch``,
     (T, m, 5)) to every one that plays in the next (``n_pitch``, (T, k, 5)), added per
     node pair in the order of _finger_moves (the finger before, then the finger after,
     both from the thumb on; a float sum is only exact in its order): (the stretch plus
     the crossing cost times 1j, the passages' shapes, the bits or-ed), each (T, m, k).
     A move from or to a finger that plays nothing adds 0 (its keys' entries are 0), so
-    only the fingers that play are looked up: the rows are taken by how many play."""
+    only the fingers that play are looked up: the rows are taken by how many play. Rows
+    in ``bits_only`` (T,) get only their bits (the sums 0): every node pair of them is a
+    hand shift, which takes no stretch nor crossing cost (shape_costs)."""
     T, m, k = p_pitch.shape[0], p_pitch.shape[1], n_pitch.shape[1]
     both, passage, bits = np.zeros((T, m, k), complex), np.zeros((T, m, k)), np.zeros((T, m, k), np.uint8)
     p_at = _move_index(np.arange(5), 0, p_pitch, -1)  # the first finger's and key's part of the index
     n_at = _move_index(0, np.arange(5), -1, n_pitch)  # ... the second's (in the same block)
-    p_plays, n_plays = p_pitch >= 0, n_pitch >= 0
-    p_count, n_count = _count(p_plays).max(axis=1), _count(n_plays).max(axis=1)
-    # Single notes on both sides apart (one move a node pair), the others together (as
-    # many fingers as the most that play: numpy's calls cost more than the zeros added).
-    single = (p_count == 1) & (n_count == 1)
-    groups = [single, ~single] if single.any() and not single.all() else [slice(None)]
-    for rows in groups:
-        f, g = int(p_count[rows].max()), int(n_count[rows].max())
-        f_least, g_least = int(p_count[rows].min()), int(n_count[rows].min())
-        a = _playing_slots(p_plays[rows], f, p_at[rows])  # (t, m, f)
-        b = _playing_slots(n_plays[rows], g, n_at[rows])  # (t, k, g)
+    (p_count, p_slots), (n_count, n_slots) = _playing_slots(p_pitch >= 0, p_at), _playing_slots(n_pitch >= 0, n_at)
+    # (the fewest fingers a node plays, if it plays any: where the s-th can be)
+    p_least, n_least = np.where(p_count > 0, p_count, 5).min(axis=1), np.where(n_count > 0, n_count, 5).min(axis=1)
+    p_count, n_count = p_count.max(axis=1), n_count.max(axis=1)
+    # Rows grouped by how many fingers play on each side and whether the sums are needed:
+    # a node pair adds the moves of the fingers that play, single notes one.
+    kind = 72 * (p_count == 1) * (n_count == 1) + 36 * bits_only + 6 * p_count + n_count
+    kinds = np.unique(kind).tolist()
+    for code in kinds:
+        rows = slice(None) if len(kinds) == 1 else np.flatnonzero(kind == code)
+        sums, f, g = code % 72 < 36, code % 36 // 6, code % 6
+        f_least, g_least = int(p_least[rows].min()), int(n_least[rows].min())
+        a, b = p_slots[rows], n_slots[rows]  # (t, m, 5), (t, k, 5)
         t = a.shape[0]
         acc, cost, bit = np.zeros((t, m, k), complex), np.zeros((t, m, k)), np.zeros((t, m, k), np.uint8)
         term, value, flag = np.empty((t, m, k), complex), np.empty((t, m, k)), np.empty((t, m, k), np.uint8)
@@ -586,10 +587,12 @@ def _moves_added(p_pitch: np.ndarray, n_pitch: np.ndarray, tables: _MoveTables):
             for u in range(g):
                 fingers_b = range(u, 5 - g_least + u + 1)
                 at = a[:, :, None, s] + b[:, None, :, u]
+                bit |= np.take(tables.bits, at, out=flag, mode="clip")
+                if not sums:
+                    continue
                 acc += np.take(tables.terms, at, out=term, mode="clip")
                 if any((x, y) in _RING_MOVES for x in fingers_a for y in fingers_b):
                     real += np.take(tables.ring, at, out=value, mode="clip")
-                bit |= np.take(tables.bits, at, out=flag, mode="clip")
                 if any((x, y) in _PASSAGE_MOVES for x in fingers_a for y in fingers_b):
                     cost += np.take(tables.passage, at, out=value, mode="clip")
         if isinstance(rows, slice):
@@ -678,7 +681,7 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str) -> dict:
     travel = TRAVEL_PER_KEY * _total(np.abs(prev["tips"][:, :, None, :] - nxt["tips"][:, None, :, :]))
     travel = np.where(shift, travel / 5, travel)  # a hand shift moves the five as one: their mean
 
-    both, passage, bits = _moves_added(prev["pitch"], nxt["pitch"], tables)
+    both, passage, bits = _moves_added(prev["pitch"], nxt["pitch"], tables, shift.all(axis=(1, 2)))
     stretch, cross = both.real, both.imag
     # _thumb_black_by_white_step: any finger's key against the thumb's, either way
     thumb_black = THUMB_ON_BLACK_BESIDE_WHITE * (
