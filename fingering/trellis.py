@@ -852,31 +852,38 @@ def add_cut_short_costs(edge, pitches, held, ends, onsets, hand, spans: FingerSp
         return
     filled = pitches >= 0
     u = hand_units(np.maximum(pitches, 0), hand)
-    lo, hi = np.where(filled, u, np.inf).min(axis=1), np.where(filled, u, -np.inf).max(axis=1)
+    # (reductions over the five slots as slices: numpy reduces so short an axis slowly)
+    lo, hi = np.where(filled, u, np.inf), np.where(filled, u, -np.inf)
+    lo = np.minimum(np.minimum(np.minimum(np.minimum(lo[:, 0], lo[:, 1]), lo[:, 2]), lo[:, 3]), lo[:, 4])
+    hi = np.maximum(np.maximum(np.maximum(np.maximum(hi[:, 0], hi[:, 1]), hi[:, 2]), hi[:, 3]), hi[:, 4])
     width = np.maximum(hi[1:, None], u[:-1]) - np.minimum(lo[1:, None], u[:-1])  # (L - 1, 5)
-    holdable = (width <= spans.max_prac[1, 5]) & (filled[1:].sum(axis=1) < 5)[:, None]
+    sizes = _count(filled)
+    holdable = (width <= spans.max_prac[1, 5]) & (sizes[1:] < 5)[:, None]
     holdable &= (breath_ease(onsets) == 1)[:, None]
-    struck = (filled & ~held).sum(axis=1)
+    struck = _count(filled & ~held)
     holdable &= ~((struck[:-1] > 1) & (struck[1:] > 1))[:, None]
     # per note slot: how long before its end the note is let go if its finger strikes next
     cut = ends[:-1] - (onsets[1:, None] - FINGER_LEAVES_S)
     cut = np.where(holdable & (cut > HOLD_ALLOWANCE_S), cut, 0.0)
-    rows = np.flatnonzero(_any(cut > 0))  # the others cost nothing
     # per slot pair (s, t): the note of s cut short if t's finger is s's, t struck (not
     # held) on another key (the same key struck again is motion's "struck again")
-    other = (filled & ~held)[rows + 1, None, :] & (pitches[rows, :, None] != pitches[rows + 1, None, :])
-    pairs = CUT_SHORT_COST * cut[rows, :, None] * other  # (rows, 5, 5)
-    some = pairs.reshape(len(rows), 25).any(axis=1)
-    rows, pairs = rows[some], pairs[some]
-    sizes = filled.sum(axis=1)
+    rows = np.flatnonzero(_any(cut > 0))  # the others cost nothing
     kind = 6 * sizes[rows] + sizes[rows + 1]
     order = np.argsort(kind, kind="stable")
     kinds, starts = np.unique(kind[order], return_index=True)
-    for code, at in zip(kinds.tolist(), np.split(order, starts[1:])):
+    flat = edge.reshape(len(edge), MAX_CHOICES * MAX_CHOICES)  # a view: edges of a layer pair in a row
+    for code, at in zip(kinds.tolist(), np.split(rows[order], starts[1:])):
         n, k = divmod(code, 6)
         m, q = len(COMBOS[n]), len(COMBOS[k])
-        cost = pairs[at, :n, :k].reshape(len(at), n * k) @ _SAME_FINGER[n, k]
-        edge[rows[at], :m, :q] += cost.reshape(len(at), m, q)
+        other = (filled & ~held)[at + 1, None, :k] & (pitches[at, :n, None] != pitches[at + 1, None, :k])
+        some = (other & (cut[at, :n, None] > 0)).reshape(len(at), n * k).any(axis=1)
+        at, other = at[some], other[some]
+        if n == k == 1:  # one finger a node: the same finger on the diagonal (p * 1.0 is p)
+            flat[at[:, None], np.arange(5) * (MAX_CHOICES + 1)] += CUT_SHORT_COST * cut[at, :1]
+            continue
+        pairs = CUT_SHORT_COST * cut[at, :n, None] * other  # (rows, n, k)
+        cost = pairs.reshape(len(at), n * k) @ _SAME_FINGER[n, k]
+        flat[at[:, None], (MAX_CHOICES * np.arange(m)[:, None] + np.arange(q)).ravel()] += cost
 
 
 def _move_bits(parts: dict) -> np.ndarray:
