@@ -196,7 +196,7 @@ def _hand_plan(trellis: Trellis, path: np.ndarray, spans: FingerSpans) -> HandPl
     """The fingered chords of ``path``, with the idle fingers placed."""
     hand = trellis.hand
     layers = np.arange(len(path))
-    pos = trellis.state["pos"][layers, path]
+    pos = trellis.layer_state["pos"][trellis.kind, path]
     sign = 1.0 if hand == "R" else -1.0
     tips_x = sign * place_free_fingers(pos, spans) * keyboard.WHITE_KEY_WIDTH
     incoming = np.concatenate([[0.0], trellis.edge[layers[:-1], path[:-1], path[1:]]])
@@ -205,7 +205,7 @@ def _hand_plan(trellis: Trellis, path: np.ndarray, spans: FingerSpans) -> HandPl
     by_node = _PLAYED[hand]
     played = [by_node[key] for key in (trellis.sizes * MAX_CHOICES + path).tolist()]
     held: list[tuple] = [()] * len(path)
-    for i in np.flatnonzero(trellis.state["held"][:, 0].any(axis=1)).tolist():  # node 0 holds what a layer holds
+    for i in np.flatnonzero(trellis.held.any(axis=1)).tolist():
         layer = trellis.layers[i]
         finger = {id(n): f for n, f in zip(layer.notes, trellis.fingers[i, path[i]].tolist())}
         played[i] = tuple(finger[id(n)] for n in layer.chord.notes)

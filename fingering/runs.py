@@ -48,7 +48,7 @@ def runs(trellis: Trellis) -> list[np.ndarray]:
 
 
 def _pitches(trellis: Trellis, run: np.ndarray) -> np.ndarray:
-    return trellis.state["pitch"][run, 0, 0]  # a single note's, under the thumb in node 0
+    return trellis.pitches[run, 0]  # a single note's
 
 
 def _one_after_another(trellis: Trellis, lines: list[np.ndarray]):

@@ -89,12 +89,20 @@ class Trellis:
     valid: np.ndarray  # (L, M) a real finger choice
     node: np.ndarray  # (L, M) eq. 1 plus key-colour costs, inf where not valid
     edge: np.ndarray  # (L-1, M, M) eq. 2, inf where either end is not valid
-    state: dict  # per-finger arrays of the nodes, see _finger_state
+    layer_state: dict  # per-finger arrays of the nodes of each distinct layer, see _finger_state
+    kind: np.ndarray  # (L,) each layer's distinct layer in layer_state
     onsets: np.ndarray  # (L,) the layers' onsets
     sizes: np.ndarray  # (L,) notes per layer
     written: np.ndarray  # (L, 5) written finger of each note slot (Note.finger), 0 = none
     moves: np.ndarray  # (T, M, M) MOVE_* bits of each distinct transition
     move_of: np.ndarray  # (L-1,) the distinct transition of each
+    pitches: np.ndarray  # (L, 5) the layers' notes' pitches in layer order, -1 past them
+    held: np.ndarray  # (L, 5) and whether each is held from an earlier chord
+
+    @property
+    def state(self) -> dict:
+        """The per-finger arrays (L, M, 5) of every layer's nodes (_finger_state)."""
+        return {key: np.take(v, self.kind, axis=0) for key, v in self.layer_state.items()}
 
 
 # Bits of Trellis.moves, of transition_costs' components.
@@ -785,7 +793,6 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         fingers[idx, :m, :n] = COMBOS[n]
     fingers, valid, node = (np.take(v, kind, axis=0) for v in (fingers, valid, node))
     state = _finger_state(sizes[one], layer_pitches[one], layer_held[one], (len(one), MAX_CHOICES), hand)
-    state = {key: np.take(v, kind, axis=0) for key, v in state.items()}  # np.take: faster than v[kind]
     continues = np.array([chord.continues for chord in chords], bool)
     onsets = np.array([layer.onset for layer in layers], float)
     edge = np.full((0, MAX_CHOICES, MAX_CHOICES), np.inf)
@@ -809,8 +816,8 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
                 if not len(pairs):
                     continue
                 at = first[one_pair[pairs]]
-                prev = {key: v[at, :m] for key, v in state.items()}
-                nxt = {key: v[at + 1, :k] for key, v in state.items()}
+                prev = {key: v[kind[at], :m] for key, v in state.items()}
+                nxt = {key: v[kind[at + 1], :k] for key, v in state.items()}
                 shape = shape_costs(prev, nxt, spans, hand)
                 slot = np.full(len(one_pair), -1)
                 slot[pairs] = np.arange(len(pairs))
@@ -822,7 +829,9 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
                 moves[rows, :m, :k] = _move_bits(parts)
         edge = np.take(costs, inverse, axis=0)
         add_cut_short_costs(edge, layer_pitches, layer_held, ends, onsets, hand, spans)
-    return Trellis(hand, layers, fingers, valid, node, edge, state, onsets, sizes, written, moves, inverse)
+    return Trellis(
+        hand, layers, fingers, valid, node, edge, state, kind, onsets, sizes, written, moves, inverse, layer_pitches, layer_held
+    )
 
 
 # (n * k, C(5, n) * C(5, k)): for a layer of n notes and the next of k, which note slots
