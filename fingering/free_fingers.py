@@ -42,6 +42,12 @@ def in_finger_order(u, movable, gap):
     return u
 
 
+# Per set of playing fingers (bit f for finger f, 0-based): whether each plays, and its
+# nearest playing neighbours (_neighbours): a chord's lookups by its set
+_PLAYS = (np.arange(32)[:, None] >> np.arange(5)) & 1 > 0
+_LOWER, _UPPER = _neighbours(_PLAYS)
+
+
 def place_free_fingers(pos: np.ndarray, spans: FingerSpans) -> np.ndarray:
     """Fingertip positions (L, 5) in hand units, from the playing positions ``pos``
     (L, 5; NaN where a finger plays nothing in that chord). Steps 2 and 3 for the five
@@ -56,18 +62,36 @@ def place_free_fingers(pos: np.ndarray, spans: FingerSpans) -> np.ndarray:
         ahead = np.full((L, 5), np.nan)
         ahead[: L - k] = pos[k:]
         target = np.where(np.isnan(ahead), target, ahead)
-    # Not needed soon: the relaxed hand shape around the nearest playing finger.
-    lower, upper = _neighbours(playing)
+    # Not needed soon: the relaxed hand shape around the nearest playing finger. The
+    # neighbours and their spans looked up by the set of fingers that play.
+    code = playing[:, 0] + 2 * playing[:, 1] + 4 * playing[:, 2] + 8 * playing[:, 3] + 16 * playing[:, 4]
+    lower, upper = _LOWER, _UPPER
     nearest = np.where((lower >= 0) & ((upper < 0) | (fingers - lower <= upper - fingers)), lower, upper)
-    relaxed = np.take_along_axis(pos, nearest, axis=1) + (fingers - nearest)
+    # (a neighbour's place in ``pos``, flat: -1, none, is the last finger's, as an index -1
+    # takes; its value is not used)
+    rows = 5 * np.arange(L)[:, None]
+    at = np.take(np.stack([nearest % 5, lower % 5, upper % 5]), code, axis=1) + rows  # (3, L, 5)
+    relaxed_at, at_lower, at_upper = np.take(pos, at)
+    table = np.stack(
+        [
+            fingers - nearest,
+            lower >= 0,
+            upper >= 0,
+            spans.min_comf[lower + 1, fingers + 1],
+            spans.max_comf[lower + 1, fingers + 1],
+            spans.max_comf[fingers + 1, upper + 1],
+            spans.min_comf[fingers + 1, upper + 1],
+        ]
+    )
+    shift, has_lower, has_upper, min_lower, max_lower, max_upper, min_upper = np.take(table, code, axis=1)
+    relaxed = relaxed_at + shift
     target = np.where(np.isnan(target), relaxed, target)
     # Step 3: within the comfortable span of the playing neighbours.
-    at_lower, at_upper = np.take_along_axis(pos, lower, axis=1), np.take_along_axis(pos, upper, axis=1)
-    lo = np.where(lower >= 0, at_lower + spans.min_comf[lower + 1, fingers + 1], -np.inf)
-    hi = np.where(lower >= 0, at_lower + spans.max_comf[lower + 1, fingers + 1], np.inf)
-    has = upper >= 0
-    lo = np.where(has, np.maximum(lo, at_upper - spans.max_comf[fingers + 1, upper + 1]), lo)
-    hi = np.where(has, np.minimum(hi, at_upper - spans.min_comf[fingers + 1, upper + 1]), hi)
+    has_lower, has_upper = has_lower > 0, has_upper > 0
+    lo = np.where(has_lower, at_lower + min_lower, -np.inf)
+    hi = np.where(has_lower, at_lower + max_lower, np.inf)
+    lo = np.where(has_upper, np.maximum(lo, at_upper - max_upper), lo)
+    hi = np.where(has_upper, np.minimum(hi, at_upper - min_upper), hi)
     with np.errstate(invalid="ignore"):  # lo + hi is -inf + inf only where unused
         x = np.where(lo <= hi, np.clip(target, lo, hi), (lo + hi) / 2)
         for j in range(5):

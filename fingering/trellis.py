@@ -298,7 +298,6 @@ def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray
     return sizes, pitch, held, written, ends
 
 
-
 def _finger_state(sizes, pitches, held_notes, shape, hand):
     """Per node and finger 1..5 (index 0..4): key position, pitch, held, and the position
     of every fingertip with the idle ones relaxed around the playing ones (from the
@@ -830,7 +829,21 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         edge = np.take(costs, inverse, axis=0)
         add_cut_short_costs(edge, layer_pitches, layer_held, ends, onsets, hand, spans)
     return Trellis(
-        hand, layers, fingers, valid, node, edge, state, kind, onsets, sizes, written, moves, inverse, layer_pitches, layer_held
+        hand,
+        layers,
+        fingers,
+        valid,
+        node,
+        edge,
+        state,
+        kind,
+        onsets,
+        sizes,
+        written,
+        moves,
+        inverse,
+        layer_pitches,
+        layer_held,
     )
 
 
