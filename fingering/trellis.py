@@ -558,7 +558,11 @@ def _playing_slots(playing: np.ndarray, offset: np.ndarray) -> tuple[np.ndarray,
     return _count(playing), np.take_along_axis(padded, _SLOT_FINGERS[code], axis=2)
 
 
-def _moves_added(p_pitch: np.ndarray, n_pitch: np.ndarray, tables: _MoveTables, bits_only: np.ndarray):
+def _rows(rows: np.ndarray | None, n: int) -> np.ndarray:
+    return np.ones(n, bool) if rows is None else rows
+
+
+def _moves_added(p_pitch, n_pitch, tables: _MoveTables, bits_only: np.ndarray, none: np.ndarray):
     """The looked-up moves of every finger that plays in the previous node (``p_pitch``,
     (T, m, 5)) to every one that plays in the next (``n_pitch``, (T, k, 5)), added per
     node pair in the order of _finger_moves (the finger before, then the finger after,
@@ -567,7 +571,8 @@ def _moves_added(p_pitch: np.ndarray, n_pitch: np.ndarray, tables: _MoveTables, 
     A move from or to a finger that plays nothing adds 0 (its keys' entries are 0), so
     only the fingers that play are looked up: the rows are taken by how many play. Rows
     in ``bits_only`` (T,) get only their bits (the sums 0): every node pair of them is a
-    hand shift, which takes no stretch nor crossing cost (shape_costs)."""
+    hand shift, which takes no stretch nor crossing cost (shape_costs); rows in ``none``
+    nothing (all 0)."""
     T, m, k = p_pitch.shape[0], p_pitch.shape[1], n_pitch.shape[1]
     both, passage, bits = np.zeros((T, m, k), complex), np.zeros((T, m, k)), np.zeros((T, m, k), np.uint8)
     p_at = _move_index(np.arange(5), 0, p_pitch, -1)  # the first finger's and key's part of the index
@@ -578,9 +583,13 @@ def _moves_added(p_pitch: np.ndarray, n_pitch: np.ndarray, tables: _MoveTables, 
     p_count, n_count = p_count.max(axis=1), n_count.max(axis=1)
     # Rows grouped by how many fingers play on each side and whether the sums are needed:
     # a node pair adds the moves of the fingers that play, single notes one.
-    kind = 72 * (p_count == 1) * (n_count == 1) + 36 * bits_only + 6 * p_count + n_count
+    kind = np.where(none, -1, 72 * (p_count == 1) * (n_count == 1) + 36 * bits_only + 6 * p_count + n_count)
     kinds = np.unique(kind).tolist()
+    if kinds == [-1]:
+        return both, passage, bits
     for code in kinds:
+        if code < 0:
+            continue
         rows = slice(None) if len(kinds) == 1 else np.flatnonzero(kind == code)
         sums, f, g = code % 72 < 36, code % 36 // 6, code % 6
         f_least, g_least = int(p_least[rows].min()), int(n_least[rows].min())
@@ -646,10 +655,13 @@ def timed_costs(shape: dict, gap: np.ndarray) -> dict:
     return {"reuse": reuse, "hurry": hurry, **{k: v for k, v in shape.items() if k not in ("lifts", "hurried")}}
 
 
-def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str) -> dict:
+def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str, rolls: np.ndarray | None = None) -> dict:
     """The components of transition_costs that the keys alone decide (all but the time
     between the onsets), and the fingers lifted (``lifts``) and hurried (``hurried``)
-    that timed_costs weighs by it: the same two chords cost the same at any tempo."""
+    that timed_costs weighs by it: the same two chords cost the same at any tempo.
+    ``rolls`` (T,): the rows that may go into a roll's upper part, where _breaks_roll
+    reads ``inverted``; in the others' hand shifts, which take no move of a finger to
+    another, ``inverted`` is left False (None: all rows)."""
     # (T, m, k, 5): per (prev, next) node pair and finger. numpy broadcasts over so short
     # a last axis (5 fingers) many times slower than it works on whole arrays: arrays
     # used more than once are made whole.
@@ -685,10 +697,16 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str) -> dict:
 
     substitution = SUBSTITUTION_COST * _any(n_held & other_key)
 
-    travel = TRAVEL_PER_KEY * _total(np.abs(prev["tips"][:, :, None, :] - nxt["tips"][:, None, :, :]))
+    # (finger by finger, added in _total's order: whole (T, m, k) arrays)
+    p_tips, n_tips = prev["tips"][:, :, None, :], nxt["tips"][:, None, :, :]
+    travel = np.abs(p_tips[..., 0] - n_tips[..., 0])
+    for f in range(1, 5):
+        travel += np.abs(p_tips[..., f] - n_tips[..., f])
+    travel = TRAVEL_PER_KEY * travel
     travel = np.where(shift, travel / 5, travel)  # a hand shift moves the five as one: their mean
 
-    both, passage, bits = _moves_added(prev["pitch"], nxt["pitch"], tables, shift.all(axis=(1, 2)))
+    shifts = shift.all(axis=(1, 2))
+    both, passage, bits = _moves_added(prev["pitch"], nxt["pitch"], tables, shifts, shifts & ~_rows(rolls, len(shifts)))
     stretch, cross = both.real, both.imag
     # _thumb_black_by_white_step: any finger's key against the thumb's, either way
     thumb_black = THUMB_ON_BLACK_BESIDE_WHITE * (
@@ -807,6 +825,8 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         first, inverse = _first_of_each(signature)
         # ... and the shape of each distinct pair of layers once, whatever the time between
         one_pair, pair_of = _first_of_each(np.column_stack([keys[:-1], keys[1:]])[first])
+        rolls = np.zeros(len(one_pair), bool)  # the pairs of layers that go into a roll's upper part
+        rolls[pair_of[continues[first + 1]]] = True
         moves = np.zeros((len(first), MAX_CHOICES, MAX_CHOICES), np.uint8)
         costs = np.full((len(first), MAX_CHOICES, MAX_CHOICES), np.inf)  # of each distinct transition
         for m in np.unique(width[:-1]):
@@ -817,7 +837,7 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
                 at = first[one_pair[pairs]]
                 prev = {key: v[kind[at], :m] for key, v in state.items()}
                 nxt = {key: v[kind[at + 1], :k] for key, v in state.items()}
-                shape = shape_costs(prev, nxt, spans, hand)
+                shape = shape_costs(prev, nxt, spans, hand, rolls[pairs])
                 slot = np.full(len(one_pair), -1)
                 slot[pairs] = np.arange(len(pairs))
                 rows = np.flatnonzero(slot[pair_of] >= 0)  # the distinct transitions of these pairs
