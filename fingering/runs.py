@@ -47,6 +47,9 @@ def runs(trellis: Trellis) -> list[np.ndarray]:
     return [np.arange(a, b + 1) for a, b in zip(first[keep].tolist(), last[keep].tolist())]
 
 
+_SINGLE_FINGERS = np.arange(1, 6)  # the finger of each node of a single note (runs are single notes)
+
+
 def _pitches(trellis: Trellis, run: np.ndarray) -> np.ndarray:
     return trellis.pitches[run, 0]  # a single note's
 
@@ -187,7 +190,6 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
     found for all runs at once; only scale passages in a key go one by one.
     """
     node = trellis.node.copy()
-    fingers = trellis.fingers[:, :5, 0]  # single notes: the finger of each choice
     lines = [r for r in lines if len(r) >= 3]
     if not lines:
         return trellis
@@ -210,7 +212,7 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
     pcs = np.bitwise_or.reduceat(1 << (pitches % OCTAVE), begin)
     far = travel > OCTAVE
     weak = (far & stepwise)[run]
-    node[at[weak], :5] += WEAK_FINGER * (fingers[at[weak]] == 4)
+    node[at[weak], :5] += WEAK_FINGER * (_SINGLE_FINGERS == 4)
     written = trellis.written[at, 0]
     anchors = np.full(len(lines), -1)
     for r in np.flatnonzero(far).tolist():
@@ -220,7 +222,7 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
             i, j = begin[r], begin[r] + count[r]
             want = _scale_fingers(groups, pitches[i:j], outer[i:j], trellis.hand)
             if not ((written[i:j] > 0) & (want > 0) & (written[i:j] != want)).any():
-                node[lines[r], :5] += SCALE_GROUP * ((want[:, None] > 0) & (fingers[lines[r]] != want[:, None]))
+                node[lines[r], :5] += SCALE_GROUP * ((want[:, None] > 0) & (_SINGLE_FINGERS != want[:, None]))
             continue
         start = int(pitches[begin[r]] % OCTAVE) if key is None else key
         anchor = _anchor(start, int(pcs[r]), trellis.hand)
@@ -229,8 +231,8 @@ def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
     # In the other runs, the thumb on the anchor key (or the little finger at a turn or
     # an end), unless a written finger there says otherwise.
     same = pitches % OCTAVE == anchors[run]
-    f = fingers[at[same]]
-    off = (f != 1) & ~(outer[same][:, None] & (f == 5))
+    f = _SINGLE_FINGERS
+    off = (f != 1) & ~(outer[same][:, None] & (f == 5))  # (notes, 5)
     w = written[same]
     against = off[np.arange(len(w)), np.maximum(w - 1, 0)] & (w > 0)
     kept = ~np.bincount(run[same][against], minlength=len(lines)).astype(bool)[run[same]]
@@ -334,11 +336,11 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     # top: ... A-sharp 3 C-sharp 2 A-sharp 3, not the thumb on C-sharp).
     units = hand_units(pitches, trellis.hand)
     turn = _far_corners(run, pitches, outer, units, back, on) & _BLACK[pitches]
-    turn &= counts[run, pcs].sum(axis=1) >= len(at)  # the inner notes have the key
+    turn &= counts.sum(axis=2)[run, pcs] >= len(at)  # the inner notes have the key
     inside = np.append(False, run[1:] == run[:-1]) & np.append(run[:-1] == run[1:], False)
     thumb_turn = _far_corners(run, pitches, outer, -units, back, on) & _BLACK[pitches] & inside & (lead == 0)
     usual = np.where(thumb_turn, 2, usual)
-    off = (trellis.fingers[at, :5, 0] != usual[:, None]) & (lead >= 0)[:, None]
+    off = (_SINGLE_FINGERS != usual[:, None]) & (lead >= 0)[:, None]
     weight = np.where(turn | thumb_turn | (lead > 0), BLACK_KEY_CORNER, SAME_KEY_OTHER_FINGER)
     node[at, :5] += weight[:, None] * off
     return replace(trellis, node=node)
