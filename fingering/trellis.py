@@ -111,6 +111,7 @@ MOVE_THUMB_UNDER, MOVE_FINGER_OVER, MOVE_JUMP, MOVE_SUBSTITUTION, MOVE_UNPLAYABL
 _UNITS = keyboard.key_centre_x(np.arange(128)) / keyboard.WHITE_KEY_WIDTH
 _BLACK = keyboard.is_black(np.arange(128))
 _PITCH, _FINGER, _START, _END = attrgetter("pitch"), attrgetter("finger"), attrgetter("start"), attrgetter("end")
+_NOTES, _HELD = attrgetter("notes"), attrgetter("held")
 
 
 def hand_units(pitches, hand) -> np.ndarray:
@@ -183,9 +184,12 @@ def chord_times(chords) -> tuple[np.ndarray, np.ndarray]:
     per chord is a Python frame per note)."""
     if not chords:
         return np.zeros(0), np.zeros(0)
-    notes = list(chain.from_iterable(c.notes for c in chords))
-    first = np.cumsum([0] + [len(c.notes) for c in chords[:-1]])
-    return np.minimum.reduceat(list(map(_START, notes)), first), np.maximum.reduceat(list(map(_END, notes)), first)
+    by_chord = list(map(_NOTES, chords))
+    sizes = np.fromiter(map(len, by_chord), int, len(chords))
+    notes = list(chain.from_iterable(by_chord))
+    first = np.cumsum(sizes) - sizes
+    starts, ends = np.fromiter(map(_START, notes), float, len(notes)), np.fromiter(map(_END, notes), float, len(notes))
+    return np.minimum.reduceat(starts, first), np.maximum.reduceat(ends, first)
 
 
 def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tuple[Layer, ...]:
@@ -283,18 +287,19 @@ def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray
     """Per layer: its number of notes (L,), their pitches (L, 5), held flags (L, 5),
     written fingers (L, 5) and ends (L, 5), in the layer's note order, padded with -1,
     False, 0 and -inf."""
-    by_layer = [layer.notes for layer in layers]
+    by_layer = list(map(_NOTES, layers))
     sizes = np.fromiter(map(len, by_layer), int, len(layers))
     filled = np.arange(5) < sizes[:, None]
     notes = list(chain.from_iterable(by_layer))  # (map and attrgetter: no Python frame a note)
+    n = len(notes)
     pitch = np.full((len(layers), 5), -1)
-    pitch[filled] = list(map(_PITCH, notes))
+    pitch[filled] = np.fromiter(map(_PITCH, notes), int, n)
     held = np.zeros((len(layers), 5), bool)
-    held[filled] = list(chain.from_iterable(layer.held for layer in layers))
+    held[filled] = np.fromiter(chain.from_iterable(map(_HELD, layers)), bool, n)
     written = np.zeros((len(layers), 5), int)
-    written[filled] = list(map(_FINGER, notes))
+    written[filled] = np.fromiter(map(_FINGER, notes), int, n)
     ends = np.full((len(layers), 5), -np.inf)
-    ends[filled] = list(map(_END, notes))
+    ends[filled] = np.fromiter(map(_END, notes), float, n)
     return sizes, pitch, held, written, ends
 
 
