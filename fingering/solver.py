@@ -53,6 +53,7 @@ class _Steps(NamedTuple):
     by_origin: np.ndarray  # the steps in the order (layer j, node c, node d): rows of Dijkstra's graph
     targets: np.ndarray  # ``into`` in that order
     outflow: np.ndarray  # L * M: how many steps leave each node
+    group: np.ndarray  # where the steps into each node begin (c = 0)
 
 
 @lru_cache(maxsize=2)  # one a hand
@@ -70,7 +71,8 @@ def _layout(width: bytes, M: int) -> _Steps:
     by_origin = np.argsort(origin, kind="stable")
     # int32: scipy's graphs index with it (int64 would be copied)
     targets = into[by_origin].astype(np.int32)
-    return _Steps(origin.astype(np.int32), into, c, origin * M + d, inflow, by_origin, targets, outflow)
+    group = np.flatnonzero(c == 0)
+    return _Steps(origin.astype(np.int32), into, c, origin * M + d, inflow, by_origin, targets, outflow, group)
 
 
 def _steps(trellis: Trellis) -> tuple[_Steps, np.ndarray]:
@@ -134,7 +136,7 @@ def _back_pointers(best: np.ndarray, steps: _Steps, cost: np.ndarray) -> np.ndar
     M = best.shape[1]
     flat = best.ravel()
     key = np.where(flat[steps.origin] + cost == flat[steps.into], steps.c, M)
-    group = np.flatnonzero(steps.c == 0)  # the steps into each node, from c = 0 on
+    group = steps.group  # the steps into each node, from c = 0 on
     back = np.zeros((len(best) - 1) * M, int)
     if len(group):
         back[steps.into[group] - M] = np.minimum.reduceat(key, group)
