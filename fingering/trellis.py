@@ -563,10 +563,6 @@ def _playing_slots(playing: np.ndarray, offset: np.ndarray) -> tuple[np.ndarray,
     return _count(playing), np.take_along_axis(padded, _SLOT_FINGERS[code], axis=2)
 
 
-def _rows(rows: np.ndarray | None, n: int) -> np.ndarray:
-    return np.ones(n, bool) if rows is None else rows
-
-
 def _moves_added(p_pitch, n_pitch, tables: _MoveTables, bits_only: np.ndarray, none: np.ndarray):
     """The looked-up moves of every finger that plays in the previous node (``p_pitch``,
     (T, m, 5)) to every one that plays in the next (``n_pitch``, (T, k, 5)), added per
@@ -711,7 +707,8 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str, rolls: np.
     travel = np.where(shift, travel / 5, travel)  # a hand shift moves the five as one: their mean
 
     shifts = shift.all(axis=(1, 2))
-    both, passage, bits = _moves_added(prev["pitch"], nxt["pitch"], tables, shifts, shifts & ~_rows(rolls, len(shifts)))
+    unread = np.zeros_like(shifts) if rolls is None else shifts & ~rolls  # hand shifts into no roll
+    both, passage, bits = _moves_added(prev["pitch"], nxt["pitch"], tables, shifts, unread)
     stretch, cross = both.real, both.imag
     # _thumb_black_by_white_step: any finger's key against the thumb's, either way
     thumb_black = THUMB_ON_BLACK_BESIDE_WHITE * (
