@@ -93,11 +93,13 @@ def place_free_fingers(pos: np.ndarray, spans: FingerSpans) -> np.ndarray:
     lo = np.where(has_upper, np.maximum(lo, at_upper - max_upper), lo)
     hi = np.where(has_upper, np.minimum(hi, at_upper - min_upper), hi)
     with np.errstate(invalid="ignore"):  # lo + hi is -inf + inf only where unused
-        x = np.where(lo <= hi, np.clip(target, lo, hi), (lo + hi) / 2)
-        for j in range(5):
-            # The nudge of Figure 4, the other way if that spot is taken.
-            nudged = x[:, j] + NUDGE[j]
-            near = np.abs(nudged[:, None] - tips) < OCCUPIED
-            taken = near[:, 0] | near[:, 1] | near[:, 2] | near[:, 3] | near[:, 4]  # .any(axis=1), faster
-            tips[:, j] = np.where(playing[:, j], tips[:, j], np.where(taken, x[:, j] - NUDGE[j], nudged))
-    return in_finger_order(tips, ~playing, OCCUPIED)
+        x = np.where(lo <= hi, np.clip(target, lo, hi), (lo + hi) / 2).T.copy()
+    # The nudge of Figure 4, the other way if that spot is taken (finger by finger, as
+    # rows: whole arrays).
+    tips, playing = tips.T.copy(), playing.T.copy()
+    for j in range(5):
+        nudged = x[j] + NUDGE[j]
+        near = np.abs(nudged - tips) < OCCUPIED
+        taken = near[0] | near[1] | near[2] | near[3] | near[4]  # .any(axis=0), faster
+        tips[j] = np.where(playing[j], tips[j], np.where(taken, x[j] - NUDGE[j], nudged))
+    return in_finger_order(tips.T, ~playing.T, OCCUPIED)
