@@ -3,6 +3,7 @@ path, and the idle fingers' positions."""
 
 import bisect
 from dataclasses import replace
+from operator import attrgetter
 
 import numpy as np
 
@@ -137,13 +138,14 @@ _FLAG_BITS = (
     (model.SUBSTITUTION, MOVE_SUBSTITUTION),
 )
 _RELEASED_BIT, _UNPLAYABLE_BIT = 32, 64  # beside the MOVE_* bits but MOVE_UNPLAYABLE
+_RELEASED, _CHORD = attrgetter("released"), attrgetter("chord")
 
 
 def _flags(trellis: Trellis, path) -> list[frozenset]:
     """Per layer of ``path``, its flags: of the move into it (Trellis.moves), held keys
     let go, a span beyond reach."""
     L = len(path)
-    released = np.array([layer.released for layer in trellis.layers], bool)
+    released = np.fromiter(map(_RELEASED, trellis.layers), bool, L)
     unplayable = trellis.node[np.arange(L), path] >= UNPLAYABLE
     into = np.zeros(L, np.uint8)
     into[1:] = trellis.moves[trellis.move_of, path[:-1], path[1:]]
@@ -211,7 +213,7 @@ def _hand_plan(trellis: Trellis, path: np.ndarray, spans: FingerSpans) -> HandPl
         played[i] = tuple(finger[id(n)] for n in layer.chord.notes)
         held[i] = tuple((n, finger[id(n)]) for n, h in zip(layer.notes, layer.held) if h)
     chords = fingered_chords(
-        [layer.chord for layer in trellis.layers],
+        list(map(_CHORD, trellis.layers)),
         played,
         list(zip(*tips_x.T.tolist())),  # five floats a chord (zip makes the tuples faster than map(tuple))
         cost.tolist(),
