@@ -72,7 +72,7 @@ def _layout(width: bytes, M: int) -> _Steps:
     # int32: scipy's graphs index with it (int64 would be copied)
     targets = into[by_origin].astype(np.int32)
     group = np.flatnonzero(c == 0)
-    return _Steps(origin.astype(np.int32), into, c, origin * M + d, inflow, by_origin, targets, outflow, group)
+    return _Steps(origin, into, c, origin * M + d, inflow, by_origin, targets, outflow, group)
 
 
 def _steps(trellis: Trellis) -> tuple[_Steps, np.ndarray]:
