@@ -236,6 +236,28 @@ def test_finger_moves_looked_up_are_the_moves_arithmetic():
             assert parts["cross"].any() and parts["stretch"].any()  # the piece has passages and stretches
 
 
+def test_hand_shifts_into_no_roll_leave_only_their_inversions_out():
+    """shape_costs(..., rolls) skips the finger moves of hand shifts (both chords of two
+    keys or more) that go into no roll's upper part: every component the edges take is as
+    without it; only ``inverted`` (read for rolls alone) is left False there."""
+    rng = np.random.default_rng(4)
+    spans = finger_spans()
+    state = build_trellis(tuple(_random_piece(rng, 120)), "R", spans).state
+    prev, nxt = {k: v[:-1] for k, v in state.items()}, {k: v[1:] for k, v in state.items()}
+    rolls = rng.random(len(prev["pitch"])) < 0.5
+    full = trellis_module.shape_costs(prev, nxt, spans, "R")
+    part = trellis_module.shape_costs(prev, nxt, spans, "R", rolls)
+    struck = lambda s: ((s["pitch"] >= 0) & ~s["held"]).sum(axis=2)  # noqa: E731
+    shifts = ((struck(nxt)[:, None, :] > 1) & (struck(prev)[:, :, None] > 1)).all(axis=(1, 2))
+    for name in full:
+        if name != "inverted":
+            assert np.array_equal(full[name], part[name], equal_nan=True), name  # (NaN: padding nodes)
+    kept = rolls | ~shifts
+    assert np.array_equal(full["inverted"][kept], part["inverted"][kept])
+    assert not part["inverted"][~kept].any()
+    assert full["inverted"][~kept].any()  # the piece has inverted hand shifts into no roll
+
+
 # --- piano rules ----------------------------------------------------------------
 
 
