@@ -3,6 +3,7 @@ path, and the idle fingers' positions."""
 
 import bisect
 from dataclasses import replace
+from operator import attrgetter
 
 import numpy as np
 
@@ -27,6 +28,7 @@ from .trellis import (
     MOVE_UNPLAYABLE,
     Trellis,
     build_trellis,
+    chord_times,
     one_hand_shape,
     playable,
     playable_each,
@@ -83,7 +85,7 @@ def resolve_overflow(chords: dict, spans: FingerSpans, chord_tolerance: float):
         starts: list[float] = []  # of the other hand's chords, once needed, kept as they change
         for idx in np.flatnonzero(~fits):
             chord = hands[hand][idx]
-            starts = starts or [c.start for c in hands[other]]
+            starts = starts or chord_times(hands[other])[0].tolist()
             notes = chord.notes if hand == "R" else chord.notes[::-1]  # nearest the other first
             reason = f"{len(notes)} notes" if len(notes) > 5 else "span beyond the hand's reach"
             slot = _take_over_slot(hands[other], starts, chord, chord_tolerance)
@@ -136,13 +138,14 @@ _FLAG_BITS = (
     (model.SUBSTITUTION, MOVE_SUBSTITUTION),
 )
 _RELEASED_BIT, _UNPLAYABLE_BIT = 32, 64  # beside the MOVE_* bits but MOVE_UNPLAYABLE
+_RELEASED, _CHORD = attrgetter("released"), attrgetter("chord")
 
 
 def _flags(trellis: Trellis, path) -> list[frozenset]:
     """Per layer of ``path``, its flags: of the move into it (Trellis.moves), held keys
     let go, a span beyond reach."""
     L = len(path)
-    released = np.array([layer.released for layer in trellis.layers], bool)
+    released = np.fromiter(map(_RELEASED, trellis.layers), bool, L)
     unplayable = trellis.node[np.arange(L), path] >= UNPLAYABLE
     into = np.zeros(L, np.uint8)
     into[1:] = trellis.moves[trellis.move_of, path[:-1], path[1:]]
@@ -195,7 +198,7 @@ def _hand_plan(trellis: Trellis, path: np.ndarray, spans: FingerSpans) -> HandPl
     """The fingered chords of ``path``, with the idle fingers placed."""
     hand = trellis.hand
     layers = np.arange(len(path))
-    pos = trellis.state["pos"][layers, path]
+    pos = trellis.layer_state["pos"][trellis.kind, path]
     sign = 1.0 if hand == "R" else -1.0
     tips_x = sign * place_free_fingers(pos, spans) * keyboard.WHITE_KEY_WIDTH
     incoming = np.concatenate([[0.0], trellis.edge[layers[:-1], path[:-1], path[1:]]])
@@ -204,13 +207,13 @@ def _hand_plan(trellis: Trellis, path: np.ndarray, spans: FingerSpans) -> HandPl
     by_node = _PLAYED[hand]
     played = [by_node[key] for key in (trellis.sizes * MAX_CHOICES + path).tolist()]
     held: list[tuple] = [()] * len(path)
-    for i in np.flatnonzero(trellis.state["held"][:, 0].any(axis=1)).tolist():  # node 0 holds what a layer holds
+    for i in np.flatnonzero(trellis.held.any(axis=1)).tolist():
         layer = trellis.layers[i]
         finger = {id(n): f for n, f in zip(layer.notes, trellis.fingers[i, path[i]].tolist())}
         played[i] = tuple(finger[id(n)] for n in layer.chord.notes)
         held[i] = tuple((n, finger[id(n)]) for n, h in zip(layer.notes, layer.held) if h)
     chords = fingered_chords(
-        [layer.chord for layer in trellis.layers],
+        list(map(_CHORD, trellis.layers)),
         played,
         list(zip(*tips_x.T.tolist())),  # five floats a chord (zip makes the tuples faster than map(tuple))
         cost.tolist(),

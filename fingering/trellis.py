@@ -89,12 +89,20 @@ class Trellis:
     valid: np.ndarray  # (L, M) a real finger choice
     node: np.ndarray  # (L, M) eq. 1 plus key-colour costs, inf where not valid
     edge: np.ndarray  # (L-1, M, M) eq. 2, inf where either end is not valid
-    state: dict  # per-finger arrays of the nodes, see _finger_state
+    layer_state: dict  # per-finger arrays of the nodes of each distinct layer, see _finger_state
+    kind: np.ndarray  # (L,) each layer's distinct layer in layer_state
     onsets: np.ndarray  # (L,) the layers' onsets
     sizes: np.ndarray  # (L,) notes per layer
     written: np.ndarray  # (L, 5) written finger of each note slot (Note.finger), 0 = none
     moves: np.ndarray  # (T, M, M) MOVE_* bits of each distinct transition
     move_of: np.ndarray  # (L-1,) the distinct transition of each
+    pitches: np.ndarray  # (L, 5) the layers' notes' pitches in layer order, -1 past them
+    held: np.ndarray  # (L, 5) and whether each is held from an earlier chord
+
+    @property
+    def state(self) -> dict:
+        """The per-finger arrays (L, M, 5) of every layer's nodes (_finger_state)."""
+        return {key: np.take(v, self.kind, axis=0) for key, v in self.layer_state.items()}
 
 
 # Bits of Trellis.moves, of transition_costs' components.
@@ -102,6 +110,8 @@ MOVE_THUMB_UNDER, MOVE_FINGER_OVER, MOVE_JUMP, MOVE_SUBSTITUTION, MOVE_UNPLAYABL
 
 _UNITS = keyboard.key_centre_x(np.arange(128)) / keyboard.WHITE_KEY_WIDTH
 _BLACK = keyboard.is_black(np.arange(128))
+_PITCH, _FINGER, _START, _END = attrgetter("pitch"), attrgetter("finger"), attrgetter("start"), attrgetter("end")
+_NOTES, _HELD = attrgetter("notes"), attrgetter("held")
 
 
 def hand_units(pitches, hand) -> np.ndarray:
@@ -153,9 +163,11 @@ def playable_each(note_sets, hand, spans: FingerSpans) -> np.ndarray:
     for i, n in enumerate(sizes):
         if 1 < n < 6:
             by_size.setdefault(n, []).append(i)
-    for idx in by_size.values():
+    for n, idx in by_size.items():
         # in_hand_order's pitches: sorted, from the thumb's side
-        pitches = np.array([sorted([x.pitch for x in note_sets[i]], reverse=hand == "L") for i in idx])
+        pitches = np.sort(np.reshape(list(map(_PITCH, chain.from_iterable(note_sets[i] for i in idx))), (-1, n)))
+        if hand == "L":
+            pitches = pitches[:, ::-1]
         one, kind = _first_of_each(pitches)  # each distinct chord once
         pitches = pitches[one]
         costs = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans, pitches)
@@ -167,12 +179,21 @@ def playable(notes, hand, spans: FingerSpans) -> bool:
     return bool(playable_each([tuple(notes)], hand, spans)[0])
 
 
+def chord_times(chords) -> tuple[np.ndarray, np.ndarray]:
+    """Chord.start and the last of its notes' ends, of all ``chords`` at once (a min()
+    per chord is a Python frame per note)."""
+    if not chords:
+        return np.zeros(0), np.zeros(0)
+    by_chord = list(map(_NOTES, chords))
+    sizes = np.fromiter(map(len, by_chord), int, len(chords))
+    notes = list(chain.from_iterable(by_chord))
+    first = np.cumsum(sizes) - sizes
+    starts, ends = np.fromiter(map(_START, notes), float, len(notes)), np.fromiter(map(_END, notes), float, len(notes))
+    return np.minimum.reduceat(starts, first), np.maximum.reduceat(ends, first)
+
+
 def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tuple[Layer, ...]:
-    starts = [n.start for c in chords for n in c.notes]
-    ends = [n.end for c in chords for n in c.notes]
-    first = np.cumsum([0] + [len(c.notes) for c in chords[:-1]])
-    onsets = np.minimum.reduceat(starts, first) if chords else np.zeros(0)  # Chord.start, all at once
-    last = np.maximum.reduceat(ends, first) if chords else np.zeros(0)
+    onsets, last = chord_times(chords)
     # A layer is its chord (in hand order, nothing held) unless a note of the last layer
     # sounds on into it (or the last one holds notes of earlier ones): made all at once,
     # then the others one by one, from the first on.
@@ -262,23 +283,24 @@ def _still_held(sounding, notes, hand, spans: FingerSpans) -> list[Note]:
     return held
 
 
-def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Per layer: its number of notes (L,), their pitches (L, 5), held flags (L, 5) and
-    written fingers (L, 5), in the layer's note order, padded with -1, False and 0."""
-    by_layer = [layer.notes for layer in layers]
+def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per layer: its number of notes (L,), their pitches (L, 5), held flags (L, 5),
+    written fingers (L, 5) and ends (L, 5), in the layer's note order, padded with -1,
+    False, 0 and -inf."""
+    by_layer = list(map(_NOTES, layers))
     sizes = np.fromiter(map(len, by_layer), int, len(layers))
     filled = np.arange(5) < sizes[:, None]
     notes = list(chain.from_iterable(by_layer))  # (map and attrgetter: no Python frame a note)
+    n = len(notes)
     pitch = np.full((len(layers), 5), -1)
-    pitch[filled] = list(map(_PITCH, notes))
+    pitch[filled] = np.fromiter(map(_PITCH, notes), int, n)
     held = np.zeros((len(layers), 5), bool)
-    held[filled] = list(chain.from_iterable(layer.held for layer in layers))
+    held[filled] = np.fromiter(chain.from_iterable(map(_HELD, layers)), bool, n)
     written = np.zeros((len(layers), 5), int)
-    written[filled] = list(map(_FINGER, notes))
-    return sizes, pitch, held, written
-
-
-_PITCH, _FINGER, _END = attrgetter("pitch"), attrgetter("finger"), attrgetter("end")
+    written[filled] = np.fromiter(map(_FINGER, notes), int, n)
+    ends = np.full((len(layers), 5), -np.inf)
+    ends[filled] = np.fromiter(map(_END, notes), float, n)
+    return sizes, pitch, held, written, ends
 
 
 def _finger_state(sizes, pitches, held_notes, shape, hand):
@@ -450,27 +472,43 @@ def _finger_moves(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans: Finge
 
 
 class _MoveTables(NamedTuple):
-    # per move of _finger_moves (and the thumb's to the thumb): (a, b, its terms (the
-    # stretch's real, the first's imaginary part its crossing cost), its MOVE_* and
-    # _THUMB_* bits, its _passage_terms cost or None)
-    moves: list
-    hurry_exempt: np.ndarray  # _hurry_exempt of one finger
+    # Flat, indexed by _move_index: per move of finger a (that played the first key) to
+    # finger b (that plays the second) of _finger_moves, its terms: the stretch's first
+    # (real part) with its crossing cost (imaginary part), the stretch's second
+    # (RING_BY_LITTLE, 0 but for the ring and little fingers), the thumb passage's shape
+    # (_passage_terms, 0 but for the ring finger and the thumb), its MOVE_* and _THUMB_*
+    # bits; 0 where a == b (but the thumb's bits on both) or a finger plays nothing.
+    terms: np.ndarray
+    ring: np.ndarray
+    passage: np.ndarray
+    bits: np.ndarray
+    hurry_exempt: np.ndarray  # _hurry_exempt of one finger, indexed by the two keys alone
 
 
 # The keys a table covers: pitch -1 (a finger that does not play), then MIDI's 0..127.
 _GRID = np.arange(-1, 128)
-# Bits of _MoveTables.moves beside the MOVE_* ones: _thumb_black_by_white_step with the
+_KEY_PAIRS = len(_GRID) ** 2
+# Bits of _MoveTables.bits beside the MOVE_* ones: _thumb_black_by_white_step with the
 # next chord's thumb, and with the previous chord's
 _THUMB_NEXT, _THUMB_BEFORE = 32, 64
 _TABLES: dict[tuple, _MoveTables] = {}
-_KEPT_TABLES = 6  # both hands of three hand sizes (some 7 MB each): the oldest go first
+_KEPT_TABLES = 6  # both hands of three hand sizes (some 14 MB each): the oldest go first
+# The moves with a second stretch term (ring and little fingers) and a passage's shape
+_RING_MOVES = {(2, 4), (4, 2), (3, 4), (4, 3)}
+_PASSAGE_MOVES = {(0, 3), (3, 0)}
+
+
+def _move_index(a, b, first, second):
+    """Place in _MoveTables' arrays of finger a's move from key ``first`` to finger b's
+    on ``second`` (0-based fingers, pitches -1..127): the move's block of _KEY_PAIRS,
+    then the first key's place in _GRID times len(_GRID) plus the second's."""
+    return (5 * np.asarray(a) + b) * _KEY_PAIRS + (np.asarray(first) + 1) * len(_GRID) + np.asarray(second) + 1
 
 
 def _move_tables(hand: str, spans: FingerSpans) -> _MoveTables:
-    """_finger_moves and _passage_terms of every two keys (flat, indexed by the first
-    key's place in _GRID times len(_GRID) plus the second's), computed by the same
-    arithmetic as on the trellis's arrays, so the same floats; made once a hand and
-    hand size."""
+    """_finger_moves and _passage_terms of every two fingers and every two keys (see
+    _MoveTables), computed by the same arithmetic as on the trellis's arrays, so the
+    same floats; made once a hand and hand size."""
     key = (hand, *(np.asarray(v).tobytes() for v in vars(spans).values()))
     if key not in _TABLES:
         n = len(_GRID)
@@ -485,7 +523,10 @@ def _move_tables(hand: str, spans: FingerSpans) -> _MoveTables:
             np.broadcast_to(pos[i], (n, n, 5)) for i in ((slice(None), None, None), (None, slice(None), None))
         )
         args = (p_pitch, n_pitch, p_black, n_black, p_pos, n_pos)
-        passage = {(a, b): np.ravel(t).astype(float) for a, b, t in _passage_terms(*args)}
+        terms, ring = np.zeros((25, n * n), complex), np.zeros((25, n * n))
+        passage, bits = np.zeros((25, n * n)), np.zeros((25, n * n), np.uint8)
+        for a, b, t in _passage_terms(*args):
+            passage[5 * a + b] = np.ravel(t)
         p_pitch, n_pitch, p_black, n_black, p_pos, n_pos = (x[..., 0] for x in args)  # one finger
         # the thumb's test of each finger's key (the same for all five columns of args)
         thumb_next = _thumb_black_by_white_step(n_black, n_pitch, args[0], args[2]).ravel() > 0
@@ -494,18 +535,87 @@ def _move_tables(hand: str, spans: FingerSpans) -> _MoveTables:
         def thumb_bits(a, b):
             return _THUMB_NEXT * (thumb_next & (b == 0)) | _THUMB_BEFORE * (thumb_before & (a == 0))
 
-        moves: list = [(0, 0, [], thumb_bits(0, 0).astype(np.uint8), None)]  # the thumb on both
+        bits[0] = thumb_bits(0, 0)  # the thumb on both
         for a, b, stretch, cross, bit in _finger_moves(*args, spans):
-            terms = [np.zeros(n * n, complex) for _ in stretch]
-            for t, s in zip(terms, stretch):
-                t.real = np.ravel(s)
-            terms[0].imag = np.ravel(cross)
-            moves.append((a, b, terms, (np.ravel(bit) | thumb_bits(a, b)).astype(np.uint8), passage.get((a, b))))
+            terms[5 * a + b].real = np.ravel(stretch[0])
+            terms[5 * a + b].imag = np.ravel(cross)
+            if len(stretch) > 1:
+                ring[5 * a + b] = np.ravel(stretch[1])
+            bits[5 * a + b] = np.ravel(bit) | thumb_bits(a, b)
         exempt = _hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans).ravel()
         if len(_TABLES) >= _KEPT_TABLES:
             del _TABLES[next(iter(_TABLES))]
-        _TABLES[key] = _MoveTables(moves, exempt)
+        _TABLES[key] = _MoveTables(terms.ravel(), ring.ravel(), passage.ravel(), bits.ravel(), exempt)
     return _TABLES[key]
+
+
+# Per set of fingers that play (bit f for finger f, 0-based), those fingers in order,
+# then 5 (no finger) up to five slots
+_SLOT_FINGERS = np.array([[f for f in range(5) if code >> f & 1] + [5] * (5 - code.bit_count()) for code in range(32)])
+
+
+def _playing_slots(playing: np.ndarray, offset: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per node (T, m) of ``playing`` fingers (T, m, 5): how many play, and ``offset``
+    (T, m, 5) of the fingers that play, in finger order, then 0 (a key -1's, see
+    _moves_added) up to five slots."""
+    code = playing[..., 0] + 2 * playing[..., 1] + 4 * playing[..., 2] + 8 * playing[..., 3] + 16 * playing[..., 4]
+    padded = np.concatenate([offset, np.zeros(offset.shape[:2] + (1,), offset.dtype)], axis=2)
+    return _count(playing), np.take_along_axis(padded, _SLOT_FINGERS[code], axis=2)
+
+
+def _moves_added(p_pitch, n_pitch, tables: _MoveTables, bits_only: np.ndarray, none: np.ndarray):
+    """The looked-up moves of every finger that plays in the previous node (``p_pitch``,
+    (T, m, 5)) to every one that plays in the next (``n_pitch``, (T, k, 5)), added per
+    node pair in the order of _finger_moves (the finger before, then the finger after,
+    both from the thumb on; a float sum is only exact in its order): (the stretch plus
+    the crossing cost times 1j, the passages' shapes, the bits or-ed), each (T, m, k).
+    A move from or to a finger that plays nothing adds 0 (its keys' entries are 0), so
+    only the fingers that play are looked up: the rows are taken by how many play. Rows
+    in ``bits_only`` (T,) get only their bits (the sums 0): every node pair of them is a
+    hand shift, which takes no stretch nor crossing cost (shape_costs); rows in ``none``
+    nothing (all 0)."""
+    T, m, k = p_pitch.shape[0], p_pitch.shape[1], n_pitch.shape[1]
+    both, passage, bits = np.zeros((T, m, k), complex), np.zeros((T, m, k)), np.zeros((T, m, k), np.uint8)
+    p_at = _move_index(np.arange(5), 0, p_pitch, -1)  # the first finger's and key's part of the index
+    n_at = _move_index(0, np.arange(5), -1, n_pitch)  # ... the second's (in the same block)
+    (p_count, p_slots), (n_count, n_slots) = _playing_slots(p_pitch >= 0, p_at), _playing_slots(n_pitch >= 0, n_at)
+    # (the fewest fingers a node plays, if it plays any: where the s-th can be)
+    p_least, n_least = np.where(p_count > 0, p_count, 5).min(axis=1), np.where(n_count > 0, n_count, 5).min(axis=1)
+    p_count, n_count = p_count.max(axis=1), n_count.max(axis=1)
+    # Rows grouped by how many fingers play on each side and whether the sums are needed:
+    # a node pair adds the moves of the fingers that play, single notes one.
+    kind = np.where(none, -1, 72 * (p_count == 1) * (n_count == 1) + 36 * bits_only + 6 * p_count + n_count)
+    kinds = np.unique(kind).tolist()
+    if kinds == [-1]:
+        return both, passage, bits
+    for code in kinds:
+        if code < 0:
+            continue
+        rows = slice(None) if len(kinds) == 1 else np.flatnonzero(kind == code)
+        sums, f, g = code % 72 < 36, code % 36 // 6, code % 6
+        f_least, g_least = int(p_least[rows].min()), int(n_least[rows].min())
+        a, b = p_slots[rows], n_slots[rows]  # (t, m, 5), (t, k, 5)
+        t = a.shape[0]
+        acc, cost, bit = np.zeros((t, m, k), complex), np.zeros((t, m, k)), np.zeros((t, m, k), np.uint8)
+        term, value, flag = np.empty((t, m, k), complex), np.empty((t, m, k)), np.empty((t, m, k), np.uint8)
+        real = acc.real
+        for s in range(f):
+            fingers_a = range(s, 5 - f_least + s + 1)  # the fingers the s-th playing finger can be
+            for u in range(g):
+                fingers_b = range(u, 5 - g_least + u + 1)
+                at = a[:, :, None, s] + b[:, None, :, u]
+                bit |= np.take(tables.bits, at, out=flag, mode="clip")
+                if not sums:
+                    continue
+                acc += np.take(tables.terms, at, out=term, mode="clip")
+                if any((x, y) in _RING_MOVES for x in fingers_a for y in fingers_b):
+                    real += np.take(tables.ring, at, out=value, mode="clip")
+                if any((x, y) in _PASSAGE_MOVES for x in fingers_a for y in fingers_b):
+                    cost += np.take(tables.passage, at, out=value, mode="clip")
+        if isinstance(rows, slice):
+            return acc, cost, bit
+        both[rows], passage[rows], bits[rows] = acc, cost, bit
+    return both, passage, bits
 
 
 def _again(p_pitch, n_pitch, shape) -> np.ndarray:
@@ -546,10 +656,13 @@ def timed_costs(shape: dict, gap: np.ndarray) -> dict:
     return {"reuse": reuse, "hurry": hurry, **{k: v for k, v in shape.items() if k not in ("lifts", "hurried")}}
 
 
-def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str) -> dict:
+def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str, rolls: np.ndarray | None = None) -> dict:
     """The components of transition_costs that the keys alone decide (all but the time
     between the onsets), and the fingers lifted (``lifts``) and hurried (``hurried``)
-    that timed_costs weighs by it: the same two chords cost the same at any tempo."""
+    that timed_costs weighs by it: the same two chords cost the same at any tempo.
+    ``rolls`` (T,): the rows that may go into a roll's upper part, where _breaks_roll
+    reads ``inverted``; in the others' hand shifts, which take no move of a finger to
+    another, ``inverted`` is left False (None: all rows)."""
     # (T, m, k, 5): per (prev, next) node pair and finger. numpy broadcasts over so short
     # a last axis (5 fingers) many times slower than it works on whole arrays: arrays
     # used more than once are made whole.
@@ -577,8 +690,7 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str) -> dict:
     # A chord struck again with another hand shape costs C_keep for each of its keys.
     keep = np.where(shift & same_chord & (keep > 0), KEEP_FINGER_COST * n_struck, keep)
     lifts = np.where(shift, ~same_chord, reused)
-    # Each move of a finger depends on the two keys alone: looked up (_move_tables), by
-    # the first key's place in _GRID times len(_GRID) plus the second's.
+    # Each move of a finger depends on the two keys alone: looked up (_move_tables).
     tables = _move_tables(hand, spans)
     row, col = (prev["pitch"] + 1) * len(_GRID), nxt["pitch"] + 1
     hurried = _count(moved & ~np.take(tables.hurry_exempt, row[:, :, None, :] + col[:, None, :, :], mode="clip"))
@@ -586,22 +698,17 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str) -> dict:
 
     substitution = SUBSTITUTION_COST * _any(n_held & other_key)
 
-    travel = TRAVEL_PER_KEY * _total(np.abs(prev["tips"][:, :, None, :] - nxt["tips"][:, None, :, :]))
+    # (finger by finger, added in _total's order: whole (T, m, k) arrays)
+    p_tips, n_tips = prev["tips"][:, :, None, :], nxt["tips"][:, None, :, :]
+    travel = np.abs(p_tips[..., 0] - n_tips[..., 0])
+    for f in range(1, 5):
+        travel += np.abs(p_tips[..., f] - n_tips[..., f])
+    travel = TRAVEL_PER_KEY * travel
     travel = np.where(shift, travel / 5, travel)  # a hand shift moves the five as one: their mean
 
-    # The stretch and the crossing costs added up at once: as the real and imaginary
-    # parts of complex numbers, added part by part (so each part's floats as alone).
-    both = np.zeros(shape[:3], complex)
-    passage = np.zeros(shape[:3])
-    bits = np.zeros(shape[:3], np.uint8)
-    term, cost, bit = np.empty(shape[:3], complex), np.empty(shape[:3]), np.empty(shape[:3], np.uint8)
-    for a, b, terms, move_bit, passage_cost in tables.moves:
-        at = row[:, :, None, a] + col[:, None, :, b]
-        for t in terms:
-            both += np.take(t, at, out=term, mode="clip")
-        bits |= np.take(move_bit, at, out=bit, mode="clip")
-        if passage_cost is not None:
-            passage += np.take(passage_cost, at, out=cost, mode="clip")
+    shifts = shift.all(axis=(1, 2))
+    unread = np.zeros_like(shifts) if rolls is None else shifts & ~rolls  # hand shifts into no roll
+    both, passage, bits = _moves_added(prev["pitch"], nxt["pitch"], tables, shifts, unread)
     stretch, cross = both.real, both.imag
     # _thumb_black_by_white_step: any finger's key against the thumb's, either way
     thumb_black = THUMB_ON_BLACK_BESIDE_WHITE * (
@@ -684,7 +791,7 @@ def _first_of_each(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> Trellis:
     layers = build_layers(chords, hand, spans)
     L = len(layers)
-    sizes, layer_pitches, layer_held, written = _layer_notes(layers)
+    sizes, layer_pitches, layer_held, written, ends = _layer_notes(layers)
     # Music repeats itself: each distinct layer (its keys and held notes) and each
     # distinct transition between two (the keys and held notes of both, the time between
     # them, the ease, a roll) is costed once.
@@ -705,7 +812,6 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         fingers[idx, :m, :n] = COMBOS[n]
     fingers, valid, node = (np.take(v, kind, axis=0) for v in (fingers, valid, node))
     state = _finger_state(sizes[one], layer_pitches[one], layer_held[one], (len(one), MAX_CHOICES), hand)
-    state = {key: np.take(v, kind, axis=0) for key, v in state.items()}  # np.take: faster than v[kind]
     continues = np.array([chord.continues for chord in chords], bool)
     onsets = np.array([layer.onset for layer in layers], float)
     edge = np.full((0, MAX_CHOICES, MAX_CHOICES), np.inf)
@@ -721,6 +827,8 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         first, inverse = _first_of_each(signature)
         # ... and the shape of each distinct pair of layers once, whatever the time between
         one_pair, pair_of = _first_of_each(np.column_stack([keys[:-1], keys[1:]])[first])
+        rolls = np.zeros(len(one_pair), bool)  # the pairs of layers that go into a roll's upper part
+        rolls[pair_of[continues[first + 1]]] = True
         moves = np.zeros((len(first), MAX_CHOICES, MAX_CHOICES), np.uint8)
         costs = np.full((len(first), MAX_CHOICES, MAX_CHOICES), np.inf)  # of each distinct transition
         for m in np.unique(width[:-1]):
@@ -729,9 +837,9 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
                 if not len(pairs):
                     continue
                 at = first[one_pair[pairs]]
-                prev = {key: v[at, :m] for key, v in state.items()}
-                nxt = {key: v[at + 1, :k] for key, v in state.items()}
-                shape = shape_costs(prev, nxt, spans, hand)
+                prev = {key: v[kind[at], :m] for key, v in state.items()}
+                nxt = {key: v[kind[at + 1], :k] for key, v in state.items()}
+                shape = shape_costs(prev, nxt, spans, hand, rolls[pairs])
                 slot = np.full(len(one_pair), -1)
                 slot[pairs] = np.arange(len(pairs))
                 rows = np.flatnonzero(slot[pair_of] >= 0)  # the distinct transitions of these pairs
@@ -741,8 +849,24 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
                 costs[rows, :m, :k] += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
                 moves[rows, :m, :k] = _move_bits(parts)
         edge = np.take(costs, inverse, axis=0)
-        edge += cut_short_costs(layers, layer_pitches, layer_held, onsets, hand, spans)
-    return Trellis(hand, layers, fingers, valid, node, edge, state, onsets, sizes, written, moves, inverse)
+        add_cut_short_costs(edge, layer_pitches, layer_held, ends, onsets, hand, spans)
+    return Trellis(
+        hand,
+        layers,
+        fingers,
+        valid,
+        node,
+        edge,
+        state,
+        kind,
+        onsets,
+        sizes,
+        written,
+        moves,
+        inverse,
+        layer_pitches,
+        layer_held,
+    )
 
 
 # (n * k, C(5, n) * C(5, k)): for a layer of n notes and the next of k, which note slots
@@ -756,8 +880,8 @@ _SAME_FINGER = {
 }
 
 
-def cut_short_costs(layers, pitches, held, onsets, hand, spans: FingerSpans) -> np.ndarray:
-    """C_cut of every edge (L - 1, M, M): per finger that strikes another key in the
+def add_cut_short_costs(edge, pitches, held, ends, onsets, hand, spans: FingerSpans) -> None:
+    """C_cut added to every edge (``edge``, (L - 1, M, M), in place): per finger that strikes another key in the
     next layer while the note it plays or holds in this one sounds, the time that note
     is cut short (from FINGER_LEAVES_S before the onset to the note's end, where that is
     more than HOLD_ALLOWANCE_S) times CUT_SHORT_COST. None where the hand could not hold
@@ -766,39 +890,44 @@ def cut_short_costs(layers, pitches, held, onsets, hand, spans: FingerSpans) -> 
     breath_ease), where the hand lifts at the end of a phrase (Beringer's arpeggios
     start again on the finger that ended them); nor from chord to chord, where the hand
     moves as one (shape_costs' shift: triads stay 1-3-5, and a free finger could not
-    follow the old key as the hand sets off for the new chord). ``pitches`` and ``held``: the layers'
-    (L, 5) note slots, as _layer_notes gives them."""
-    L = len(layers)
-    out = np.zeros((max(L - 1, 0), MAX_CHOICES, MAX_CHOICES))
-    if L < 2:
-        return out
+    follow the old key as the hand sets off for the new chord). ``pitches``, ``held`` and ``ends``: the
+    layers' (L, 5) note slots, as _layer_notes gives them."""
+    if len(pitches) < 2:
+        return
     filled = pitches >= 0
-    ends = np.full((L, 5), -np.inf)
-    ends[filled] = list(map(_END, chain.from_iterable(layer.notes for layer in layers)))
     u = hand_units(np.maximum(pitches, 0), hand)
-    lo, hi = np.where(filled, u, np.inf).min(axis=1), np.where(filled, u, -np.inf).max(axis=1)
+    # (reductions over the five slots as slices: numpy reduces so short an axis slowly)
+    lo, hi = np.where(filled, u, np.inf), np.where(filled, u, -np.inf)
+    lo = np.minimum(np.minimum(np.minimum(np.minimum(lo[:, 0], lo[:, 1]), lo[:, 2]), lo[:, 3]), lo[:, 4])
+    hi = np.maximum(np.maximum(np.maximum(np.maximum(hi[:, 0], hi[:, 1]), hi[:, 2]), hi[:, 3]), hi[:, 4])
     width = np.maximum(hi[1:, None], u[:-1]) - np.minimum(lo[1:, None], u[:-1])  # (L - 1, 5)
-    holdable = (width <= spans.max_prac[1, 5]) & (filled[1:].sum(axis=1) < 5)[:, None]
+    sizes = _count(filled)
+    holdable = (width <= spans.max_prac[1, 5]) & (sizes[1:] < 5)[:, None]
     holdable &= (breath_ease(onsets) == 1)[:, None]
-    struck = (filled & ~held).sum(axis=1)
+    struck = _count(filled & ~held)
     holdable &= ~((struck[:-1] > 1) & (struck[1:] > 1))[:, None]
     # per note slot: how long before its end the note is let go if its finger strikes next
     cut = ends[:-1] - (onsets[1:, None] - FINGER_LEAVES_S)
     cut = np.where(holdable & (cut > HOLD_ALLOWANCE_S), cut, 0.0)
     # per slot pair (s, t): the note of s cut short if t's finger is s's, t struck (not
     # held) on another key (the same key struck again is motion's "struck again")
-    other = (filled & ~held)[1:, None, :] & (pitches[:-1, :, None] != pitches[1:, None, :])
-    pairs = CUT_SHORT_COST * cut[:, :, None] * other  # (L - 1, 5, 5)
-    rows = np.flatnonzero(pairs.any(axis=(1, 2)))
-    sizes = filled.sum(axis=1)
+    rows = np.flatnonzero(_any(cut > 0))  # the others cost nothing
     kind = 6 * sizes[rows] + sizes[rows + 1]
     order = np.argsort(kind, kind="stable")
     kinds, starts = np.unique(kind[order], return_index=True)
+    flat = edge.reshape(len(edge), MAX_CHOICES * MAX_CHOICES)  # a view: edges of a layer pair in a row
     for code, at in zip(kinds.tolist(), np.split(rows[order], starts[1:])):
         n, k = divmod(code, 6)
         m, q = len(COMBOS[n]), len(COMBOS[k])
-        out[at, :m, :q] = (pairs[at, :n, :k].reshape(len(at), n * k) @ _SAME_FINGER[n, k]).reshape(len(at), m, q)
-    return out
+        other = (filled & ~held)[at + 1, None, :k] & (pitches[at, :n, None] != pitches[at + 1, None, :k])
+        some = (other & (cut[at, :n, None] > 0)).reshape(len(at), n * k).any(axis=1)
+        at, other = at[some], other[some]
+        if n == k == 1:  # one finger a node: the same finger on the diagonal (p * 1.0 is p)
+            flat[at[:, None], np.arange(5) * (MAX_CHOICES + 1)] += CUT_SHORT_COST * cut[at, :1]
+            continue
+        pairs = CUT_SHORT_COST * cut[at, :n, None] * other  # (rows, n, k)
+        cost = pairs.reshape(len(at), n * k) @ _SAME_FINGER[n, k]
+        flat[at[:, None], (MAX_CHOICES * np.arange(m)[:, None] + np.arange(q)).ravel()] += cost
 
 
 def _move_bits(parts: dict) -> np.ndarray:
