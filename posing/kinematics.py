@@ -134,10 +134,11 @@ class HandModel:
         beta = phi + alpha
         return d[:, None] * np.column_stack([-np.sin(gamma) * np.cos(beta), np.cos(gamma) * np.cos(beta), np.sin(beta)])
 
-    def margins(self, local, fingers):
+    def margins(self, local, fingers, with_grad=True):
         """c1 and c2 as margins that are >= 0 when met: (n, 6) = gamma - lo, hi - gamma,
         phi - lo, hi - phi, d - d_min, d_max - d (radians, and metres x 10 so one mm
-        weighs like a few tenths of a degree), and their gradients (n, 6, 3) wrt local."""
+        weighs like a few tenths of a degree), and their gradients (n, 6, 3) wrt local
+        (None without ``with_grad``)."""
         lx, ly, lz = local[:, 0], local[:, 1], local[:, 2]
         u2 = lx * lx + ly * ly
         u = np.sqrt(u2)
@@ -146,25 +147,24 @@ class HandModel:
         gamma = np.arctan2(-lx, ly)
         beta = np.arctan2(lz, u)
         phi = beta - alpha
+        gl, pl, dl = self.gamma_lim[fingers], self.phi_lim[fingers], self.d_lim[fingers]
+        val = np.empty((len(fingers), 6))
+        val[:, 0], val[:, 1] = gamma - gl[:, 0], gl[:, 1] - gamma
+        val[:, 2], val[:, 3] = phi - pl[:, 0], pl[:, 1] - phi
+        val[:, 4], val[:, 5] = 10 * (d - dl[:, 0]), 10 * (dl[:, 1] - d)
+        if not with_grad:
+            return val, None
         n = len(fingers)
-        g_gamma = np.stack([-ly / u2, lx / u2, np.zeros(n)], 1)
+        g_gamma = np.zeros((n, 3))
+        g_gamma[:, 0], g_gamma[:, 1] = -ly / u2, lx / u2
         g_d = local / d[:, None]
-        du = np.stack([lx / u, ly / u, np.zeros(n)], 1)
+        du = np.zeros((n, 3))
+        du[:, 0], du[:, 1] = lx / u, ly / u
         g_beta = (u[:, None] * np.array([0.0, 0.0, 1.0]) - lz[:, None] * du) / (d * d)[:, None]
         g_phi = g_beta - dalpha[:, None] * g_d
-        gl, pl, dl = self.gamma_lim[fingers], self.phi_lim[fingers], self.d_lim[fingers]
-        val = np.stack(
-            [
-                gamma - gl[:, 0],
-                gl[:, 1] - gamma,
-                phi - pl[:, 0],
-                pl[:, 1] - phi,
-                10 * (d - dl[:, 0]),
-                10 * (dl[:, 1] - d),
-            ],
-            1,
-        )
-        grad = np.stack([g_gamma, -g_gamma, g_phi, -g_phi, 10 * g_d, -10 * g_d], 1)
+        grad = np.empty((n, 6, 3))
+        grad[:, 0], grad[:, 1], grad[:, 2], grad[:, 3] = g_gamma, -g_gamma, g_phi, -g_phi
+        grad[:, 4], grad[:, 5] = 10 * g_d, -10 * g_d
         return val, grad
 
     def to_local(self, pads_hand, fingers):

@@ -44,6 +44,7 @@ from .wrist import eq5_yaw
 # constraints to about this; the margins already keep ANGLE_MARGIN (1 deg) and
 # REACH_MARGIN (1 mm) inside the rig's limits, so those hold regardless.
 FEASIBLE_TOL = 1e-4
+_FD_STEP = np.sqrt(np.finfo(float).eps)  # scipy's finite-difference step (SLSQP's eps)
 _FAR = 1.0  # a margin no constraint is near (the palm's columns but its first; no key under it)
 
 
@@ -107,15 +108,18 @@ class Problem:
             held = ~np.isnan(self.held_yaw[idx])
             yaw = np.where(held, self.held_yaw[idx], yaw)
             grad = np.where(held[:, None], 0.0, grad)
-        rot = np.stack([self.pitch[idx], self.roll[idx], yaw], -1)
+        rot = np.empty((len(yaw), 3))
+        rot[:, 0], rot[:, 1], rot[:, 2] = self.pitch[idx], self.roll[idx], yaw
         return rot, grad
 
-    def palm_margins(self, pos, rot):
+    def palm_margins(self, pos, rot, matrices=None):
         """The palm's clearance above the keys less PALM_CLEARANCE (x 10, as a reach
-        margin; at most _FAR) at wrist positions ``pos`` (k, 3) turned ``rot`` (k, 3):
-        (k,); its gradient with respect to the position is 10 along z below _FAR (the key
-        tops under the corners taken as fixed)."""
-        pts = np.einsum("kij,pj->kpi", euler_matrices(rot), self.palm) + pos[:, None]
+        margin; at most _FAR) at wrist positions ``pos`` (k, 3) turned ``rot`` (k, 3;
+        ``matrices``: their euler_matrices, where the caller has them): (k,); its gradient
+        with respect to the position is 10 along z below _FAR (the key tops under the
+        corners taken as fixed)."""
+        matrices = euler_matrices(rot) if matrices is None else matrices
+        pts = np.einsum("kij,pj->kpi", matrices, self.palm) + pos[:, None]
         y = pts[..., 1]
         floor = np.where(y >= BLACK_KEY_FRONT_Y, BLACK_KEY_HEIGHT, np.where(y >= -C.PALM_FRONT, 0.0, -np.inf))
         return np.minimum(10 * ((pts[..., 2] - floor).min(1) - C.PALM_CLEARANCE), _FAR)
@@ -126,10 +130,11 @@ class Problem:
         palm's margin (``palm_margins``) is one more row per chord, its value in the
         first column and _FAR in the others."""
         rot, ygrad = self.rotation(pos, idx)
-        where, val, jac = self._finger_margins(pos, idx, rot, ygrad, with_jac)
+        matrices = euler_matrices(rot)
+        where, val, jac = self._finger_margins(pos, idx, rot, matrices, ygrad, with_jac)
         k = len(idx)
         pv = np.full((k, 6), _FAR)
-        pv[:, 0] = np.minimum(self.palm_margins(pos, rot) + 10 * self.palm_slack[idx], _FAR)
+        pv[:, 0] = np.minimum(self.palm_margins(pos, rot, matrices) + 10 * self.palm_slack[idx], _FAR)
         where, val = np.concatenate([where, np.arange(k)]), np.vstack([val, pv])
         if not with_jac:
             return where, val, None
@@ -137,18 +142,18 @@ class Problem:
         pj[:, 0, 2] = np.where(pv[:, 0] < _FAR, 10.0, 0.0)
         return where, val, np.concatenate([jac, pj])
 
-    def _finger_margins(self, pos, idx, rot, ygrad, with_jac):
+    def _finger_margins(self, pos, idx, rot, matrices, ygrad, with_jac):
         if idx[-1] - idx[0] == len(idx) - 1:  # a window: its rows are one slice
             sel = slice(np.searchsorted(self.rows, idx[0]), np.searchsorted(self.rows, idx[-1], "right"))
         else:
             sel = np.isin(self.rows, idx)
         rows, fingers = self.rows[sel], self.fingers[sel]
         where = np.searchsorted(idx, rows)
-        r = euler_matrices(rot)[where]  # (r, 3, 3)
+        r = matrices[where]  # (r, 3, 3)
         t = self.tips[rows, fingers] - pos[where]
         q = np.einsum("rji,rj->ri", r, t)  # R^T (t - P): pad in the hand frame
         local = self.model.to_local(q, fingers)
-        val, grad_local = self.model.margins(local, fingers)
+        val, grad_local = self.model.margins(local, fingers, with_jac)
         if not with_jac:
             return where, val, None
         # d q / d P = -R^T + (dR/dyaw)^T (t - P) (d yaw / d P)^T
@@ -375,6 +380,37 @@ def _feasible(problem: Problem, pos0, pos, iterations):
     return pos, infeasible
 
 
+def forward_differences(values_at, x, lower, upper):
+    """The jacobian (m, n) at ``x`` (n,) of a function given as ``values_at`` (k, n) ->
+    (k, m), by forward differences as SLSQP takes it when given none (scipy's
+    approx_derivative, 2-point, absolute step sqrt(eps), backwards where a step would
+    cross a bound, ``x`` first clipped to the bounds), with the n + 1 points in one call."""
+    x = np.clip(x, lower, upper)
+    h = np.full(len(x), _FD_STEP)
+    h = np.where((x + h < lower) | (x + h > upper), -h, h)
+    points = np.tile(x, (len(x) + 1, 1))
+    points[np.arange(1, len(x) + 1), np.arange(len(x))] = x + h
+    f = values_at(points)
+    return ((f[1:] - f[0]) / ((x + h) - x)[:, None]).T
+
+
+def _copies(problem: Problem, i, k) -> Problem:
+    """Chord ``i`` of ``problem``, ``k`` times: a Problem of its own (its yaw offsets and
+    rolls the caller's to set), to evaluate several poses of one chord in one call."""
+    rep = np.full(k, i)
+    return Problem(
+        problem.model,
+        problem.tips[rep],
+        problem.instructed[rep],
+        problem.pitch[rep],
+        problem.roll[rep],
+        problem.yaw_offset[rep],
+        problem.weights,
+        None if problem.held_yaw is None else problem.held_yaw[rep],
+        problem.palm_slack[rep],
+    )
+
+
 def _stretch_turn(problem: Problem, i, pos_i, turns):
     """The smallest extra turn (yaw, up to STRETCH_YAW) and tilt (roll, up to
     STRETCH_ROLL) with a wrist position near ``pos_i`` at which chord ``i`` is within
@@ -421,8 +457,19 @@ def _stretch_turn(problem: Problem, i, pos_i, turns):
         pos = turn(v)
         return problem.margins(pos[None], idx, with_jac=False)[1].ravel() - 5 * FEASIBLE_TOL
 
+    copies = _copies(problem, i, 6)  # the margins at v and its 5 steps, in one call
+
+    def margins_at(vs):
+        copies.yaw_offset[:] = yaw0 + np.radians(vs[:, 3])
+        copies.roll[:] = roll0 + np.radians(vs[:, 4])
+        _, val, _ = copies.margins(pos_i + vs[:, :3] / 100, np.arange(len(vs)), with_jac=False)
+        fingers = len(val) - len(vs)  # each copy's finger rows, then the palm's rows
+        per_copy = np.hstack([val[:fingers].reshape(len(vs), -1), val[fingers:]])
+        return per_copy - 5 * FEASIBLE_TOL
+
     w = np.array([0.1, 0.1, 0.1, 1.0, 1.0])
     bounds = [(None, None)] * 3 + [(-C.STRETCH_YAW, C.STRETCH_YAW), (-C.STRETCH_ROLL, C.STRETCH_ROLL)]
+    upper = np.array([np.inf] * 3 + [C.STRETCH_YAW, C.STRETCH_ROLL])
     best = None
     for start in (
         (0, 0),
@@ -438,7 +485,9 @@ def _stretch_turn(problem: Problem, i, pos_i, turns):
             jac=True,
             method="SLSQP",
             bounds=bounds,
-            constraints=[{"type": "ineq", "fun": margins}],
+            constraints=[
+                {"type": "ineq", "fun": margins, "jac": lambda v: forward_differences(margins_at, v, -upper, upper)}
+            ],
             options={"maxiter": 100, "ftol": 1e-6},
         )
         v = res.x

@@ -52,7 +52,8 @@ def eq5_yaw(tips, pos, weights):
     dy = tips[..., 1] - pos[..., None, 1]
     r2 = dx * dx + dy * dy
     yaw = (weights * np.arctan2(-dx, dy)).sum(-1)
-    grad = np.stack([(weights * dy / r2).sum(-1), (weights * -dx / r2).sum(-1), np.zeros(yaw.shape)], -1)
+    grad = np.zeros(yaw.shape + (3,))
+    grad[..., 0], grad[..., 1] = (weights * dy / r2).sum(-1), (weights * -dx / r2).sum(-1)
     return yaw, grad
 
 
