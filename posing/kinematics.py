@@ -88,7 +88,7 @@ class HandModel:
     coupling: np.ndarray  # (5,) last joint / middle joint
     rest_pads: np.ndarray  # (5, 3) pads of the natural curl (the standard pose), hand frame
 
-    def _poly(self, coef, d, fingers):
+    def _poly(self, coef, d, fingers, derivative=True):
         # Polynomials in s = sqrt(d_max - d): near full extension d changes with the square
         # of the flexion, so angles are smooth in s but not in d.
         dmax, half = self.d_norm[fingers, 0], self.d_norm[fingers, 1]
@@ -99,14 +99,15 @@ class HandModel:
         val = c[:, 0] * np.ones_like(x)
         der = np.zeros_like(x)
         for j in range(1, c.shape[1]):
-            der = der * x + val
+            if derivative:
+                der = der * x + val
             val = val * x + c[:, j]
-        return val, np.where(inside, -der / (2 * s * half), 0.0)
+        return val, np.where(inside, -der / (2 * s * half), 0.0) if derivative else None
 
     def alpha(self, d, fingers):
         """alpha(d): the angle of the pad below the proximal bone (radians) for the middle
         flexion that gives tip-base distance d (n,), for finger indices ``fingers`` (n,)."""
-        return self._poly(self.alpha_poly, d, fingers)[0]
+        return self._poly(self.alpha_poly, d, fingers, derivative=False)[0]
 
     def base_angles(self, local, fingers):
         """(gamma, phi, d, alpha) of pads at ``local`` (n, 3; base-relative, finger rest
@@ -122,7 +123,7 @@ class HandModel:
         """(gamma, phi, theta, d) of pads at ``local`` (n, 3; base-relative, finger rest
         axes) for finger indices ``fingers`` (n,; 0 = thumb), radians and metres."""
         gamma, phi, d, _ = self.base_angles(local, fingers)
-        theta, _ = self._poly(self.theta_poly, d, fingers)
+        theta, _ = self._poly(self.theta_poly, d, fingers, derivative=False)
         return gamma, phi, theta, d
 
     def local_point(self, gamma, phi, d, fingers, alpha=None):
@@ -143,7 +144,7 @@ class HandModel:
         u2 = lx * lx + ly * ly
         u = np.sqrt(u2)
         d = np.sqrt(u2 + lz * lz)
-        alpha, dalpha = self._poly(self.alpha_poly, d, fingers)
+        alpha, dalpha = self._poly(self.alpha_poly, d, fingers, with_grad)
         gamma = np.arctan2(-lx, ly)
         beta = np.arctan2(lz, u)
         phi = beta - alpha

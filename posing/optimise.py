@@ -135,7 +135,7 @@ class Problem:
         k = len(idx)
         pv = np.full((k, 6), _FAR)
         pv[:, 0] = np.minimum(self.palm_margins(pos, rot, matrices) + 10 * self.palm_slack[idx], _FAR)
-        where, val = np.concatenate([where, np.arange(k)]), np.vstack([val, pv])
+        where, val = np.concatenate([where, np.arange(k)]), np.concatenate([val, pv])
         if not with_jac:
             return where, val, None
         pj = np.zeros((k, 6, 3))
@@ -273,8 +273,8 @@ def _levenberg_marquardt(problem: Problem, pos, idx, target, iterations):
     """Chords ``idx`` moved (in place in ``pos``) until their margins reach ``target``:
     Levenberg-Marquardt on the shortfalls, a 3 x 3 system per chord, all at once."""
 
-    def cost(idx, p):
-        where, val, grad = problem.margins(p, idx)
+    def cost(idx, p, with_jac=True):
+        where, val, grad = problem.margins(p, idx, with_jac)
         short = np.minimum(val - target, 0.0)
         c = np.zeros(len(idx))
         np.add.at(c, where, (short**2).sum(1))
@@ -292,7 +292,7 @@ def _levenberg_marquardt(problem: Problem, pos, idx, target, iterations):
         # at least a little relative to J^T J, so that it is not lost in rounding
         damp = mu + 1e-9 * np.trace(jtj, axis1=1, axis2=2)
         trial = pos[idx] - np.linalg.solve(jtj + damp[:, None, None] * np.eye(3), jtr[..., None])[..., 0]
-        c_trial = cost(idx, trial)[3]
+        c_trial = cost(idx, trial, with_jac=False)[3]
         better = c_trial < c
         pos[idx[better]] = trial[better]
         mu = np.where(better, mu / 3, mu * 4)

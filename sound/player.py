@@ -22,7 +22,8 @@ def velocity_attenuation_db(velocity: int) -> float:
 
 
 def _envelope_db(z: sf2.Zone, key: int, n: int, release: float, rate: int):
-    """(attenuation in dB, linear attack factor) per output sample of one zone's voice."""
+    """(attenuation in dB, linear attack factor) per output sample of one zone's voice;
+    the attack factor for its first samples only where it is 1.0 after them."""
     t = np.arange(n) / rate
     delay, attack = _seconds(z.get(sf2.DELAY_VOL)), _seconds(z.get(sf2.ATTACK_VOL))
     hold = _seconds(z.get(sf2.HOLD_VOL) + z.get(sf2.KEYNUM_TO_HOLD) * (60 - key))
@@ -30,13 +31,18 @@ def _envelope_db(z: sf2.Zone, key: int, n: int, release: float, rate: int):
     rel = _seconds(z.get(sf2.RELEASE_VOL))
     sustain_db = min(max(z.get(sf2.SUSTAIN_VOL), 0), 1440) / 10.0
     decay_from = delay + attack + hold
-    att = np.minimum(np.clip(t - decay_from, 0.0, None) * 100.0 / decay, sustain_db)
-    ramp = np.clip((t - delay) / attack, 0.0, 1.0)
-    after = t >= release
-    if after.any():
-        i = int(np.argmax(after))
+    # t is increasing: the release starts at one index, the ramp reaches 1 at another
+    # (two samples past delay + attack, so the clip gives 1.0 beyond them)
+    i = int(np.searchsorted(t, release))
+    head = min(n, int((delay + attack) * rate) + 2)
+    att = np.empty(n)
+    upto = min(i + 1, n)
+    np.minimum(np.clip(t[:upto] - decay_from, 0.0, None) * 100.0 / decay, sustain_db, out=att[:upto])
+    ramp = np.clip((t[:head] - delay) / attack, 0.0, 1.0)
+    if i < n:
         att[i:] = att[i] + (t[i:] - release) * 100.0 / rel
-        ramp[i:] = ramp[i]
+        if i < head:  # released during the attack: the factor stays where it was
+            ramp = np.concatenate([ramp[:i], np.full(n - i, ramp[i])])
     return att, ramp
 
 
@@ -75,14 +81,17 @@ def _zone_audio(z: sf2.Zone, pool: np.ndarray, voice: Voice, rate: int) -> np.nd
         return np.zeros(0, np.float32)
     pos = np.arange(n) * step
     if looped:
-        over = pos >= loop_end
-        pos[over] = loop_start + (pos[over] - loop_start) % (loop_end - loop_start)
+        over = int(np.searchsorted(pos, loop_end))  # pos is increasing
+        pos[over:] = loop_start + (pos[over:] - loop_start) % (loop_end - loop_start)
     i = pos.astype(np.int64)
     frac = (pos - i).astype(np.float32)
-    wave = data[i] + frac * (data[i + 1] - data[i])
+    before = data[i]
+    wave = before + frac * (data[i + 1] - before)
     att, ramp = _envelope_db(z, voice.pitch, n, release, rate)
     att += z.get(sf2.ATTENUATION) / 10.0 + velocity_attenuation_db(voice.velocity) - voice.gain_db
-    return wave * (ramp * 10.0 ** (-att / 20.0)).astype(np.float32)
+    gain = 10.0 ** (-att / 20.0)
+    gain[: len(ramp)] *= ramp
+    return wave * gain.astype(np.float32)
 
 
 def render(voices: tuple[Voice, ...], font: sf2.SoundFont, rate: int = SAMPLE_RATE):
