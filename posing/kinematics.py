@@ -88,7 +88,7 @@ class HandModel:
     coupling: np.ndarray  # (5,) last joint / middle joint
     rest_pads: np.ndarray  # (5, 3) pads of the natural curl (the standard pose), hand frame
 
-    def _poly(self, coef, d, fingers):
+    def _poly(self, coef, d, fingers, derivative=True):
         # Polynomials in s = sqrt(d_max - d): near full extension d changes with the square
         # of the flexion, so angles are smooth in s but not in d.
         dmax, half = self.d_norm[fingers, 0], self.d_norm[fingers, 1]
@@ -99,14 +99,15 @@ class HandModel:
         val = c[:, 0] * np.ones_like(x)
         der = np.zeros_like(x)
         for j in range(1, c.shape[1]):
-            der = der * x + val
+            if derivative:
+                der = der * x + val
             val = val * x + c[:, j]
-        return val, np.where(inside, -der / (2 * s * half), 0.0)
+        return val, np.where(inside, -der / (2 * s * half), 0.0) if derivative else None
 
     def alpha(self, d, fingers):
         """alpha(d): the angle of the pad below the proximal bone (radians) for the middle
         flexion that gives tip-base distance d (n,), for finger indices ``fingers`` (n,)."""
-        return self._poly(self.alpha_poly, d, fingers)[0]
+        return self._poly(self.alpha_poly, d, fingers, derivative=False)[0]
 
     def base_angles(self, local, fingers):
         """(gamma, phi, d, alpha) of pads at ``local`` (n, 3; base-relative, finger rest
@@ -122,7 +123,7 @@ class HandModel:
         """(gamma, phi, theta, d) of pads at ``local`` (n, 3; base-relative, finger rest
         axes) for finger indices ``fingers`` (n,; 0 = thumb), radians and metres."""
         gamma, phi, d, _ = self.base_angles(local, fingers)
-        theta, _ = self._poly(self.theta_poly, d, fingers)
+        theta, _ = self._poly(self.theta_poly, d, fingers, derivative=False)
         return gamma, phi, theta, d
 
     def local_point(self, gamma, phi, d, fingers, alpha=None):
@@ -134,37 +135,37 @@ class HandModel:
         beta = phi + alpha
         return d[:, None] * np.column_stack([-np.sin(gamma) * np.cos(beta), np.cos(gamma) * np.cos(beta), np.sin(beta)])
 
-    def margins(self, local, fingers):
+    def margins(self, local, fingers, with_grad=True):
         """c1 and c2 as margins that are >= 0 when met: (n, 6) = gamma - lo, hi - gamma,
         phi - lo, hi - phi, d - d_min, d_max - d (radians, and metres x 10 so one mm
-        weighs like a few tenths of a degree), and their gradients (n, 6, 3) wrt local."""
+        weighs like a few tenths of a degree), and their gradients (n, 6, 3) wrt local
+        (None without ``with_grad``)."""
         lx, ly, lz = local[:, 0], local[:, 1], local[:, 2]
         u2 = lx * lx + ly * ly
         u = np.sqrt(u2)
         d = np.sqrt(u2 + lz * lz)
-        alpha, dalpha = self._poly(self.alpha_poly, d, fingers)
+        alpha, dalpha = self._poly(self.alpha_poly, d, fingers, with_grad)
         gamma = np.arctan2(-lx, ly)
         beta = np.arctan2(lz, u)
         phi = beta - alpha
+        gl, pl, dl = self.gamma_lim[fingers], self.phi_lim[fingers], self.d_lim[fingers]
+        val = np.empty((len(fingers), 6))
+        val[:, 0], val[:, 1] = gamma - gl[:, 0], gl[:, 1] - gamma
+        val[:, 2], val[:, 3] = phi - pl[:, 0], pl[:, 1] - phi
+        val[:, 4], val[:, 5] = 10 * (d - dl[:, 0]), 10 * (dl[:, 1] - d)
+        if not with_grad:
+            return val, None
         n = len(fingers)
-        g_gamma = np.stack([-ly / u2, lx / u2, np.zeros(n)], 1)
+        g_gamma = np.zeros((n, 3))
+        g_gamma[:, 0], g_gamma[:, 1] = -ly / u2, lx / u2
         g_d = local / d[:, None]
-        du = np.stack([lx / u, ly / u, np.zeros(n)], 1)
+        du = np.zeros((n, 3))
+        du[:, 0], du[:, 1] = lx / u, ly / u
         g_beta = (u[:, None] * np.array([0.0, 0.0, 1.0]) - lz[:, None] * du) / (d * d)[:, None]
         g_phi = g_beta - dalpha[:, None] * g_d
-        gl, pl, dl = self.gamma_lim[fingers], self.phi_lim[fingers], self.d_lim[fingers]
-        val = np.stack(
-            [
-                gamma - gl[:, 0],
-                gl[:, 1] - gamma,
-                phi - pl[:, 0],
-                pl[:, 1] - phi,
-                10 * (d - dl[:, 0]),
-                10 * (dl[:, 1] - d),
-            ],
-            1,
-        )
-        grad = np.stack([g_gamma, -g_gamma, g_phi, -g_phi, 10 * g_d, -10 * g_d], 1)
+        grad = np.empty((n, 6, 3))
+        grad[:, 0], grad[:, 1], grad[:, 2], grad[:, 3] = g_gamma, -g_gamma, g_phi, -g_phi
+        grad[:, 4], grad[:, 5] = 10 * g_d, -10 * g_d
         return val, grad
 
     def to_local(self, pads_hand, fingers):
