@@ -55,7 +55,6 @@ CROSS_SAME_LEVEL = 8.0  # both keys white (or both black): no black key to pass 
 JUMP_COST = 19.95  # fingers out of order that no thumb passage explains: the hand lifts (tuned)
 TRAVEL_PER_KEY = 0.177  # C_r: per white key each of the five fingertips travels (tuned)
 TRANSITION_SPAN_WEIGHT = 0.75  # span from the finger that just played to the one playing now (tuned)
-SUBSTITUTION_COST = 8.0  # a held key changes finger (tuned)
 # C_keep, per key struck again in the next chord by another finger than the one that played
 # or held it: a repeated note or chord keeps its fingering (teachers' rule; fast repeats
 # taken 3-2-1 are the score's choice, not the planner's). A little more than C_f, below a
@@ -98,6 +97,12 @@ FINGER_LEAVES_S = 0.11
 # MIDI files and the Beringer book (above it a repeated note changes finger in Pachelbel's
 # canon); docs/tuning-log.md.
 CUT_SHORT_COST = 40.0
+# A held key changes finger (a silent substitution). Motion animates it as the key held
+# by the finger that struck it while that finger reaches it, then let go (motion.legato.
+# last_chord: posing no longer holds it with that finger), so it costs what a second of a
+# note cut short does (was 8.0, never taken on the shared MIDI files; taken in the legato
+# study it left the bass key up early or a pad dragged into its neighbour; docs/tuning-log.md).
+SUBSTITUTION_COST = CUT_SHORT_COST
 
 # --- Runs of single notes (scales, arpeggios, broken chords; beyond the paper) -----------
 RUN_BREAK_RATIO = 1.5  # a run ends where the next onset comes this much later than the last (as BREATH_RATIO)

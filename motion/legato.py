@@ -18,9 +18,11 @@ from .wrist_arc import pose_distance
 
 
 def last_chord(hp: PoseArrays, strokes):
-    """Per played note of the hand: the last of its chords the note still sounds in."""
+    """Per played note of the hand: the last of its chords the note still sounds in and
+    whose pose holds it (posing poses a key held on only where the fingering holds it
+    there with its finger: not a legato overlap, a key let go early or another finger's)."""
     hold = strokes.hold_end[hp.note_stroke]
-    return np.maximum(np.searchsorted(hp.onset, hold, side="left") - 1, hp.note_chord)
+    return np.minimum(np.maximum(np.searchsorted(hp.onset, hold, side="left") - 1, hp.note_chord), hp.note_last)
 
 
 def key_targets(hp: PoseArrays, notes):

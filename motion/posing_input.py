@@ -27,6 +27,7 @@ class PoseArrays:
     striking: np.ndarray  # (n, 5) striking a key of this chord
     crossing: np.ndarray  # (n,) thumb-under / finger-over poses
     note_chord: np.ndarray  # per played note: chord index
+    note_last: np.ndarray  # the last chord whose pose holds it with its finger (FingeredChord.held)
     note_finger: np.ndarray  # finger 1..5
     note_stroke: np.ndarray  # row in KeyStrokes
     note_pitch: np.ndarray
@@ -60,8 +61,16 @@ def hand_poses(side, poses, row_of, strokes: KeyStrokes) -> PoseArrays:
     xy_list: list = []
     end_list: list[float] = []
     striking = np.zeros((n, 5), bool)
+    index: dict = {}  # (note, finger) -> its row
+    last_list: list[int] = []
     for i, kp in enumerate(poses):
+        for note, finger in kp.source.held:
+            j = index.get((note, finger))
+            if j is not None:
+                last_list[j] = i
         for note, finger in zip(kp.notes, kp.fingers):
+            index[(note, finger)] = len(row_list)
+            last_list.append(i)
             row_list.append(row_of[note])
             chord_list.append(i)
             finger_list.append(finger)
@@ -91,6 +100,7 @@ def hand_poses(side, poses, row_of, strokes: KeyStrokes) -> PoseArrays:
         striking=striking,
         crossing=np.array([kp.technique in _CROSSING for kp in poses], bool),
         note_chord=chord_of,
+        note_last=np.array(last_list, np.int64),
         note_finger=np.array(finger_list, np.int64),
         note_stroke=rows,
         note_pitch=pitch,
