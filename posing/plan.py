@@ -1,6 +1,7 @@
 """Key poses of a whole performance: ``pose_performance`` (paper sections 4 and 5)."""
 
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -8,6 +9,7 @@ from ..assets.hand_size import HandSize
 from ..fingering.model import FingeringPlan, HandPlan
 from ..score.model import Performance
 from . import arpeggio, crossover
+from . import constants as C
 from .fingertips import chord_targets
 from .kinematics import hand_model, mirror_points, mirror_rotation
 from .model import HandPoses, KeyPose, MotionCost, PosePlan, WristPose
@@ -55,10 +57,52 @@ def _between_black_keys(problem: Problem, size, chords, left, technique, pos, in
             problem.pitch[i], problem.roll[i], problem.yaw_offset[i] = rot[k, 0], rot[k, 1], trial.yaw_offset[k]
 
 
+def _let_go_for_the_palm(problem: Problem, size, chords, left, pos, infeasible) -> Problem:
+    """Chords whose held keys keep the palm lower than PALM_CLEARANCE by more than
+    REACH_MARGIN (``Problem.palm_slack``: a stretch the hand makes flat, its palm in the
+    keys) posed again with the keys they hold let go (their fingers free; motion lets a
+    key up once its finger no longer reaches it, ``motion.legato.last_chord``): where that
+    raises the palm, its targets, pose and chord (without the held notes) replace the
+    chord's in ``problem``, ``pos``, ``infeasible`` and ``chords``. Returns the problem
+    (a new one if any chord changed: its instructed fingers do)."""
+    model = problem.model
+    idx = [int(i) for i in np.flatnonzero(problem.palm_slack > C.REACH_MARGIN) if chords[i].held]
+    if not idx:
+        return problem
+    lighter = [replace(chords[i], held=()) for i in idx]
+    targets = [chord_targets(model, fc) for fc in lighter]
+    tips = np.array([t for t, _, _ in targets])
+    tips = mirror_points(tips) if left else tips
+    instructed = np.array([i for _, i, _ in targets])
+    pos0, rot = initial_pose(model, size, tips, instructed)
+    trial = Problem(model, tips, instructed, rot[:, 0], rot[:, 1], np.zeros(len(idx)), problem.weights)
+    reached, out = make_feasible(trial, pos0)
+    better = [k for k in range(len(idx)) if not out[k] and trial.palm_slack[k] < problem.palm_slack[idx[k]]]
+    if not better:
+        return problem
+    tips_all, instructed_all = problem.tips.copy(), problem.instructed.copy()
+    for k in better:
+        i = idx[k]
+        chords[i], tips_all[i], instructed_all[i] = lighter[k], tips[k], instructed[k]
+        pos[i], infeasible[i] = reached[k], False
+        problem.pitch[i], problem.roll[i], problem.yaw_offset[i] = rot[k, 0], rot[k, 1], trial.yaw_offset[k]
+        problem.palm_slack[i] = trial.palm_slack[k]
+    return Problem(
+        model,
+        tips_all,
+        instructed_all,
+        problem.pitch,
+        problem.roll,
+        problem.yaw_offset,
+        problem.weights,
+        palm_slack=problem.palm_slack,
+    )
+
+
 def pose_hand(plan: HandPlan, size: HandSize, optimise_poses=True) -> HandPoses:
     """Initial (section 4) and optimised (section 5) key poses of one hand."""
     model = hand_model(size)
-    chords = plan.chords
+    chords = list(plan.chords)
     empty = MotionCost(0.0, 0.0, 0.0)
     if not chords:
         return HandPoses(plan.hand, (), (), empty, empty)
@@ -77,6 +121,8 @@ def pose_hand(plan: HandPlan, size: HandSize, optimise_poses=True) -> HandPoses:
     every = np.arange(len(chords))
     pos0, infeasible = make_feasible(problem, pos)
     _between_black_keys(problem, size, chords, left, technique, pos0, infeasible)
+    problem = _let_go_for_the_palm(problem, size, chords, left, pos0, infeasible)
+    tips_r, instructed = problem.tips, problem.instructed
     tips = mirror_points(tips_r) if left else tips_r
     pos1 = optimise(problem, pos0, infeasible) if optimise_poses else pos0
     rot0 = problem.rotation(pos0, every)[0]

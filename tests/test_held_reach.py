@@ -89,3 +89,26 @@ def test_targets_in_reach_or_far_out_of_it_stay():
                 np.testing.assert_array_equal(out, target)
             in_reach += g <= 0.0
     assert in_reach  # the case of a target in reach was looked at
+
+
+def test_a_key_the_next_pose_does_not_hold_rises_once_out_of_reach():
+    """The thumb holds C6 while the hand leaves for C4 two octaves down (little finger):
+    where the next chord's pose holds C6 too (``FingeredChord.held``), motion keeps it
+    down; where it does not (a legato overlap, a key the fingering let go, posing's palm
+    rule), the key rises before the hand takes it out of the thumb's reach, instead of
+    IK dragging the pad across the keys while the key stays down."""
+    from dataclasses import replace
+
+    from motion_fixtures import key_poses, performance_from, pose_plan
+
+    from piano_anim.motion.build import build_motion
+
+    perf = performance_from([(84, 0.0, 2.0, 80, "R"), (60, 0.5, 1.0, 80, "R")])
+    poses = key_poses(perf, "R")
+    assert poses[1].source.held and poses[1].source.held[0][1] == 1
+    held = build_motion(pose_plan(perf, {"R": poses}))
+    let_go = [poses[0], replace(poses[1], source=replace(poses[1].source, held=()))]
+    motion = build_motion(pose_plan(perf, {"R": let_go}))
+    c6 = next(n for n in perf.notes if n.pitch == 84)
+    assert c6 not in held.unheld
+    assert c6 in motion.unheld and motion.unheld[c6].release_s < 0.5, motion.unheld.get(c6)

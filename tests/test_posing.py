@@ -1,5 +1,7 @@
 """Key poses and the wrist optimisation (paper sections 4 and 5) on hand-built chords."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -567,3 +569,21 @@ def test_a_stretch_that_needs_the_palm_low_is_still_played():
     low = [_palm_clearance(p) for p in poses.optimised]
     assert all(0.0 < c < C.PALM_CLEARANCE for c in low), low
     assert min(low) >= min(_palm_clearance(p) for p in poses.initial) - 1e-4
+
+
+def test_a_held_key_that_would_keep_the_palm_in_the_keys_is_let_go():
+    """The little finger holding A5 while the thumb strikes F#4 (h186 at 34.3 s): the
+    stretch is reached only with the hand flat, its palm about 5 mm into the keys; posed
+    with A5 let go (the chord's held notes dropped: motion lets the key up once the finger
+    no longer reaches it), the palm is PALM_CLEARANCE above the keys. A held key that
+    fits (E5 under the little finger) stays held."""
+    for top, let_go in ((81, True), (76, False)):
+        first = fingered("R", [top], [5], 0.0)
+        second = replace(fingered("R", [66], [1], 0.25), held=((first.chord.notes[0], 5),))
+        poses = pose_hand(HandPlan("R", (first, second)), SIZE)
+        assert poses.infeasible == ()
+        assert_reachable(poses.optimised)
+        pose = poses.optimised[1]
+        assert (pose.source.held == ()) == let_go, top
+        assert pose.instructed[4] != let_go
+        assert _palm_clearance(pose) >= C.PALM_CLEARANCE - 1e-4, (top, _palm_clearance(pose))
