@@ -100,8 +100,7 @@ CUT_SHORT_COST = 40.0
 # A held key changes finger (a silent substitution). Motion animates it as the key held
 # by the finger that struck it while that finger reaches it, then let go (motion.legato.
 # last_chord: posing no longer holds it with that finger), so it costs what a second of a
-# note cut short does (was 8.0, never taken on the shared MIDI files; taken in the legato
-# study it left the bass key up early or a pad dragged into its neighbour; docs/tuning-log.md).
+# note cut short does (docs/tuning-log.md, branch sinks17).
 SUBSTITUTION_COST = CUT_SHORT_COST
 
 # --- Runs of single notes (scales, arpeggios, broken chords; beyond the paper) -----------

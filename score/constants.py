@@ -40,7 +40,7 @@ TEXTURE_COST = 10.0
 # per note that takes a quick run (single notes each within RUN_GAP of the last, faster
 # than 7 a second) from the hand that played its last two: a pianist keeps a fast figure,
 # a trill or a broken chord in one hand, while a slow melody may pass from hand to hand
-# (a beginner's pieces). Tuned over 2 to 6 and 0.12 to 0.25 s, and without the gap
+# (a beginner's pieces). Tuned over 2 to 6 and 0.12 to 0.25 s (docs/tuning-log.md, split21b).
 RUN_COST = 3.0
 RUN_GAP = 0.14
 BEAM = 2  # paths kept into each split of an onset group (1: plain Viterbi)
