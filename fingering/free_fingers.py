@@ -48,6 +48,12 @@ _PLAYS = (np.arange(32)[:, None] >> np.arange(5)) & 1 > 0
 _LOWER, _UPPER = _neighbours(_PLAYS)
 
 
+def finger_set(playing: np.ndarray) -> np.ndarray:
+    """(...) the set of fingers that play (``playing``, (..., 5) bool) as a number, bit f
+    for finger f (0-based): a row of _PLAYS and of the tables made by the set."""
+    return playing[..., 0] + 2 * playing[..., 1] + 4 * playing[..., 2] + 8 * playing[..., 3] + 16 * playing[..., 4]
+
+
 def place_free_fingers(pos: np.ndarray, spans: FingerSpans) -> np.ndarray:
     """Fingertip positions (L, 5) in hand units, from the playing positions ``pos``
     (L, 5; NaN where a finger plays nothing in that chord). Steps 2 and 3 for the five
@@ -64,8 +70,8 @@ def place_free_fingers(pos: np.ndarray, spans: FingerSpans) -> np.ndarray:
         target = np.where(np.isnan(ahead), target, ahead)
     # Not needed soon: the relaxed hand shape around the nearest playing finger. The
     # neighbours and their spans looked up by the set of fingers that play.
-    code = playing[:, 0] + 2 * playing[:, 1] + 4 * playing[:, 2] + 8 * playing[:, 3] + 16 * playing[:, 4]
-    lower, upper = _LOWER, _UPPER
+    code = finger_set(playing)
+    lower, upper = _LOWER, _UPPER  # per finger set
     nearest = np.where((lower >= 0) & ((upper < 0) | (fingers - lower <= upper - fingers)), lower, upper)
     # (a neighbour's place in ``pos``, flat: -1, none, is the last finger's, as an index -1
     # takes; its value is not used)

@@ -255,8 +255,8 @@ def _ways(run, pitches, outer) -> tuple[np.ndarray, np.ndarray]:
     return back, on
 
 
-def _black_lead_in(hand, run, begin, count, pitches, far_from, far_to, thumb) -> np.ndarray:
-    """Of runs one after another (_one_after_another's ``run``, ``begin``, ``count``,
+def _black_lead_in(hand, begin, count, pitches, far_from, far_to, thumb) -> np.ndarray:
+    """Of runs one after another (_one_after_another's ``begin``, ``count``,
     ``pitches``), the notes a right-hand arpeggio (``far_to`` its first note: _ways)
     rising from a black key plays before its first white key,
     reached by a leap, where the first plan puts the thumb there (``thumb``, per note):
@@ -277,27 +277,20 @@ def _black_lead_in(hand, run, begin, count, pitches, far_from, far_to, thumb) ->
         end = k = i + n - 1
         while k >= i and black[k]:
             k -= 1
-        if (
-            i <= k < end
-            and far_from[end]
-            and thumb[k]
-            and pitches[k + 1] < pitches[k]
-            and pitches[k] - pitches[k + 1] > 2
-        ):
+        if i <= k < end and far_from[end] and thumb[k] and pitches[k] - pitches[k + 1] > 2:
             lead[k + 1 : end + 1] = -1
             lead[end] = 2
     return lead
 
 
-def _far_corners(run, pitches, outer, units, back, on) -> np.ndarray:
-    """Of runs one after another (_one_after_another's ``run``, ``pitches`` and
-    ``outer``; ``units``: hand units; ``back``, ``on``: _ways), the ends and turns on the
+def _far_corners(same_before, same_after, pitches, outer, units, back, on) -> np.ndarray:
+    """Of runs one after another (``same_before``, ``same_after``: whether a note's run
+    goes on before and after it; _one_after_another's ``pitches`` and ``outer``;
+    ``units``: hand units; ``back``, ``on``: _ways), the ends and turns on the
     side of their neighbours in the run that ``units`` grow to, an arpeggio's: at the
     end of its way from the corner before (the first note: of the way after), reached by
     a leap. A broken chord turns within its hand shape, the little finger on a black key
     as in its block chord."""
-    same_before = np.append(False, run[1:] == run[:-1])
-    same_after = np.append(run[:-1] == run[1:], False)
     far = np.where(same_after, np.append(units[1:], 0.0), -np.inf) < units  # beyond the next note
     far &= np.where(same_before, np.append(0.0, units[:-1]), -np.inf) < units  # ... and the one before
     far &= same_before | same_after
@@ -328,17 +321,20 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     np.add.at(counts, (run, pcs, first[at]), 1)
     usual = counts.argmax(axis=2)[run, pcs]  # ties: the lowest finger, as np.bincount's argmax
     back, on = _ways(run, pitches, outer)
-    lead = _black_lead_in(trellis.hand, run, begin, count, pitches, back, on, first[at] == 1)
+    lead = _black_lead_in(trellis.hand, begin, count, pitches, back, on, first[at] == 1)
     usual = np.where(lead > 0, lead, usual)
     # An arpeggio's corner on a black key on the little finger's side keeps the pattern's
     # finger (D7 from G, top: ... A 3 C-sharp 4 A 3, not C-sharp 5 on the black key);
     # where it turns on the thumb's side, the index takes the black key (B7, left hand,
     # top: ... A-sharp 3 C-sharp 2 A-sharp 3, not the thumb on C-sharp).
     units = hand_units(pitches, trellis.hand)
-    turn = _far_corners(run, pitches, outer, units, back, on) & _BLACK[pitches]
+    same_before = np.append(False, run[1:] == run[:-1])
+    same_after = np.append(run[:-1] == run[1:], False)
+    turn = _far_corners(same_before, same_after, pitches, outer, units, back, on) & _BLACK[pitches]
     turn &= counts.sum(axis=2)[run, pcs] >= len(at)  # the inner notes have the key
-    inside = np.append(False, run[1:] == run[:-1]) & np.append(run[:-1] == run[1:], False)
-    thumb_turn = _far_corners(run, pitches, outer, -units, back, on) & _BLACK[pitches] & inside & (lead == 0)
+    inside = same_before & same_after
+    thumb_turn = _far_corners(same_before, same_after, pitches, outer, -units, back, on) & _BLACK[pitches]
+    thumb_turn &= inside & (lead == 0)
     usual = np.where(thumb_turn, 2, usual)
     off = (_SINGLE_FINGERS != usual[:, None]) & (lead >= 0)[:, None]
     weight = np.where(turn | thumb_turn | (lead > 0), BLACK_KEY_CORNER, SAME_KEY_OTHER_FINGER)

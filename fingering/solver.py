@@ -49,7 +49,6 @@ class _Steps(NamedTuple):
     into: np.ndarray  # (j + 1) * M + d
     c: np.ndarray
     edge: np.ndarray  # the step's place in Trellis.edge, flat
-    inflow: np.ndarray  # (L - 1) * M: how many steps go into each node of the layers but the first
     by_origin: np.ndarray  # the steps in the order (layer j, node c, node d): rows of Dijkstra's graph
     targets: np.ndarray  # ``into`` in that order
     outflow: np.ndarray  # L * M: how many steps leave each node
@@ -66,13 +65,12 @@ def _layout(width: bytes, M: int) -> _Steps:
     within = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
     d, c = np.divmod(within, a[j])
     origin, into = j * M + c, (j + 1) * M + d
-    inflow = np.where(np.arange(M) < b[:, None], a[:, None], 0).ravel()
     outflow = np.concatenate([np.where(np.arange(M) < a[:, None], b[:, None], 0).ravel(), np.zeros(M, np.int64)])
     by_origin = np.argsort(origin, kind="stable")
     # int32: scipy's graphs index with it (int64 would be copied)
     targets = into[by_origin].astype(np.int32)
     group = np.flatnonzero(c == 0)
-    return _Steps(origin, into, c, origin * M + d, inflow, by_origin, targets, outflow, group)
+    return _Steps(origin, into, c, origin * M + d, by_origin, targets, outflow, group)
 
 
 def _steps(trellis: Trellis) -> tuple[_Steps, np.ndarray]:

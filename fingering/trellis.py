@@ -59,6 +59,7 @@ from .constants import (
     TRAVEL_PER_KEY,
     UNPLAYABLE,
 )
+from .free_fingers import finger_set
 from .pair_cost import beyond_reach, pair_cost
 
 OCTAVE = 12  # semitones
@@ -558,7 +559,7 @@ def _playing_slots(playing: np.ndarray, offset: np.ndarray) -> tuple[np.ndarray,
     """Per node (T, m) of ``playing`` fingers (T, m, 5): how many play, and ``offset``
     (T, m, 5) of the fingers that play, in finger order, then 0 (a key -1's, see
     _moves_added) up to five slots."""
-    code = playing[..., 0] + 2 * playing[..., 1] + 4 * playing[..., 2] + 8 * playing[..., 3] + 16 * playing[..., 4]
+    code = finger_set(playing)
     padded = np.concatenate([offset, np.zeros(offset.shape[:2] + (1,), offset.dtype)], axis=2)
     return _count(playing), np.take_along_axis(padded, _SLOT_FINGERS[code], axis=2)
 

@@ -6,7 +6,7 @@ Reads every F-curve of every action of both files (Blender 4.4+'s layered action
 through their channelbags, older ones through ``Action.fcurves``), keyed by action,
 slot, data path and index, and prints the largest difference of the keyframes' points
 and handles, the curves only one file has and those whose key count or interpolation
-differ. Exit status 0 when every curve matches exactly, 1 otherwise. A speed-up that
+differ. Exit status 0 when every curve matches exactly, 1 otherwise, 2 without two files. A speed-up that
 must not change the animation is checked with it (docs/tuning-log.md, branch fast17).
 """
 
@@ -44,7 +44,11 @@ def _curves(path):
 
 
 def main(argv=None) -> int:
-    before_path, after_path = (argv or sys.argv[1:])[:2]
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) != 2:
+        print("usage: compare_fcurves.py BEFORE.blend AFTER.blend", file=sys.stderr)
+        return 2
+    before_path, after_path = args
     a, b = _curves(before_path), _curves(after_path)
     print(
         f"F-curves {len(a)} / {len(b)}, keys {sum(len(v[3]) for v in a.values())} / {sum(len(v[3]) for v in b.values())}"

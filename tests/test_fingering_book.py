@@ -94,3 +94,25 @@ def test_a_left_hand_arpeggio_turns_on_a_black_key_with_the_index():
     assert playability(plan, notes).problems == 0
     fingers = [fc.fingers[0] for fc in plan.hands["L"].chords]
     assert fingers[4:9] == [1, 4, 3, 2, 3]
+
+
+def test_the_black_key_lead_in_marks_the_notes_before_and_after_the_thumbs_white_keys():
+    """The rule itself (runs._black_lead_in), where the costs around it would often give
+    the same fingers anyway (the D-flat and B7 tests above pass on those alone): D-flat from
+    A-flat, up and back, the first plan's thumb on the F's. In: A-flat with the index (2),
+    D-flat by its span (-1); out the same way back; the left hand, a run not reached by a
+    leap, or no thumb on the white key: nothing."""
+    import numpy as np
+
+    from piano_anim.fingering.runs import _black_lead_in
+
+    pitches = np.array([68, 73, 77, 80, 85, 89, 92, 89, 85, 80, 77, 73, 68])
+    thumb = np.isin(pitches, (77, 89))
+    far = np.zeros(len(pitches), bool)
+    far[0] = far[-1] = True
+    begin, count = np.array([0]), np.array([len(pitches)])
+    lead = _black_lead_in("R", begin, count, pitches, far, far, thumb)
+    assert lead.tolist() == [2, -1] + [0] * 9 + [-1, 2]
+    assert not _black_lead_in("L", begin, count, pitches, far, far, thumb).any()
+    assert not _black_lead_in("R", begin, count, pitches, ~far, ~far, thumb).any()
+    assert not _black_lead_in("R", begin, count, pitches, far, far, np.zeros_like(thumb)).any()
