@@ -165,11 +165,31 @@ def key_angle(pitch, y, z):
     return a
 
 
+def _on_top(pitch, angle, xy):
+    """Points at ``xy`` (n, 2) on the tops of the keys ``pitch`` turned by ``angle``."""
+    return np.column_stack([xy, kb.key_top_z(pitch, xy[:, 1], angle)])
+
+
 def on_key_at(pos, xy):
     """Points ``pos`` (n, 3) on the top of the key under each (pressed or part of the way)
     moved to ``xy`` (n, 2) on the same key's top at the same angle."""
     pitch = key_under(pos[:, 0], pos[:, 1])
-    return np.column_stack([xy, kb.key_top_z(pitch, xy[:, 1], key_angle(pitch, pos[:, 1], pos[:, 2]))])
+    return _on_top(pitch, key_angle(pitch, pos[:, 1], pos[:, 2]), xy)
+
+
+def finger_gap(model, i, h):
+    """(n,): how far (m) hand-frame pad targets ``h`` (n, 3) of finger index ``i`` are out
+    of its workspace (posing's model, no REACH_SLACK)."""
+    return np.linalg.norm(into_workspace(model, i, h, slack=0.0) - h, axis=1)
+
+
+def workspace_gap(model, finger, h):
+    """finger_gap of targets of fingers ``finger`` (n,), 1-5."""
+    out = np.zeros(len(h))
+    for f in range(1, 6):
+        sel = finger == f
+        out[sel] = finger_gap(model, f - 1, h[sel])
+    return out
 
 
 def reachable_on_key(pos, f, wrist_loc, wrist_rot, side, size: HandSize):
@@ -183,11 +203,12 @@ def reachable_on_key(pos, f, wrist_loc, wrist_rot, side, size: HandSize):
     i = f - 1
     loc, r = wrist_frames(wrist_loc, wrist_rot, side)
     h = to_hand(pos, loc, r, side)
-    out = np.linalg.norm(into_workspace(model, i, h, slack=0.0) - h, axis=1) > 0.0
+    out = finger_gap(model, i, h) > 0.0
     if not out.any():
         return pos
     p, loc, r = pos[out], loc[out], r[out]
     pitch = key_under(p[:, 0], p[:, 1])
+    angle = key_angle(pitch, p[:, 1], p[:, 2])
     black = kb.is_black(pitch)
     rect = _RECTS[pitch - kb.LOWEST_PITCH, np.where(black | (p[:, 1] < kb.WHITE_KEY_NOTCH_Y), 0, 1)]
     lo, hi = rect[:, [0, 2]] + C.HELD_EDGE, rect[:, [1, 3]] - C.HELD_EDGE
@@ -201,12 +222,12 @@ def reachable_on_key(pos, f, wrist_loc, wrist_rot, side, size: HandSize):
         if not len(act):
             break
         w = to_world(inside, loc[act], r[act], side)
-        q[act] = on_key_at(p[act], np.clip(w[:, :2], lo[act], hi[act]))
+        q[act] = _on_top(pitch[act], angle[act], np.clip(w[:, :2], lo[act], hi[act]))
     # a slide that leaves the target out of reach anyway (the hand leaving) is not made
     hq = to_hand(q, loc, r, side)
-    gap = np.linalg.norm(into_workspace(model, i, hq, slack=0.0) - hq, axis=1)
+    gap = finger_gap(model, i, hq)
     (g0, g1) = C.HELD_SLIDE_GAP
     keep = np.clip((g1 - gap) / (g1 - g0), 0.0, 1.0)[:, None]
     res = pos.copy()
-    res[out] = np.where(keep > 0.0, on_key_at(p, p[:, :2] + keep * (q[:, :2] - p[:, :2])), p)
+    res[out] = np.where(keep > 0.0, _on_top(pitch, angle, p[:, :2] + keep * (q[:, :2] - p[:, :2])), p)
     return res

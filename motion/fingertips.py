@@ -309,24 +309,25 @@ def _held_in_reach(t, pos, kind, f, wrist: WristPath, side, size):
     keys (the strike, the rise) take the nearest hold key's place on the key, so the
     target does not slide while the key moves."""
 
-    def still(t, pos, kind):  # spans on a key held down (not resting part of the way up)
+    def still(pos, kind):  # spans on a key held down (not resting part of the way up)
         down = np.isclose(pos[:, 2], kb.key_top_z(key_under(pos[:, 0], pos[:, 1]), pos[:, 1], kb.KEY_PRESS_ANGLE))
         same = (pos[:-1] == pos[1:]).all(axis=1) & down[:-1]
         return (kind[:-1] == CONTACT) & (kind[1:] == CONTACT) & same
 
     if len(t) < 2:
         return t, pos, kind
-    inside = still(t, pos, kind)
+    inside = still(pos, kind)
     j = np.clip(np.searchsorted(t, wrist.times, side="right") - 1, 0, len(t) - 2)
     add = (wrist.times > t[j]) & (wrist.times < t[j + 1]) & inside[j]
     add &= np.minimum(wrist.times - t[j], t[j + 1] - wrist.times) >= C.MIN_KEY_STEP
     t, pos, kind = _insert_keys(t, pos, kind, wrist.times[add], CONTACT)
-    inside = still(t, pos, kind)
+    inside = still(pos, kind)
     contact = kind == CONTACT
     run = np.cumsum(~contact)
     # (a finger riding its key into the next stroke holds twice in one run: left as it is)
     starts = np.flatnonzero(inside & ~np.insert(inside[:-1], 0, False))
-    rides = np.unique(run[starts])[np.bincount(run[starts])[np.unique(run[starts])] > 1]
+    runs, holds = np.unique(run[starts], return_counts=True)
+    rides = runs[holds > 1]
     inside &= ~np.isin(run[:-1], rides)
     hold = np.zeros(len(t), bool)
     hold[:-1] |= inside
@@ -342,7 +343,7 @@ def _held_in_reach(t, pos, kind, f, wrist: WristPath, side, size):
     lo, hi = h[np.maximum(k - 1, 0)], h[k]
     near = np.where(np.abs(t[other] - t[lo]) <= np.abs(t[hi] - t[other]), lo, hi)
     near = np.where(run[near] == run[other], near, np.where(run[lo] == run[other], lo, hi))
-    same = (run[near] == run[other]) & ~np.isin(run[other], rides)
+    same = run[near] == run[other]  # (a ride's run has no hold keys)
     other, near = other[same], near[same]
     shift = moved[near, :2] - pos[near, :2]
     moving = np.abs(shift).max(axis=1) > 0.0

@@ -12,7 +12,7 @@ from ..assets import keyboard as kb
 from ..assets.hand_size import HandSize
 from ..posing.kinematics import hand_model, to_hand, wrist_frames
 from . import constants as C
-from .finger_reach import into_workspace
+from .finger_reach import workspace_gap
 from .posing_input import PoseArrays
 from .wrist_arc import pose_distance
 
@@ -22,7 +22,7 @@ def last_chord(hp: PoseArrays, strokes):
     whose pose holds it (posing poses a key held on only where the fingering holds it
     there with its finger: not a legato overlap, a key let go early or another finger's)."""
     hold = strokes.hold_end[hp.note_stroke]
-    return np.minimum(np.maximum(np.searchsorted(hp.onset, hold, side="left") - 1, hp.note_chord), hp.note_last)
+    return np.clip(np.searchsorted(hp.onset, hold, side="left") - 1, hp.note_chord, hp.note_last)
 
 
 def key_targets(hp: PoseArrays, notes):
@@ -30,16 +30,6 @@ def key_targets(hp: PoseArrays, notes):
     arrays) meet their keys, pressed."""
     pitch, xy = hp.note_pitch[notes], hp.note_xy[notes]
     return np.column_stack([xy, kb.key_top_z(pitch, xy[:, 1], kb.KEY_PRESS_ANGLE)])
-
-
-def workspace_gap(model, finger, h):
-    """(n,): how far (m) hand-frame pad targets ``h`` (n, 3) of fingers ``finger`` (n,)
-    are out of their workspace (posing's model, no REACH_SLACK)."""
-    out = np.zeros(len(h))
-    for f in range(1, 6):
-        sel = finger == f
-        out[sel] = np.linalg.norm(into_workspace(model, f - 1, h[sel], slack=0.0) - h[sel], axis=1)
-    return out
 
 
 def reach_gap(model, hp: PoseArrays, notes, loc, rot):

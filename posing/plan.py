@@ -32,6 +32,21 @@ def _key_poses(chords, tips, instructed, pos, rot, technique, left):
     )
 
 
+def _pose_again(problem: Problem, size, tips, instructed):
+    """Chords of ``problem`` with new targets ``tips`` and ``instructed`` fingers posed
+    from scratch (section 4's pose, then make_feasible): a function that gives chord
+    ``i`` of ``problem`` the pitch and roll of that pose and the yaw make_feasible found
+    for its chord ``k``; their poses; out of reach."""
+    pos0, rot = initial_pose(problem.model, size, tips, instructed)
+    trial = Problem(problem.model, tips, instructed, rot[:, 0], rot[:, 1], np.zeros(len(tips)), problem.weights)
+    reached, out = make_feasible(trial, pos0)
+
+    def take_turn(i, k):
+        problem.pitch[i], problem.roll[i], problem.yaw_offset[i] = rot[k, 0], rot[k, 1], trial.yaw_offset[k]
+
+    return take_turn, reached, out, trial
+
+
 def _between_black_keys(problem: Problem, size, chords, left, technique, pos, infeasible) -> None:
     """Chords out of reach (``infeasible``) with white keys near black ones, tried again
     with those white keys struck further in, between the black keys
@@ -47,14 +62,11 @@ def _between_black_keys(problem: Problem, size, chords, left, technique, pos, in
     idx, tips = [i for i, m in zip(idx, moved) if m], tips[moved]
     if not idx:
         return
-    instructed = problem.instructed[idx]
-    pos0, rot = initial_pose(model, size, tips, instructed)
-    trial = Problem(model, tips, instructed, rot[:, 0], rot[:, 1], np.zeros(len(idx)), problem.weights)
-    reached, out = make_feasible(trial, pos0)
+    take_turn, reached, out, _ = _pose_again(problem, size, tips, problem.instructed[idx])
     for k, i in enumerate(idx):
         if not out[k]:
             problem.tips[i], pos[i], infeasible[i] = tips[k], reached[k], False
-            problem.pitch[i], problem.roll[i], problem.yaw_offset[i] = rot[k, 0], rot[k, 1], trial.yaw_offset[k]
+            take_turn(i, k)
 
 
 def _let_go_for_the_palm(problem: Problem, size, chords, left, pos, infeasible) -> Problem:
@@ -74,9 +86,7 @@ def _let_go_for_the_palm(problem: Problem, size, chords, left, pos, infeasible) 
     tips = np.array([t for t, _, _ in targets])
     tips = mirror_points(tips) if left else tips
     instructed = np.array([i for _, i, _ in targets])
-    pos0, rot = initial_pose(model, size, tips, instructed)
-    trial = Problem(model, tips, instructed, rot[:, 0], rot[:, 1], np.zeros(len(idx)), problem.weights)
-    reached, out = make_feasible(trial, pos0)
+    take_turn, reached, out, trial = _pose_again(problem, size, tips, instructed)
     better = [k for k in range(len(idx)) if not out[k] and trial.palm_slack[k] < problem.palm_slack[idx[k]]]
     if not better:
         return problem
@@ -85,7 +95,7 @@ def _let_go_for_the_palm(problem: Problem, size, chords, left, pos, infeasible) 
         i = idx[k]
         chords[i], tips_all[i], instructed_all[i] = lighter[k], tips[k], instructed[k]
         pos[i], infeasible[i] = reached[k], False
-        problem.pitch[i], problem.roll[i], problem.yaw_offset[i] = rot[k, 0], rot[k, 1], trial.yaw_offset[k]
+        take_turn(i, k)
         problem.palm_slack[i] = trial.palm_slack[k]
     return Problem(
         model,

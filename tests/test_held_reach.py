@@ -1,7 +1,8 @@
 """A held pad's target slides along its key's top into its finger's reach from the wrist
 as it is (motion.finger_reach.reachable_on_key, fingertips._held_in_reach): checked on
 targets a wrist raised or moved along leaves just out of reach, against a search of the
-whole key top, and on the real pipeline's motion."""
+whole key top; and a key the next pose does not hold rising once out of its finger's
+reach (motion.legato.last_chord) in the motion built for a hand-made plan."""
 
 import numpy as np
 import pytest
@@ -18,7 +19,7 @@ MODEL = hand_model(SIZE)
 
 def _gap(p, f, loc, rot, side):
     h = to_hand(p, *wrist_frames(loc, rot, side), side)
-    return np.linalg.norm(fr.into_workspace(MODEL, f - 1, h, slack=0.0) - h, axis=1)
+    return fr.finger_gap(MODEL, f - 1, h)
 
 
 def _best_on_key(pitch, f, loc, rot, side, step=0.001):

@@ -92,7 +92,7 @@ REACH_NAME = "Reach"  # the shoulder's Limit Distance to the wrist
 ARM_BONES = (SHOULDER, UPPER_ARM, FOREARM)
 ARM_POLE_ANGLE = -np.pi / 2  # the elbow in the plane of shoulder, wrist and pole
 LIMITS_NAME = "Limits"
-SPREAD = "spread"  # name part of the MCP's side-to-side bone (see the module docstring)
+SPREAD = "spread"  # name part of a base joint's bone for its turns other than x (spread_bone)
 POLE_DISTANCE = 0.06  # m at the reference size, above the middle of the finger
 
 
