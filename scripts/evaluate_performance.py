@@ -144,6 +144,11 @@ def targets(rs) -> list:
         ),
         ("pad on key through the hold", f"{g['hold_share']:.2%}", g["hold_share"] >= MIN_SHARE),
         ("key recall with 50 ms tolerance", f"{g['key_recall_50ms']:.3f}", g["key_recall_50ms"] >= 0.995),
+        (
+            "... notes not holdable due until their key rises",
+            f"{g['key_recall_50ms_plan']:.3f}",
+            g["key_recall_50ms_plan"] >= 0.995,
+        ),
         ("key F1 exact", f"{g['key_f1_exact']:.3f}", g["key_f1_exact"] >= 0.95),
         (
             "keys down without a note",

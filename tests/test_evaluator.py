@@ -104,7 +104,7 @@ def test_the_scene_as_animated_is_played(scene):
     assert base.keys_without_note == base.sink_samples == base.keys_moving_alone == base.limit_samples == 0
     g = base.figures()
     # the keys pass half their travel within a grid step before the onset and at the note's end
-    assert g["key_recall_exact"] == g["key_precision_exact"] == g["key_f1_50ms"] == 1.0
+    assert g["key_recall_exact"] == g["key_precision_exact"] == g["key_f1_50ms"] == g["key_recall_50ms_plan"] == 1.0
 
 
 def test_a_key_down_with_its_finger_12_mm_above_is_a_miss_at_onset_and_through_the_hold(ev, scene, edit):
@@ -171,8 +171,14 @@ def test_a_note_the_plan_marks_as_not_holdable_is_counted_apart(ev, scene, edit)
     assert rep.hold_ok == 2 and rep.hold_failures == {}
     g = rep.figures()
     assert g["hold_share"] == 1.0 and g["not_holdable_share"] == pytest.approx(1 / 3)
-    # unmarked, the same scene fails the hold
-    assert ev.evaluate_loaded(result, record).hold_failures == {"key not down": 1}
+    # key recall: the samples from half way up (1.92 s) to 50 ms before the end are missed
+    # against the note, none against the plan (due down until 1.9 s)
+    assert rep.key_fn[1] > 0 and rep.key_fn_plan == 0 and g["key_recall_50ms_plan"] == 1.0
+    assert g["key_recall_50ms"] < 1.0
+    # unmarked, the same scene fails the hold, and the plan's recall is the note's
+    unmarked = ev.evaluate_loaded(result, record)
+    assert unmarked.hold_failures == {"key not down": 1}
+    assert unmarked.key_fn_plan == unmarked.key_fn[1] == rep.key_fn[1]
 
 
 def test_a_pad_3_mm_into_a_neighbouring_key_is_a_sink_into_another_key(ev, scene, edit):

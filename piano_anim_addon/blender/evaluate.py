@@ -43,7 +43,9 @@ Definitions (the tolerances are the constants below):
                tolerance and the shared check_scene.py): pressed keys within 50 ms of an
                interval count as true, only samples more than 50 ms inside one can be
                missed. precision = tp / (tp + fp), recall = tp / (tp + fn), F1 = 2 tp /
-               (2 tp + fp + fn).
+               (2 tp + fp + fn). Against the plan (``key_fn_plan``, with tolerance): a
+               note the plan marks as not holdable is due down only until its
+               ``release_s`` (the notes counted apart, as the hold is).
   keys without note  samples of a key down (angle above KEY_DOWN_SHARE of the press)
                outside every note of its pitch widened by STRIKE_LEAD before the onset and
                RELEASE_LAG after the end.
@@ -138,6 +140,7 @@ class FileReport:
     key_tp: list = field(default_factory=lambda: [0, 0])  # grid samples: exact, with TOL_F1
     key_fp: list = field(default_factory=lambda: [0, 0])
     key_fn: list = field(default_factory=lambda: [0, 0])
+    key_fn_plan: int | None = None  # with TOL_F1, not-holdable notes due until their release_s (None: not measured)
     keys_without_note: int = 0  # (sample, key) pairs
     keys_without_note_pitches: list = field(default_factory=list)
     keys_moving_alone: int = 0  # (grid interval, key) pairs
@@ -210,6 +213,8 @@ def figures(reports) -> dict:
         out[f"key_precision_{name}"] = _ratio(tp[k], tp[k] + fp[k])
         out[f"key_recall_{name}"] = _ratio(tp[k], tp[k] + fn[k])
         out[f"key_f1_{name}"] = _ratio(2 * tp[k], 2 * tp[k] + fp[k] + fn[k])
+    plan = [r.key_fn_plan for r in reports]
+    out["key_recall_50ms_plan"] = float("nan") if None in plan else _ratio(tp[1], tp[1] + sum(plan))
     return out
 
 
@@ -530,15 +535,20 @@ def _on_key(scene, notes, hand_of, rows, pidx):
 KINDS = ("ok", "key not down", "off key", "height")
 
 
+def _planned_end(n):
+    """A record note's end as the plan plays it: its ``release_s`` (when its key rises) if
+    the plan marks it as not holdable and that comes first, else its end."""
+    e = float(n["end_s"])
+    if n.get("hold_reason") and n.get("release_s") is not None:
+        return min(e, float(n["release_s"]))
+    return e
+
+
 def _hold_window(n):
-    """(end of the hold, reason or "") of a record note: its end less RELEASE_ALLOWANCE,
-    or the plan's ``release_s`` for a note it marks as not holdable; never before the onset."""
+    """(end of the hold, reason or "") of a record note: its planned end (_planned_end), at
+    most its end less RELEASE_ALLOWANCE; never before the onset."""
     s, e = float(n["start_s"]), float(n["end_s"])
-    reason = str(n.get("hold_reason") or "")
-    end = e - RELEASE_ALLOWANCE
-    if reason and n.get("release_s") is not None:
-        end = min(end, float(n["release_s"]))
-    return max(end, s), reason
+    return max(min(e - RELEASE_ALLOWANCE, _planned_end(n)), s), str(n.get("hold_reason") or "")
 
 
 def _check_notes(rep, scene, notes, pidx, keep_notes):
@@ -653,14 +663,19 @@ def _key_f1(rep, scene, notes, pidx):
     start = np.array([float(n["start_s"]) for n in notes])
     end = np.array([float(n["end_s"]) for n in notes])
     key = np.array([pidx[int(n["pitch"])] for n in notes], int)
+    planned = np.array([_planned_end(n) for n in notes])
+
+    def missed(due_end, tol):
+        which, rows = _spans(tg, start + tol, due_end - tol, right=False)
+        return int((_mark((len(g), K), key[which], rows) & ~pressed).sum())
+
     for k, tol in enumerate((0.0, TOL_F1)):
-        which, rows = _spans(tg, start + tol, end - tol, right=False)
-        must = _mark((len(g), K), key[which], rows)
         which, rows = _spans(tg, start - tol, end + tol, right=False)
         may = _mark((len(g), K), key[which], rows)
         rep.key_tp[k] = int((pressed & may).sum())
         rep.key_fp[k] = int((pressed & ~may).sum())
-        rep.key_fn[k] = int((must & ~pressed).sum())
+        rep.key_fn[k] = missed(end, tol)
+    rep.key_fn_plan = missed(planned, TOL_F1)
 
 
 def _keys_without_note(rep, scene, notes, pidx):
