@@ -23,10 +23,12 @@ from piano_anim.fingering import trellis
 from piano_anim.fingering.evaluate import (
     CATEGORIES,
     HELD_OUT_ROOTS,
+    KNOWN_DEFECTS,
     Playability,
     beringer_pieces,
     category_of,
     chords_of,
+    defects_of,
     held_out,
     piece_match,
     playability,
@@ -142,45 +144,56 @@ def real_speed(files=()):
 
 
 # Figures the planner reached on the Beringer book (tests/test_fingering.py keeps floors
-# just below them and every piece at 100 % by name). Left-hand scales: in B major the
-# file's second and third sections give the textbook fingers two notes early (B2 2 C#3 1
-# D#3 4 ... is 4 3 2 1 4 3 2 1 shifted by two notes), which no planner matches; without
-# B major the left hand reaches 99.8 %. The file of B major's arpeggios holds B-flat
-# major's (a copy).
+# just below them and every piece at 100 % by name), with and without the notes of the
+# data's known defects (evaluate.KNOWN_DEFECTS, printed below: the left-hand B major
+# scale's second and third sections, five single notes, two copies of other pieces).
 TARGET = 100.0
 REACHED = {
-    ("scales", "R"): 99.5,
-    ("scales", "L"): 94.3,
-    ("arpeggios", "R"): 100.0,
-    ("arpeggios", "L"): 99.8,
-    ("broken_chords", "R"): 99.9,
-    ("broken_chords", "L"): 100.0,
+    ("scales", "R"): (99.5, 99.6),
+    ("scales", "L"): (94.3, 100.0),
+    ("arpeggios", "R"): (100.0, 100.0),
+    ("arpeggios", "L"): (99.8, 99.9),
+    ("broken_chords", "R"): (99.9, 99.9),
+    ("broken_chords", "L"): (100.0, 100.0),
 }
 
 
 def match_rates():
     folder = SHARED_DATA / "beringer" / "fingering"
-    matches = {piece: piece_match(paths) for piece, paths in beringer_pieces(folder).items()}
+    pieces = beringer_pieces(folder)
+    matches = {
+        (piece, known): piece_match(paths, defects=defects_of(piece) if known else ())
+        for piece, paths in pieces.items()
+        for known in (False, True)
+    }
     print("\nBeringer & Dunhill: notes with the published finger (best of the alternatives)")
     print(f"  tuned on the keys but {', '.join(sorted(HELD_OUT_ROOTS))}, held out (33 of 84 pieces)")
-    print(f"  {'category':14s} hand  {'all':>21s}  {'tuned on':>21s}  {'held out':>21s}  (reached, target)")
+    for known, title in ((False, "every note"), (True, "without the known defects of the data")):
+        print(f"  {title}:")
+        print(f"  {'category':14s} hand  {'all':>21s}  {'tuned on':>21s}  {'held out':>21s}  (reached, target)")
 
-    def rate(category, hand, part):
-        hits = total = 0
-        for piece, match in matches.items():
-            if category_of(piece) == category and part in ("all", "held" if held_out(piece) else "tuned"):
-                hits, total = hits + match[hand][0], total + match[hand][1]
-        return f"{hits:5d} / {total:5d} {100 * hits / total:5.1f} %"
+        def rate(category, hand, part, known=known):
+            hits = total = 0
+            for piece in pieces:
+                if category_of(piece) == category and part in ("all", "held" if held_out(piece) else "tuned"):
+                    h, t = matches[piece, known][hand]
+                    hits, total = hits + h, total + t
+            return f"{hits:5d} / {total:5d} {100 * hits / max(total, 1):5.1f} %"
 
-    for category in CATEGORIES:
-        for hand in ("R", "L"):
-            figures = "  ".join(rate(category, hand, part) for part in ("all", "tuned", "held"))
-            print(f"  {category:14s} {hand}     {figures}  ({REACHED[category, hand]:.1f}, {TARGET:.0f})")
-    print("  pieces below 100 %:")
-    for piece, match in matches.items():
-        for hand, (hits, total) in match.items():
-            if hits < total:
-                print(f"    {piece:32s} {hand} {hits:3d} / {total:3d}{'  (held out)' if held_out(piece) else ''}")
+        for category in CATEGORIES:
+            for hand in ("R", "L"):
+                figures = "  ".join(rate(category, hand, part) for part in ("all", "tuned", "held"))
+                reached = REACHED[category, hand][known]
+                print(f"  {category:14s} {hand}     {figures}  ({reached:.1f}, {TARGET:.0f})")
+        print("  pieces below 100 %:")
+        for piece in pieces:
+            for hand, (hits, total) in matches[piece, known].items():
+                if hits < total:
+                    print(f"    {piece:32s} {hand} {hits:3d} / {total:3d}{'  (held out)' if held_out(piece) else ''}")
+    print("  the known defects of the data (evaluate.KNOWN_DEFECTS), left out of the second count:")
+    for d in KNOWN_DEFECTS:
+        span = "every note" if d.end == float("inf") else f"{d.start:g}-{d.end:g} s"
+        print(f"    {d.piece} {d.hands} ({span}): {d.why}")
 
 
 def counters():

@@ -112,7 +112,9 @@ SAME_KEY_OTHER_FINGER = 2.0  # per note: a key of a run played by a finger not i
 # rule gives: at a corner on the little finger's side (the top of a right-hand one, the
 # bottom of a left-hand one) the run's own finger (D7 from G, top: C-sharp 4, not 5;
 # B-flat major, left hand: B-flat 2 3, not 4), as Beringer & Dunhill keep it at 51 of 53
-# right-hand tops; at a turn on the thumb's side the index (53 of 53 left-hand tops);
+# right-hand tops; at a turn on the thumb's side the index (53 of 53 left-hand tops),
+# and a note between it and the thumb the middle finger for a third or less to it, the
+# ring finger for a fourth (every such left-hand top of the book);
 # where a right-hand arpeggio begins on black keys, the index on the first ("those
 # beginning on a black note in any position in the right hand begin on the second
 # finger, the thumb on the first white key following", The Musician, May 1921,

@@ -27,12 +27,13 @@ def _key(note):
     return (note.pitch, round(note.start, 4))
 
 
-def match_counts(plan: FingeringPlan, reference: list[PigNote]) -> dict[str, tuple[int, int]]:
-    """Per hand: (notes with the reference's finger, notes with a reference finger)."""
+def match_counts(plan: FingeringPlan, reference: list[PigNote], left_out=frozenset()) -> dict[str, tuple[int, int]]:
+    """Per hand: (notes with the reference's finger, notes with a reference finger), but
+    the reference's notes in ``left_out``."""
     given = {(hand, _key(n)): f for n, (hand, f) in plan.finger_of().items()}
     counts = {}
     for hand in ("R", "L"):
-        ref = [p for p in reference if p.note.hand == hand and p.finger]
+        ref = [p for p in reference if p.note.hand == hand and p.finger and p not in left_out]
         hits = sum(given.get((hand, _key(p.note))) == p.finger for p in ref)
         counts[hand] = (hits, len(ref))
     return counts
@@ -227,14 +228,102 @@ def beringer_pieces(fingering_dir) -> dict[str, list[Path]]:
     return pieces
 
 
-def piece_match(paths, size="M") -> dict[str, tuple[int, int]]:
+@dataclass(frozen=True)
+class Defect:
+    """Published fingers of a Beringer piece that are a defect of the data, not a
+    fingering to match: the notes of ``hands`` with onsets from ``start`` to ``end`` (s)."""
+
+    piece: str
+    hands: str
+    start: float
+    end: float
+    why: str
+
+    def covers(self, note: PigNote) -> bool:
+        onset = note.note.start
+        return note.note.hand in self.hands and self.start - 0.01 <= onset <= self.end + 0.01
+
+
+# Found over the whole book, every alternative (docs/tuning-log.md, branch ber21d): each
+# is the only step of its kind in the book's 10,800 notes, against every other occurrence.
+KNOWN_DEFECTS = (
+    Defect(
+        "scales_b_major",
+        "L",
+        4.0,
+        12.0,
+        "sections 2 and 3 (both alternatives): the second gives each note the textbook finger of"
+        " the degree two above it (B2 2 C#3 1 D#3 4 E3 3: the fingers two notes early), the third"
+        " of the degree two below (section 1's 4 3 2 1 4 3 2 1 laid on a line from D#3): the thumb"
+        " on C#, G# and D#, the book's only thumbs on black keys in its scales but one",
+    ),
+    Defect(
+        "scales_a_major",
+        "L",
+        11.5,
+        11.5,
+        "the last note, C#3 1 after D3 2 (alternatives 1 and 2; 3 in the third): a thumb passage"
+        " onto a black key as a line ends, the only other thumb on a black key in the scales",
+    ),
+    Defect(
+        "scales_fsharp_major",
+        "R",
+        1.88,
+        1.88,
+        "alternative 1's F5 2 after its top F#5 2, then D#5 3: the book's only slide and only"
+        " crossing of its scales, where the same alternative's third section takes F5 1",
+    ),
+    Defect(
+        "arpeggios_dim7_aflat",
+        "R",
+        5.5,
+        5.5,
+        "C#5 3 after A#4 3: the book's only finger on two different keys in a row (but a"
+        " slide off a black key); the piece's other lines take C#5 4",
+    ),
+    Defect(
+        "arpeggios_dom7_c",
+        "L",
+        2.0,
+        2.0,
+        "the first line's last note, G2 1 after B2 4: every other left-hand arpeggio line of the"
+        " book that ends at the bottom on a white key ends with 5 (the piece's other three too)",
+    ),
+    Defect(
+        "arpeggios_dom7_d",
+        "L",
+        4.0,
+        4.0,
+        "C#4 2 after E4 3 on the way down: the book's only crossing of two fingers but the thumb",
+    ),
+    Defect(
+        "arpeggios_common_b_major",
+        "RL",
+        0.0,
+        float("inf"),
+        "B-flat major's notes and fingers: a copy of arpeggios_common_bflat_major",
+    ),
+    Defect(
+        "broken_chords_f_major",
+        "RL",
+        0.0,
+        float("inf"),
+        "F minor's notes (A-flat) and its first alternative's fingers: a copy of broken_chords_f_minor",
+    ),
+)
+
+
+def piece_match(paths, size="M", defects=()) -> dict[str, tuple[int, int]]:
     """Per hand: (matching notes, fingered notes) of the plan of one piece against the
     alternative fingerings ``paths`` of its notes, each hand against the alternative it
-    agrees with best (the "highest match rate" of Nakamura et al. 2020). The plan is made
-    from the notes alone, without the fingers the files write."""
+    agrees with best (the "highest match rate" of Nakamura et al. 2020), the notes the
+    ``defects`` cover left out. The plan is made from the notes alone, without the
+    fingers the files write."""
     alternatives = [read_pig(p) for p in paths]
     plan = plan_fingering(chords_of([replace(p.note, finger=0) for p in alternatives[0]]), size)
-    counts = [match_counts(plan, ref) for ref in alternatives]
+    counts = []
+    for ref in alternatives:
+        counts.append(match_counts(plan, ref, frozenset(p for p in ref if any(d.covers(p) for d in defects))))
     return {hand: max((c[hand] for c in counts), key=lambda ht: ht[0] / max(ht[1], 1)) for hand in ("R", "L")}
 
 
@@ -249,14 +338,19 @@ def held_out(piece: str) -> bool:
     return bool(HELD_OUT_ROOTS & set(words[1:3]))
 
 
-def corpus_match_rates(fingering_dir, size="M", pieces=None) -> dict[tuple[str, str], tuple[int, int]]:
+def defects_of(piece: str, defects=KNOWN_DEFECTS) -> tuple[Defect, ...]:
+    return tuple(d for d in defects if d.piece == piece)
+
+
+def corpus_match_rates(fingering_dir, size="M", pieces=None, defects=()) -> dict[tuple[str, str], tuple[int, int]]:
     """(category, hand) -> (matching notes, fingered notes) over a folder of PIG files
-    (see beringer_pieces and piece_match), or over the ``pieces`` of it named."""
+    (see beringer_pieces and piece_match), or over the ``pieces`` of it named; without
+    the notes ``defects`` (such as KNOWN_DEFECTS) cover."""
     totals: dict[tuple[str, str], list[int]] = {}
     for piece, paths in beringer_pieces(fingering_dir).items():
         if pieces is not None and piece not in pieces:
             continue
-        for hand, (hits, total) in piece_match(paths, size).items():
+        for hand, (hits, total) in piece_match(paths, size, defects_of(piece, defects)).items():
             entry = totals.setdefault((category_of(piece), hand), [0, 0])
             entry[0] += hits
             entry[1] += total

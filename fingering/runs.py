@@ -306,7 +306,8 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     run's inner notes take; its ends and turns, where the hand starts, turns or stops,
     count only for keys the inner notes do not have. On a black key they weigh
     BLACK_KEY_CORNER: an arpeggio's corners on the little finger's side keep the pattern
-    and its turns on the thumb's side take the index (_far_corners), and a right-hand
+    and its turns on the thumb's side take the index (_far_corners), a note between that
+    index and a thumb the finger its interval to the index gives, and a right-hand
     arpeggio begins and ends on black keys with the index, the thumb on the white key
     next to them (_black_lead_in)."""
     node = trellis.node.copy()
@@ -336,8 +337,18 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     thumb_turn = _far_corners(same_before, same_after, pitches, outer, -units, back, on) & _BLACK[pitches]
     thumb_turn &= inside & (lead == 0)
     usual = np.where(thumb_turn, 2, usual)
+    # ... and a note between the thumb and that index takes the middle finger for a third
+    # or less to it, the ring finger for a fourth (B7: E 1 F-sharp 3 A-sharp 2; A-flat
+    # major: C 1 E-flat 4 A-flat 2), as RING_BY_LITTLE by the little finger.
+    by_index = np.zeros(len(at), bool)
+    for side in (-1, 1):  # the way up to the turn and the way down from it
+        t = np.flatnonzero(thumb_turn)
+        t = t[(t + 2 * side >= 0) & (t + 2 * side < len(at))]
+        t = t[(same_before if side < 0 else same_after)[t + side] & (first[at][t + 2 * side] == 1)]
+        by_index[t + side] = True
+        usual[t + side] = np.where(np.abs(pitches[t] - pitches[t + side]) > 4, 4, 3)
     off = (_SINGLE_FINGERS != usual[:, None]) & (lead >= 0)[:, None]
-    weight = np.where(turn | thumb_turn | (lead > 0), BLACK_KEY_CORNER, SAME_KEY_OTHER_FINGER)
+    weight = np.where(turn | thumb_turn | by_index | (lead > 0), BLACK_KEY_CORNER, SAME_KEY_OTHER_FINGER)
     node[at, :5] += weight[:, None] * off
     return replace(trellis, node=node)
 

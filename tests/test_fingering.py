@@ -26,6 +26,7 @@ from piano_anim.fingering.constants import (
     UNPLAYABLE,
 )
 from piano_anim.fingering.evaluate import (
+    KNOWN_DEFECTS,
     chords_of,
     corpus_match_rates,
     playability,
@@ -607,25 +608,30 @@ def test_cli_writes_pig_json_and_chart(tmp_path, shared_data):
 # --- measured on real material --------------------------------------------------
 
 # Floors for the Beringer & Dunhill fingerings (highest match over the alternatives), just
-# below the rates benchmarks/bench_fingering.py reaches (its REACHED); piece by piece in
-# test_fingering_quality.py. Left-hand scales stay below 95 %: in B major the file's second
-# and third sections give the textbook fingers two notes early (see MISSES there).
+# below the rates benchmarks/bench_fingering.py reaches (its REACHED), counting every note
+# and without the notes of the data's known defects (evaluate.KNOWN_DEFECTS); piece by
+# piece in test_fingering_quality.py. Left-hand scales stay below 95 % counting every
+# note: B major's second and third sections are fingered two degrees off.
 BERINGER_FLOORS = {
-    ("scales", "R"): 0.994,
-    ("scales", "L"): 0.94,
-    ("arpeggios", "R"): 0.999,
-    ("arpeggios", "L"): 0.997,
-    ("broken_chords", "R"): 0.998,
-    ("broken_chords", "L"): 1.0,
+    ("scales", "R"): (0.994, 0.995),
+    ("scales", "L"): (0.94, 1.0),
+    ("arpeggios", "R"): (0.999, 1.0),
+    ("arpeggios", "L"): (0.998, 0.999),
+    ("broken_chords", "R"): (0.998, 0.998),
+    ("broken_chords", "L"): (1.0, 1.0),
 }
 
 
 def test_beringer_match_rates(shared_data):
-    rates = corpus_match_rates(shared_data / "beringer" / "fingering")
-    for key, floor in BERINGER_FLOORS.items():
-        hits, total = rates[key]
+    folder = shared_data / "beringer" / "fingering"
+    every, but_defects = corpus_match_rates(folder), corpus_match_rates(folder, defects=KNOWN_DEFECTS)
+    for key, (floor, floor_but_defects) in BERINGER_FLOORS.items():
+        hits, total = every[key]
         assert total > 500
         assert hits / total >= floor, key
+        hits, total = but_defects[key]
+        assert total > 500
+        assert hits / total >= floor_but_defects, key
 
 
 # Same finger on two different keys in a row in a legato line (evaluate.

@@ -96,6 +96,25 @@ def test_a_left_hand_arpeggio_turns_on_a_black_key_with_the_index():
     assert fingers[4:9] == [1, 4, 3, 2, 3]
 
 
+def test_between_the_thumb_and_the_index_at_a_left_hand_top_the_interval_decides():
+    """The dominant seventh of B from A-sharp, left hand, two octaves up and back (the
+    book's second line): the index on the top A-sharp 5, and F-sharp 5 between it and the
+    thumb on E5 takes the middle finger both ways, a third from the index (E 1 F-sharp 3
+    A-sharp 2 F-sharp 3 E 1), though F-sharp 4 takes the ring finger within the run; a
+    fourth from the index takes the ring finger (A-flat major from C: C 1 E-flat 4
+    A-flat 2)."""
+    b7 = [58, 61, 64, 66, 70, 73, 76, 78, 82]  # A#3 C#4 E4 F#4 A#4 C#5 E5 F#5 A#5
+    a_flat = [48, 51, 56, 60, 63, 68]  # C3 E-flat 3 A-flat 3 C4 E-flat 4 A-flat 4
+    for line, top, within in ((b7, [1, 3, 2, 3, 1], 4), (a_flat, [1, 4, 2, 4, 1], 1)):
+        notes = [note(n.pitch, n.start, n.end, "L") for n in arpeggio(line)]
+        plan = plan_fingering(chords_of(notes))
+        assert playability(plan, notes).problems == 0
+        fingers = [fc.fingers[0] for fc in plan.hands["L"].chords]
+        peak = len(line) - 1
+        assert fingers[peak - 2 : peak + 3] == top, (line, fingers)
+        assert fingers[3] == within  # F-sharp 4 (C4) within the run
+
+
 def test_the_black_key_lead_in_marks_the_notes_before_and_after_the_thumbs_white_keys():
     """The rule itself (runs._black_lead_in), where the costs around it would often give
     the same fingers anyway (the D-flat and B7 tests above pass on those alone): D-flat from

@@ -6,13 +6,16 @@ from pathlib import Path
 import pytest
 
 from piano_anim.fingering.evaluate import (
+    KNOWN_DEFECTS,
     beringer_pieces,
     chords_of,
     corpus_match_rates,
+    defects_of,
     held_out,
     piece_match,
     playability,
 )
+from piano_anim.fingering.pig import read_pig
 from piano_anim.fingering.planner import plan_fingering, plan_performance
 from piano_anim.score import ImportOptions, load_performance
 from piano_anim.score.model import Note
@@ -94,13 +97,10 @@ def test_a_right_hand_line_ends_on_a_black_key_with_the_index():
 
 
 # Pieces of the book below 100 % and the notes each hand misses (bench_fingering.py lists
-# them). Defects of the data, not of the planner: scales_b_major, left hand: the file's
-# second and third sections give the textbook fingers two notes early (B2 2 C#3 1 D#3 4
-# ... is 4 3 2 1 4 3 2 1 shifted by two), which no fingering of the notes matches;
-# arpeggios_common_b_major is a copy of arpeggios_common_bflat_major (B-flat's notes and
-# fingers), broken_chords_f_minor of broken_chords_f_major. Probably one more:
-# arpeggios_dom7_d's left hand E4 3 C#4 2 A3 1, the index crossing over the middle finger
-# on the way down, the only such step within a line of the book (the line's own C#3 is 4).
+# them), counting every note, then without the notes of the data's known defects
+# (evaluate.KNOWN_DEFECTS: scales_b_major's left hand, whose second and third sections
+# give the textbook fingers two notes early; five single notes, each the only step of its
+# kind in the book; two pieces that are copies of others).
 MISSES = {
     ("arpeggios_common_fsharp_minor", "L"): 2,
     ("arpeggios_dim7_aflat", "R"): 1,
@@ -113,6 +113,13 @@ MISSES = {
     ("scales_eflat_major", "R"): 2,
     ("scales_fsharp_major", "R"): 3,
 }
+MISSES_BUT_DEFECTS = {
+    ("arpeggios_common_fsharp_minor", "L"): 2,
+    ("arpeggios_dom7_b", "L"): 2,
+    ("broken_chords_b_minor", "R"): 1,
+    ("scales_eflat_major", "R"): 2,
+    ("scales_fsharp_major", "R"): 2,
+}
 PIECES = sorted(beringer_pieces(BERINGER)) if BERINGER.is_dir() else []
 
 
@@ -123,6 +130,39 @@ def test_beringer_piece(shared_data, piece):
     for hand, (hits, total) in piece_match(paths).items():
         assert total > 0
         assert total - hits <= MISSES.get((piece, hand), 0), (piece, hand, hits, total)
+    for hand, (hits, total) in piece_match(paths, defects=defects_of(piece)).items():
+        assert total - hits <= MISSES_BUT_DEFECTS.get((piece, hand), 0), (piece, hand, hits, total)
+
+
+def test_the_b_major_scales_left_hand_is_fingered_two_degrees_off(shared_data):
+    """The known defect of scales_b_major, in both alternatives: the left hand's first
+    section has the textbook fingering (B 4 C# 3 D# 2 E 1 F# 4 G# 3 A# 2); in the second
+    every note has the finger the textbook gives the degree two above it (B 2 C# 1 D# 4,
+    the fingers two notes early), in the third the degree two below (D# 4 E 3 F# 2 G# 1:
+    section 1's fingers laid on notes that begin two degrees higher): the thumb on C#, G#
+    and D#. KNOWN_DEFECTS names exactly the notes of the second and third sections."""
+    (defect,) = defects_of("scales_b_major")
+    degrees = [11, 1, 3, 4, 6, 8, 10]  # B major's pitch classes
+    textbook = dict(zip(degrees, [1, 3, 2, 1, 4, 3, 2]))  # B 4 where a line starts or ends
+    for path in beringer_pieces(shared_data / "beringer" / "fingering")["scales_b_major"]:
+        left = sorted((p for p in read_pig(path) if p.note.hand == "L"), key=lambda p: p.note.start)
+        breaks = [i + 1 for i, (a, b) in enumerate(zip(left, left[1:])) if b.note.start - a.note.start > 0.3]
+        sections = [left[a:b] for a, b in zip([0, *breaks], [*breaks, len(left)])]
+        assert len(sections) == 3
+        assert not any(defect.covers(p) for p in sections[0])
+        assert all(defect.covers(p) for p in sections[1] + sections[2])
+        for section, shift, ends in zip(sections, (0, 2, -2), (4, 2, 4)):
+            assert section[0].finger == section[-1].finger == ends
+            for p in section[1:-1]:
+                degree = degrees.index(p.note.pitch % 12)
+                assert p.finger == textbook[degrees[(degree + shift) % 7]], (path.name, p)
+
+
+def test_every_known_defect_names_notes_of_the_book(shared_data):
+    pieces = beringer_pieces(shared_data / "beringer" / "fingering")
+    for defect in KNOWN_DEFECTS:
+        notes = [p for path in pieces[defect.piece] for p in read_pig(path) if defect.covers(p)]
+        assert notes and {p.note.hand for p in notes} == set(defect.hands), defect.piece
 
 
 def test_the_tuning_holds_on_the_keys_held_out(shared_data):
