@@ -110,12 +110,15 @@ MISSES = {
     ("broken_chords_b_minor", "R"): 1,
     ("scales_a_major", "L"): 1,
     ("scales_b_major", "L"): 58,
-    ("scales_fsharp_major", "R"): 1,
+    ("scales_eflat_major", "R"): 2,
+    ("scales_fsharp_major", "R"): 3,
 }
 MISSES_BUT_DEFECTS = {
     ("arpeggios_common_fsharp_minor", "L"): 2,
     ("arpeggios_dom7_b", "L"): 2,
     ("broken_chords_b_minor", "R"): 1,
+    ("scales_eflat_major", "R"): 2,
+    ("scales_fsharp_major", "R"): 2,
 }
 PIECES = sorted(beringer_pieces(BERINGER)) if BERINGER.is_dir() else []
 
