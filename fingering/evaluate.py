@@ -286,8 +286,9 @@ KNOWN_DEFECTS = (
         "L",
         2.0,
         2.0,
-        "the first line's last note, G2 1 after B2 4: every other left-hand arpeggio line of the"
-        " book that ends at the bottom on a white key ends with 5 (the piece's other three too)",
+        "the first line's last note, G2 1 after B2 4, the thumb passing under: of the book's 98"
+        " other left-hand arpeggio lines ending at the bottom on a white key (all alternatives)"
+        " 97 end with 5, one with 3 after 2 (F-sharp 7's second), none with the thumb",
     ),
     Defect(
         "arpeggios_dom7_d",
