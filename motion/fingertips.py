@@ -178,12 +178,17 @@ def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fp
     # a fingertip the spacing moved beside a neighbour that is rising off its key passes over it
     final = {f: FingerPath(spaced[f][0], spaced[f][1], spaced[f][2], p.influence, p.dropped) for f, p in paths.items()}
     _keep_apart(final, poses, only=moved)
-    out = {}
-    for f, p in paths.items():
+    reached = {}
+    for f in paths:
         t, pos, kind = final[f].times, final[f].pos, final[f].kind
         t, pos, kind = _held_in_reach(t, pos, kind, f, wrist, poses.side, size)
         t, pos, kind = _within_reach(t, pos, kind, f, wrist, poses.side, size, other)
-        pos = _above_keys(pos, kind)  # (where the straight pieces between keys pass over black keys)
+        reached[f] = (t, _above_keys(pos, kind), kind)  # (where the straight pieces between keys pass over black keys)
+    reached = _pads_apart(reached)
+    out = {}
+    for f, p in paths.items():
+        t, pos, kind = reached[f]
+        pos = _above_keys(pos, kind)
         blended = _while_blended(t, p.influence)
         loc, rot = _wrist_at(wrist, t[blended])
         fk = fk_angles(pos[blended], f, loc, rot, poses.side, size)
@@ -258,6 +263,77 @@ def _spaced_free_moves(curves, poses: PoseArrays):
         pos[own, 0] = np.interp(t[own], tm, xm)
         out[f] = dedupe(t, pos, kind)
     return out, moved_at
+
+
+def _fixed_at(t, kind, times):
+    """(len(times),) bool: at ``times`` the finger is on its key or on its way on or off
+    it (a CONTACT key on either side)."""
+    i = np.searchsorted(t, times)
+    lo, hi = np.clip(i - 1, 0, len(t) - 1), np.clip(i, 0, len(t) - 1)
+    return (kind[lo] == CONTACT) | (kind[hi] == CONTACT)
+
+
+def _closest_between(T, P, a, b, gap):
+    """Times inside the intervals of ``T`` where targets a and b (``P``: (5, n, 3) at
+    ``T``, straight between) come closest, where that is nearer than ``gap``."""
+    d0, d1 = P[a, :-1] - P[b, :-1], P[a, 1:] - P[b, 1:]
+    step = d1 - d0
+    s = np.clip(-(d0 * step).sum(1) / np.maximum((step * step).sum(1), 1e-18), 0.0, 1.0)
+    inner = (s > 0.0) & (s < 1.0) & (np.linalg.norm(d0 + s[:, None] * step, axis=1) < gap)
+    return T[:-1][inner] + s[inner] * np.diff(T)[inner]
+
+
+def _pads_apart(curves):
+    """Fingertip targets of a hand kept PAD_GAP apart (in 3D) after the pull into reach,
+    which moves each finger's free targets on its own and can bring two together (both
+    pulled towards the wrist, or one pulled next to a neighbour on its key): where two
+    come closer, the free one (not on its key nor on its way on or off it; both, half
+    each) is pushed away from the other, the push coming and going at PAD_GAP_SPEED and
+    gone by its contacts. The push is less than PAD_GAP, so it never makes a jump.
+    ``curves``: finger -> (times, pos, kind); returns the same."""
+    T = np.unique(np.concatenate([curves[f][0] for f in range(1, 6)]))
+    pairs = [(a, b) for a in range(5) for b in range(a + 1, 5)]
+    P = np.stack([interp_rows(T, curves[f][0], curves[f][1]) for f in range(1, 6)])
+    extra = np.concatenate([_closest_between(T, P, a, b, C.PAD_GAP) for a, b in pairs])
+    if not len(extra):
+        return curves
+    T = np.union1d(T, extra)
+    P = np.stack([interp_rows(T, curves[f][0], curves[f][1]) for f in range(1, 6)])
+    free = np.stack([~_fixed_at(*curves[f][::2], T) for f in range(1, 6)]).astype(float)
+    push = np.zeros_like(P)
+    for _ in range(3):  # (a push may bring a third finger near)
+        for a, b in pairs:
+            d = (P[a] + push[a]) - (P[b] + push[b])
+            n = np.linalg.norm(d, axis=1)
+            short = np.maximum(C.PAD_GAP - n, 0.0)
+            share = free[a] + free[b]
+            if not (short * share).any():
+                continue
+            u = d / np.maximum(n, 1e-9)[:, None]
+            k = (short / np.maximum(share, 1.0))[:, None] * u
+            push[a] += free[a][:, None] * k
+            push[b] -= free[b][:, None] * k
+    out = dict(curves)
+    for f in range(1, 6):
+        mag = np.linalg.norm(push[f - 1], axis=1)
+        if not mag.any():
+            continue
+        t, pos, kind = curves[f]
+        ttc = np.interp(T, t, _time_to_contact(t, kind))
+        eased = np.minimum(gradual(T, mag, C.PAD_GAP_SPEED), C.PAD_GAP_SPEED * ttc)
+        # the push's direction at the nearest time it was pushed
+        pushed = np.flatnonzero(mag > 0)
+        j = np.clip(np.searchsorted(T[pushed], T), 1, max(len(pushed) - 1, 1))
+        lo, hi = pushed[np.minimum(j - 1, len(pushed) - 1)], pushed[np.minimum(j, len(pushed) - 1)]
+        near = np.where(np.abs(T - T[lo]) <= np.abs(T[hi] - T), lo, hi)
+        shift = eased[:, None] * push[f - 1][near] / mag[near][:, None]
+        at = T[_with_neighbours(eased > 0)]
+        t, pos, kind = _insert_free_keys(t, pos, kind, at[~np.isin(at, t)])
+        sel = kind != CONTACT
+        pos = pos.copy()
+        pos[sel] += interp_rows(t[sel], T, shift)
+        out[f] = dedupe(t, pos, kind)
+    return out
 
 
 def _crossing_at(poses: PoseArrays, t):
