@@ -209,9 +209,11 @@ THUMB_HOLD_OFF_MAX = 0.024
 HANDS_GAP = 0.016
 # Fingertip targets of a hand keep at least this far apart (pad centres, 3D) after the
 # pull into reach (fingertips._pads_apart): issue 17's 5 mm between pads with room for
-# IK; the push comes and goes at PAD_GAP_SPEED (as CROSS_LIFT_SPEED).
+# IK; the push comes and goes at PAD_GAP_SPEED (as CROSS_LIFT_SPEED), checked every
+# PAD_GAP_STEP where two come near.
 PAD_GAP = 0.008
 PAD_GAP_SPEED = 0.5
+PAD_GAP_STEP = 0.002
 HANDS_SHIFT_SPEED = 0.5  # m/s: how fast such a shift comes and goes (estimate, as CROSS_LIFT_SPEED)
 # A free (waiting or moving) fingertip target stays this far inside the finger's reach
 # (tip-base distance of the extended finger) from the wrist as it is at that moment, so

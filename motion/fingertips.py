@@ -14,7 +14,9 @@ hand crosses over or under; _spaced_free_moves), and free targets are kept insid
 finger's reach from the wrist as it is at each moment, above the keys and clear of the
 other hand's fingertips (_within_reach, finger_reach, hands_apart), so IK seldom
 stretches a pad into the keys (approach and lift-off keys beside a stroke are left as
-they are); the FK pose blended in between strokes reaches the same targets.
+they are). Last, the targets of a hand are kept PAD_GAP apart in 3D where the pull into
+reach brought two together (_pads_apart); the FK pose blended in between strokes
+reaches the same targets.
 """
 
 from dataclasses import dataclass
@@ -188,7 +190,7 @@ def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fp
     out = {}
     for f, p in paths.items():
         t, pos, kind = reached[f]
-        pos = _above_keys(pos, kind)
+        pos = _above_keys(pos, kind)  # (again: a push apart may go down)
         blended = _while_blended(t, p.influence)
         loc, rot = _wrist_at(wrist, t[blended])
         fk = fk_angles(pos[blended], f, loc, rot, poses.side, size)
@@ -273,14 +275,18 @@ def _fixed_at(t, kind, times):
     return (kind[lo] == CONTACT) | (kind[hi] == CONTACT)
 
 
-def _closest_between(T, P, a, b, gap):
-    """Times inside the intervals of ``T`` where targets a and b (``P``: (5, n, 3) at
-    ``T``, straight between) come closest, where that is nearer than ``gap``."""
+def _close_times(T, P, a, b):
+    """Times to look at targets a and b (``P``: (5, n, 3) at ``T``, straight between):
+    in each interval of ``T`` where they come nearer than PAD_GAP, the closest moment
+    and every PAD_GAP_STEP."""
     d0, d1 = P[a, :-1] - P[b, :-1], P[a, 1:] - P[b, 1:]
     step = d1 - d0
     s = np.clip(-(d0 * step).sum(1) / np.maximum((step * step).sum(1), 1e-18), 0.0, 1.0)
-    inner = (s > 0.0) & (s < 1.0) & (np.linalg.norm(d0 + s[:, None] * step, axis=1) < gap)
-    return T[:-1][inner] + s[inner] * np.diff(T)[inner]
+    i = np.flatnonzero(np.linalg.norm(d0 + s[:, None] * step, axis=1) < C.PAD_GAP)
+    dt = T[i + 1] - T[i]
+    n = np.ceil(dt / C.PAD_GAP_STEP).astype(int)
+    k = np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
+    return np.concatenate([T[i] + s[i] * dt, np.repeat(T[i], n) + k * np.repeat(dt / n, n)])
 
 
 def _pads_apart(curves):
@@ -294,7 +300,7 @@ def _pads_apart(curves):
     T = np.unique(np.concatenate([curves[f][0] for f in range(1, 6)]))
     pairs = [(a, b) for a in range(5) for b in range(a + 1, 5)]
     P = np.stack([interp_rows(T, curves[f][0], curves[f][1]) for f in range(1, 6)])
-    extra = np.concatenate([_closest_between(T, P, a, b, C.PAD_GAP) for a, b in pairs])
+    extra = np.concatenate([_close_times(T, P, a, b) for a, b in pairs])
     if not len(extra):
         return curves
     T = np.union1d(T, extra)
@@ -305,33 +311,39 @@ def _pads_apart(curves):
         for a, b in pairs:
             d = (P[a] + push[a]) - (P[b] + push[b])
             n = np.linalg.norm(d, axis=1)
-            short = np.maximum(C.PAD_GAP - n, 0.0)
-            share = free[a] + free[b]
-            if not (short * share).any():
+            short = np.maximum(C.PAD_GAP - n, 0.0) * (free[a] + free[b] > 0)
+            if not short.any():
                 continue
-            u = d / np.maximum(n, 1e-9)[:, None]
-            k = (short / np.maximum(share, 1.0))[:, None] * u
+            u = np.where(n[:, None] > 1e-9, d / np.maximum(n, 1e-9)[:, None], [0.0, 0.0, 1.0])
+            k = (short / np.maximum(free[a] + free[b], 1.0))[:, None] * u
             push[a] += free[a][:, None] * k
             push[b] -= free[b][:, None] * k
     out = dict(curves)
     for f in range(1, 6):
         mag = np.linalg.norm(push[f - 1], axis=1)
-        if not mag.any():
-            continue
-        t, pos, kind = curves[f]
-        ttc = np.interp(T, t, _time_to_contact(t, kind))
-        eased = np.minimum(gradual(T, mag, C.PAD_GAP_SPEED), C.PAD_GAP_SPEED * ttc)
-        # the push's direction at the nearest time it was pushed
         pushed = np.flatnonzero(mag > 0)
-        j = np.clip(np.searchsorted(T[pushed], T), 1, max(len(pushed) - 1, 1))
-        lo, hi = pushed[np.minimum(j - 1, len(pushed) - 1)], pushed[np.minimum(j, len(pushed) - 1)]
-        near = np.where(np.abs(T - T[lo]) <= np.abs(T[hi] - T), lo, hi)
-        shift = eased[:, None] * push[f - 1][near] / mag[near][:, None]
-        at = T[_with_neighbours(eased > 0)]
-        t, pos, kind = _insert_free_keys(t, pos, kind, at[~np.isin(at, t)])
+        if not len(pushed):
+            continue
+        # the push at PAD_GAP_SPEED either side of each run of pushed moments (the ramps'
+        # ends are keys too), in the direction of the nearest moment it was pushed
+        first = pushed[np.insert(np.diff(pushed) > 1, 0, True)]
+        last = pushed[np.append(np.diff(pushed) > 1, True)]
+        ends = np.concatenate([T[first] - mag[first] / C.PAD_GAP_SPEED, T[last] + mag[last] / C.PAD_GAP_SPEED])
+        Tf = np.union1d(T, ends[(ends > T[0]) & (ends < T[-1])])
+        at = np.searchsorted(Tf, T[pushed])
+        m = np.zeros(len(Tf))
+        m[at] = mag[pushed]
+        t, pos, kind = curves[f]
+        eased = np.minimum(gradual(Tf, m, C.PAD_GAP_SPEED), C.PAD_GAP_SPEED * np.interp(Tf, t, _time_to_contact(t, kind)))
+        j = np.clip(np.searchsorted(at, np.arange(len(Tf))), 1, max(len(at) - 1, 1))
+        lo, hi = np.minimum(j - 1, len(at) - 1), np.minimum(j, len(at) - 1)
+        near = np.where(np.abs(Tf - Tf[at[lo]]) <= np.abs(Tf[at[hi]] - Tf), lo, hi)
+        shift = eased[:, None] * push[f - 1][pushed[near]] / mag[pushed[near]][:, None]
+        keys = Tf[_with_neighbours(eased > 0)]
+        t, pos, kind = _insert_free_keys(t, pos, kind, keys[~np.isin(keys, t)])
         sel = kind != CONTACT
         pos = pos.copy()
-        pos[sel] += interp_rows(t[sel], T, shift)
+        pos[sel] += interp_rows(t[sel], Tf, shift)
         out[f] = dedupe(t, pos, kind)
     return out
 

@@ -698,3 +698,45 @@ def test_keys_to_wait_for_are_those_out_of_reach_from_the_arrival():
     hp = hand_poses("R", posed(perf).hands["R"].optimised, row_of, strokes)
     wait = keys_to_wait_for(hp, strokes, plan.hand_size, legato_arrivals(hp, strokes, plan.hand_size))
     np.testing.assert_allclose(wait, [0.4 - C.UNHELD_ALLOWANCE])
+
+
+def test_free_fingertip_targets_pulled_together_are_pushed_apart_without_a_jump():
+    """Two free targets that meet between their keys (the index crossing the thumb's
+    waiting place, as the pull into reach left them in h186 at 20.69 s: 1.4 mm) keep
+    PAD_GAP apart at every moment, the push coming and going gradually and gone by the
+    keys a finger is on; a finger on its key is not
+    moved, its free neighbour is pushed the whole way."""
+    from piano_anim.motion.fingertips import CONTACT, WAIT, _pads_apart
+    from piano_anim.motion.model import interp_rows
+
+    t = np.array([0.0, 0.1, 0.2])
+    far = {f: (t, np.tile([0.1 * f, 0.3, 0.05], (3, 1)), np.full(3, WAIT)) for f in (3, 4, 5)}
+    thumb = (t, np.array([[0.0, 0.0, 0.02], [0.01, 0.0, 0.02], [0.02, 0.0, 0.02]]), np.full(3, WAIT))
+    index = (t, np.array([[0.02, 0.0, 0.02], [0.01, 0.001, 0.02], [0.0, 0.0, 0.02]]), np.full(3, WAIT))
+    grid = np.arange(0.0, 0.2, 0.0005)
+
+    def closest(curves):
+        a, b = (interp_rows(grid, *curves[f][:2]) for f in (1, 2))
+        return np.linalg.norm(a - b, axis=1).min()
+
+    before = {1: thumb, 2: index, **far}
+    assert closest(before) < 0.002
+    out = _pads_apart(before)
+    assert closest(out) >= C.PAD_GAP - 5e-4  # (looked at every PAD_GAP_STEP, straight between)
+    for f in (1, 2):
+        moved = interp_rows(grid, *out[f][:2]) - interp_rows(grid, *before[f][:2])
+        assert np.abs(moved[[0, -1]]).max() == 0.0  # gone away from the meeting
+        # gradually: less than 2 mm in any 2 ms (a target jump is 20 mm)
+        assert np.linalg.norm(moved[4:] - moved[:-4], axis=1).max() < 0.002
+    for f in (3, 4, 5):
+        assert out[f] is before[f]
+    # the index on its key (CONTACT from 0.08 to 0.12 s): it stays, the thumb is pushed
+    on_key = (
+        np.array([0.0, 0.08, 0.1, 0.12, 0.2]),
+        np.array([[0.02, 0.0, 0.02], [0.012, 0.0, 0.0], [0.01, 0.0, 0.0], [0.008, 0.0, 0.0], [0.0, 0.0, 0.02]]),
+        np.array([WAIT, CONTACT, CONTACT, CONTACT, WAIT]),
+    )
+    out = _pads_apart({1: (t, thumb[1] * [1, 1, 0], thumb[2]), 2: on_key, **far})
+    np.testing.assert_array_equal(interp_rows(on_key[0][1:4], *out[2][:2]), on_key[1][1:4])
+    thumb_at = interp_rows(np.array([0.1]), *out[1][:2])[0]
+    assert np.linalg.norm(thumb_at - on_key[1][2]) >= C.PAD_GAP - 5e-4

@@ -274,6 +274,7 @@ def test_a_waiting_fingertip_with_no_room_beside_its_neighbours_waits_above_them
     poses = pipeline.run(shared_data / "beringer/midi/scales_d_minor_harmonic.mid", until="poses").poses
     assert build_motion(poses, fps=FPS).report["min_fingertip_distance_R"] > 0.005
     monkeypatch.setattr(C, "CROSS_CLEARANCE", 0.0)
+    monkeypatch.setattr(C, "PAD_GAP", 0.0)  # (the last push apart, fingertips._pads_apart, off too)
     assert build_motion(poses, fps=FPS).report["min_fingertip_distance_R"] < 0.0035
 
 
@@ -298,6 +299,7 @@ def test_a_free_thumb_keeps_its_side_of_the_index(shared_data, monkeypatch):
         return {**out, 1: curves[1]}, {**moved, 1: t[:0]}
 
     monkeypatch.setattr(fingertips, "_spaced_free_moves", without_thumb)
+    monkeypatch.setattr(C, "PAD_GAP", 0.0)  # (the last push apart, fingertips._pads_apart, off too)
     # (and the held targets where they were planned: a held index slid along its key
     # leaves the free thumb more room, and the comparison would show less)
     monkeypatch.setattr(fingertips, "_held_in_reach", lambda t, pos, kind, *_: (t, pos, kind))
