@@ -334,7 +334,9 @@ def _pads_apart(curves):
         m = np.zeros(len(Tf))
         m[at] = mag[pushed]
         t, pos, kind = curves[f]
-        eased = np.minimum(gradual(Tf, m, C.PAD_GAP_SPEED), C.PAD_GAP_SPEED * np.interp(Tf, t, _time_to_contact(t, kind)))
+        eased = np.minimum(
+            gradual(Tf, m, C.PAD_GAP_SPEED), C.PAD_GAP_SPEED * np.interp(Tf, t, _time_to_contact(t, kind))
+        )
         j = np.clip(np.searchsorted(at, np.arange(len(Tf))), 1, max(len(at) - 1, 1))
         lo, hi = np.minimum(j - 1, len(at) - 1), np.minimum(j, len(at) - 1)
         near = np.where(np.abs(Tf - Tf[at[lo]]) <= np.abs(Tf[at[hi]] - Tf), lo, hi)
