@@ -237,9 +237,7 @@ def _spaced_free_moves(curves, poses: PoseArrays):
     for f in range(1, 6):
         t, pos, kind = curves[f]
         u[f - 1] = sign * np.interp(T, t, pos[:, 0])
-        i = np.searchsorted(t, T)
-        lo, hi = np.clip(i - 1, 0, len(t) - 1), np.clip(i, 0, len(t) - 1)
-        fixed[f - 1] = (kind[lo] == CONTACT) | (kind[hi] == CONTACT)
+        fixed[f - 1] = _fixed_at(t, kind, T)
     new = u.copy()
     new[1:] = in_finger_order(u[1:].T, ~fixed[1:].T, C.MIN_MOVING_GAP).T
     # the thumb then keeps its side of the index as that came out (it holds no finger
@@ -295,7 +293,7 @@ def _pads_apart(curves):
     pulled towards the wrist, or one pulled next to a neighbour on its key): where two
     come closer, the free one (not on its key nor on its way on or off it; both, half
     each) is pushed away from the other, the push coming and going at PAD_GAP_SPEED and
-    gone by its contacts. The push is less than PAD_GAP, so it never makes a jump.
+    gone by its contacts. The push is about PAD_GAP at most, so it makes no jump.
     ``curves``: finger -> (times, pos, kind); returns the same."""
     T = np.unique(np.concatenate([curves[f][0] for f in range(1, 6)]))
     pairs = [(a, b) for a in range(5) for b in range(a + 1, 5)]
@@ -305,7 +303,7 @@ def _pads_apart(curves):
         return curves
     T = np.union1d(T, extra)
     P = np.stack([interp_rows(T, curves[f][0], curves[f][1]) for f in range(1, 6)])
-    free = np.stack([~_fixed_at(*curves[f][::2], T) for f in range(1, 6)]).astype(float)
+    free = np.stack([~_fixed_at(curves[f][0], curves[f][2], T) for f in range(1, 6)]).astype(float)
     push = np.zeros_like(P)
     for _ in range(3):  # (a push may bring a third finger near)
         for a, b in pairs:
