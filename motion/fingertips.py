@@ -25,9 +25,10 @@ import numpy as np
 
 from ..assets import keyboard as kb
 from ..fingering.free_fingers import in_finger_order
+from ..posing.kinematics import hand_model, to_hand, to_world, wrist_frames
 from . import constants as C
 from .finger_dependence import Y_MAX, dependence, sympathy_offsets
-from .finger_reach import fk_angles, key_under, on_key_at, reachable_above_keys, reachable_on_key
+from .finger_reach import fk_angles, into_workspace, key_under, on_key_at, reachable_above_keys, reachable_on_key
 from .hands_apart import clear_of, near_times, over
 from .keys import pad_floor
 from .legato import in_reach
@@ -186,7 +187,7 @@ def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fp
         t, pos, kind = _held_in_reach(t, pos, kind, f, wrist, poses.side, size)
         t, pos, kind = _within_reach(t, pos, kind, f, wrist, poses.side, size, other)
         reached[f] = (t, _above_keys(pos, kind), kind)  # (where the straight pieces between keys pass over black keys)
-    reached = _pads_apart(reached)
+    reached = _pads_apart(reached, lambda f, t, pos: _as_reached(pos, f, wrist, t, poses.side, size))
     out = {}
     for f, p in paths.items():
         t, pos, kind = reached[f]
@@ -287,22 +288,36 @@ def _close_times(T, P, a, b):
     return np.concatenate([T[i] + s[i] * dt, np.repeat(T[i], n) + k * np.repeat(dt / n, n)])
 
 
-def _pads_apart(curves):
+def _as_reached(pos, f, wrist: WristPath, t, side, size):
+    """Targets ``pos`` of finger f at times ``t`` as far as the finger reaches them from
+    the wrist then (posing's model, no slack): where IK leaves the pad."""
+    loc, r = wrist_frames(*_wrist_at(wrist, t), side)
+    return to_world(into_workspace(hand_model(size), f - 1, to_hand(pos, loc, r, side), slack=0.0), loc, r, side)
+
+
+def _pads_apart(curves, reached=None):
     """Fingertip targets of a hand kept PAD_GAP apart (in 3D) after the pull into reach,
     which moves each finger's free targets on its own and can bring two together (both
     pulled towards the wrist, or one pulled next to a neighbour on its key): where two
     come closer, the free one (not on its key nor on its way on or off it; both, half
     each) is pushed away from the other, the push coming and going at PAD_GAP_SPEED and
     gone by its contacts. The push is about PAD_GAP at most, so it makes no jump.
-    ``curves``: finger -> (times, pos, kind); returns the same."""
+    ``curves``: finger -> (times, pos, kind); returns the same. With ``reached``
+    (finger, times, pos -> pos) the distances are those of the places the fingers reach
+    (a target out of reach leaves its pad short of it, nearer its neighbour)."""
     T = np.unique(np.concatenate([curves[f][0] for f in range(1, 6)]))
     pairs = [(a, b) for a in range(5) for b in range(a + 1, 5)]
-    P = np.stack([interp_rows(T, curves[f][0], curves[f][1]) for f in range(1, 6)])
+
+    def at(T):
+        P = [interp_rows(T, curves[f][0], curves[f][1]) for f in range(1, 6)]
+        return np.stack(P if reached is None else [reached(f, T, p) for f, p in zip(range(1, 6), P)])
+
+    P = at(T)
     extra = np.concatenate([_close_times(T, P, a, b) for a, b in pairs])
     if not len(extra):
         return curves
     T = np.union1d(T, extra)
-    P = np.stack([interp_rows(T, curves[f][0], curves[f][1]) for f in range(1, 6)])
+    P = at(T)
     free = np.stack([~_fixed_at(curves[f][0], curves[f][2], T) for f in range(1, 6)]).astype(float)
     push = np.zeros_like(P)
     for _ in range(3):  # (a push may bring a third finger near)
