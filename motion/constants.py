@@ -207,10 +207,10 @@ THUMB_HOLD_OFF_MAX = 0.024
 # Free fingertips of one hand keep at least this far from the other hand's (pad centres;
 # pads are about 15 mm wide, so closer would put one through the other; hands_apart).
 HANDS_GAP = 0.016
-# Fingertip targets of a hand keep at least this far apart (pad centres, 3D) after the
-# pull into reach (fingertips._pads_apart): issue 17's 5 mm between pads with room for
-# IK; the push comes and goes at PAD_GAP_SPEED (as CROSS_LIFT_SPEED), checked every
-# PAD_GAP_STEP where two come near.
+# Fingertips of a hand keep at least this far apart (pad centres, 3D, where the fingers
+# reach their targets from the wrist) after the pull into reach (fingertips._pads_apart):
+# issue 17's 5 mm between pads with room for IK; the push comes and goes at PAD_GAP_SPEED
+# (as CROSS_LIFT_SPEED), looked at every PAD_GAP_STEP where two come near.
 PAD_GAP = 0.008
 PAD_GAP_SPEED = 0.5
 PAD_GAP_STEP = 0.002

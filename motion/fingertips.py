@@ -14,9 +14,9 @@ hand crosses over or under; _spaced_free_moves), and free targets are kept insid
 finger's reach from the wrist as it is at each moment, above the keys and clear of the
 other hand's fingertips (_within_reach, finger_reach, hands_apart), so IK seldom
 stretches a pad into the keys (approach and lift-off keys beside a stroke are left as
-they are). Last, the targets of a hand are kept PAD_GAP apart in 3D where the pull into
-reach brought two together (_pads_apart); the FK pose blended in between strokes
-reaches the same targets.
+they are). Last, the fingertips of a hand are kept PAD_GAP apart in 3D, where the fingers
+reach their targets, wherever the pull into reach brought two together (_pads_apart);
+the FK pose blended in between strokes reaches the same targets.
 """
 
 from dataclasses import dataclass

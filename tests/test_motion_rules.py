@@ -705,7 +705,8 @@ def test_free_fingertip_targets_pulled_together_are_pushed_apart_without_a_jump(
     waiting place, as the pull into reach left them in h186 at 20.69 s: 1.4 mm) keep
     PAD_GAP apart at every moment, the push coming and going gradually and gone by the
     keys a finger is on; a finger on its key is not
-    moved, its free neighbour is pushed the whole way."""
+    moved, its free neighbour is pushed the whole way; and it is judged where the fingers
+    reach their targets, not where the targets are."""
     from piano_anim.motion.fingertips import CONTACT, WAIT, _pads_apart
     from piano_anim.motion.model import interp_rows
 
@@ -740,3 +741,15 @@ def test_free_fingertip_targets_pulled_together_are_pushed_apart_without_a_jump(
     np.testing.assert_array_equal(interp_rows(on_key[0][1:4], *out[2][:2]), on_key[1][1:4])
     thumb_at = interp_rows(np.array([0.1]), *out[1][:2])[0]
     assert np.linalg.norm(thumb_at - on_key[1][2]) >= C.PAD_GAP - 5e-4
+    # targets 20 mm apart, but the index reaches only 18 mm short of its own (its pad by
+    # the thumb): judged where the fingers reach, they are pushed apart there
+    apart = {1: (t, np.zeros((3, 3)), np.full(3, WAIT)), 2: (t, np.tile([0.02, 0.0, 0.0], (3, 1)), np.full(3, WAIT))}
+
+    def reached(f, times, pos):
+        return pos - [0.018, 0.0, 0.0] if f == 2 else pos
+
+    curves = {**apart, **far}
+    assert _pads_apart(curves) is curves  # (the targets alone are far enough apart)
+    out = _pads_apart(curves, reached)
+    pads = [reached(f, grid, interp_rows(grid, *out[f][:2])) for f in (1, 2)]
+    assert np.linalg.norm(pads[0] - pads[1], axis=1)[40:-40].min() >= C.PAD_GAP - 5e-4
