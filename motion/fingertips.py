@@ -14,7 +14,9 @@ hand crosses over or under; _spaced_free_moves), and free targets are kept insid
 finger's reach from the wrist as it is at each moment, above the keys and clear of the
 other hand's fingertips (_within_reach, finger_reach, hands_apart), so IK seldom
 stretches a pad into the keys (approach and lift-off keys beside a stroke are left as
-they are); the FK pose blended in between strokes reaches the same targets.
+they are). Last, the fingertips of a hand are kept PAD_GAP apart in 3D, where the fingers
+reach their targets, wherever the pull into reach brought two together (_pads_apart);
+the FK pose blended in between strokes reaches the same targets.
 """
 
 from dataclasses import dataclass
@@ -23,9 +25,10 @@ import numpy as np
 
 from ..assets import keyboard as kb
 from ..fingering.free_fingers import in_finger_order
+from ..posing.kinematics import hand_model, to_hand, to_world, wrist_frames
 from . import constants as C
 from .finger_dependence import Y_MAX, dependence, sympathy_offsets
-from .finger_reach import fk_angles, key_under, on_key_at, reachable_above_keys, reachable_on_key
+from .finger_reach import fk_angles, into_workspace, key_under, on_key_at, reachable_above_keys, reachable_on_key
 from .hands_apart import clear_of, near_times, over
 from .keys import pad_floor
 from .legato import in_reach
@@ -178,12 +181,17 @@ def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fp
     # a fingertip the spacing moved beside a neighbour that is rising off its key passes over it
     final = {f: FingerPath(spaced[f][0], spaced[f][1], spaced[f][2], p.influence, p.dropped) for f, p in paths.items()}
     _keep_apart(final, poses, only=moved)
-    out = {}
-    for f, p in paths.items():
+    reached = {}
+    for f in paths:
         t, pos, kind = final[f].times, final[f].pos, final[f].kind
         t, pos, kind = _held_in_reach(t, pos, kind, f, wrist, poses.side, size)
         t, pos, kind = _within_reach(t, pos, kind, f, wrist, poses.side, size, other)
-        pos = _above_keys(pos, kind)  # (where the straight pieces between keys pass over black keys)
+        reached[f] = (t, _above_keys(pos, kind), kind)  # (where the straight pieces between keys pass over black keys)
+    reached = _pads_apart(reached, lambda f, t, pos: _as_reached(pos, f, wrist, t, poses.side, size))
+    out = {}
+    for f, p in paths.items():
+        t, pos, kind = reached[f]
+        pos = _above_keys(pos, kind)  # (again: a push apart may go down)
         blended = _while_blended(t, p.influence)
         loc, rot = _wrist_at(wrist, t[blended])
         fk = fk_angles(pos[blended], f, loc, rot, poses.side, size)
@@ -230,9 +238,7 @@ def _spaced_free_moves(curves, poses: PoseArrays):
     for f in range(1, 6):
         t, pos, kind = curves[f]
         u[f - 1] = sign * np.interp(T, t, pos[:, 0])
-        i = np.searchsorted(t, T)
-        lo, hi = np.clip(i - 1, 0, len(t) - 1), np.clip(i, 0, len(t) - 1)
-        fixed[f - 1] = (kind[lo] == CONTACT) | (kind[hi] == CONTACT)
+        fixed[f - 1] = _fixed_at(t, kind, T)
     new = u.copy()
     new[1:] = in_finger_order(u[1:].T, ~fixed[1:].T, C.MIN_MOVING_GAP).T
     # the thumb then keeps its side of the index as that came out (it holds no finger
@@ -258,6 +264,103 @@ def _spaced_free_moves(curves, poses: PoseArrays):
         pos[own, 0] = np.interp(t[own], tm, xm)
         out[f] = dedupe(t, pos, kind)
     return out, moved_at
+
+
+def _fixed_at(t, kind, times):
+    """(len(times),) bool: at ``times`` the finger is on its key or on its way on or off
+    it (a CONTACT key on either side)."""
+    i = np.searchsorted(t, times)
+    lo, hi = np.clip(i - 1, 0, len(t) - 1), np.clip(i, 0, len(t) - 1)
+    return (kind[lo] == CONTACT) | (kind[hi] == CONTACT)
+
+
+def _close_times(T, P, a, b):
+    """Times to look at targets a and b (``P``: (5, n, 3) at ``T``, straight between):
+    in each interval of ``T`` where they come nearer than PAD_GAP, the closest moment
+    and every PAD_GAP_STEP."""
+    d0, d1 = P[a, :-1] - P[b, :-1], P[a, 1:] - P[b, 1:]
+    step = d1 - d0
+    s = np.clip(-(d0 * step).sum(1) / np.maximum((step * step).sum(1), 1e-18), 0.0, 1.0)
+    i = np.flatnonzero(np.linalg.norm(d0 + s[:, None] * step, axis=1) < C.PAD_GAP)
+    dt = T[i + 1] - T[i]
+    n = np.ceil(dt / C.PAD_GAP_STEP).astype(int)
+    k = np.arange(n.sum()) - np.repeat(np.cumsum(n) - n, n)
+    return np.concatenate([T[i] + s[i] * dt, np.repeat(T[i], n) + k * np.repeat(dt / n, n)])
+
+
+def _as_reached(pos, f, wrist: WristPath, t, side, size):
+    """Targets ``pos`` of finger f at times ``t`` as far as the finger reaches them from
+    the wrist then (posing's model, no slack): where IK leaves the pad."""
+    loc, r = wrist_frames(*_wrist_at(wrist, t), side)
+    return to_world(into_workspace(hand_model(size), f - 1, to_hand(pos, loc, r, side), slack=0.0), loc, r, side)
+
+
+def _pads_apart(curves, reached=None):
+    """Fingertip targets of a hand kept PAD_GAP apart (in 3D) after the pull into reach,
+    which moves each finger's free targets on its own and can bring two together (both
+    pulled towards the wrist, or one pulled next to a neighbour on its key): where two
+    come closer, the free one (not on its key nor on its way on or off it; both, half
+    each) is pushed away from the other, the push coming and going at PAD_GAP_SPEED and
+    gone by its contacts. The push is about PAD_GAP at most, so it makes no jump.
+    ``curves``: finger -> (times, pos, kind); returns the same. With ``reached``
+    (finger, times, pos -> pos) the distances are those of the places the fingers reach
+    (a target out of reach leaves its pad short of it, nearer its neighbour)."""
+    T = np.unique(np.concatenate([curves[f][0] for f in range(1, 6)]))
+    pairs = [(a, b) for a in range(5) for b in range(a + 1, 5)]
+
+    def at(T):
+        P = [interp_rows(T, curves[f][0], curves[f][1]) for f in range(1, 6)]
+        return np.stack(P if reached is None else [reached(f, T, p) for f, p in zip(range(1, 6), P)])
+
+    P = at(T)
+    extra = np.concatenate([_close_times(T, P, a, b) for a, b in pairs])
+    if not len(extra):
+        return curves
+    T = np.union1d(T, extra)
+    P = at(T)
+    free = np.stack([~_fixed_at(curves[f][0], curves[f][2], T) for f in range(1, 6)]).astype(float)
+    push = np.zeros_like(P)
+    for _ in range(3):  # (a push may bring a third finger near)
+        for a, b in pairs:
+            d = (P[a] + push[a]) - (P[b] + push[b])
+            n = np.linalg.norm(d, axis=1)
+            short = np.maximum(C.PAD_GAP - n, 0.0) * (free[a] + free[b] > 0)
+            if not short.any():
+                continue
+            u = np.where(n[:, None] > 1e-9, d / np.maximum(n, 1e-9)[:, None], [0.0, 0.0, 1.0])
+            k = (short / np.maximum(free[a] + free[b], 1.0))[:, None] * u
+            push[a] += free[a][:, None] * k
+            push[b] -= free[b][:, None] * k
+    out = dict(curves)
+    for f in range(1, 6):
+        mag = np.linalg.norm(push[f - 1], axis=1)
+        pushed = np.flatnonzero(mag > 0)
+        if not len(pushed):
+            continue
+        # the push at PAD_GAP_SPEED either side of each run of pushed moments (the ramps'
+        # ends are keys too), in the direction of the nearest moment it was pushed
+        first = pushed[np.insert(np.diff(pushed) > 1, 0, True)]
+        last = pushed[np.append(np.diff(pushed) > 1, True)]
+        ends = np.concatenate([T[first] - mag[first] / C.PAD_GAP_SPEED, T[last] + mag[last] / C.PAD_GAP_SPEED])
+        Tf = np.union1d(T, ends[(ends > T[0]) & (ends < T[-1])])
+        at = np.searchsorted(Tf, T[pushed])
+        m = np.zeros(len(Tf))
+        m[at] = mag[pushed]
+        t, pos, kind = curves[f]
+        eased = np.minimum(
+            gradual(Tf, m, C.PAD_GAP_SPEED), C.PAD_GAP_SPEED * np.interp(Tf, t, _time_to_contact(t, kind))
+        )
+        j = np.clip(np.searchsorted(at, np.arange(len(Tf))), 1, max(len(at) - 1, 1))
+        lo, hi = np.minimum(j - 1, len(at) - 1), np.minimum(j, len(at) - 1)
+        near = np.where(np.abs(Tf - Tf[at[lo]]) <= np.abs(Tf[at[hi]] - Tf), lo, hi)
+        shift = eased[:, None] * push[f - 1][pushed[near]] / mag[pushed[near]][:, None]
+        keys = Tf[_with_neighbours(eased > 0)]
+        t, pos, kind = _insert_free_keys(t, pos, kind, keys[~np.isin(keys, t)])
+        sel = kind != CONTACT
+        pos = pos.copy()
+        pos[sel] += interp_rows(t[sel], Tf, shift)
+        out[f] = dedupe(t, pos, kind)
+    return out
 
 
 def _crossing_at(poses: PoseArrays, t):
