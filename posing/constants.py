@@ -98,6 +98,11 @@ EFFORT_WRIST_YAW = 3.0
 # +-80 deg (AAOS 1965), of which a tilt onto the little-finger side uses a small part.
 STRETCH_YAW = 30.0
 STRETCH_ROLL = 20.0
+# A stretch the hand reaches only flat, its palm in the keys, is looked for again with the
+# hand pitched up by up to this much as well (degrees; ``optimise._higher_wrist``): the
+# wrist higher and the fingers more curled, as pianists take a wide chord from a high
+# wrist (Sandor 1981, ch. 9; the hand's own wrist extension spans about 70 deg, AAOS 1965).
+STRETCH_PITCH = 30.0
 # Other wrist places (m) a stretch turn is looked for from where the first two fail: the
 # solve is not convex, and from one place its end can flip with the last bits of the start.
 STRETCH_RESTARTS = ((0.003, 0.0, 0.0), (-0.003, 0.0, 0.0), (0.0, 0.003, 0.0), (0.0, -0.003, 0.0))

@@ -92,12 +92,24 @@ class Problem:
     held_yaw: np.ndarray | None = None  # (n,) a yaw held whatever the position (NaN: eq. 5's), or None
     # (n,) m: how much lower than PALM_CLEARANCE a palm may go (make_feasible; default 0)
     palm_slack: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    # (n, 5) m: a striking finger's key travel above its target (where its stroke starts,
+    # the key's top at rest), a c1/c2 row of its own where > 0 (``with_lift``); or None
+    lift: np.ndarray | None = None
+    lift_slack: np.ndarray | None = None  # (rows of lift, 6): how far below 0 their margins may go
 
     def __post_init__(self):
         self.rows, self.fingers = np.nonzero(self.instructed)  # one per (chord, instructed finger)
         self.palm = palm_corners(self.model.geometry.scale)
         if len(self.palm_slack) != len(self.tips):
             self.palm_slack = np.zeros(len(self.tips))
+        if self.lift is None:
+            self.lift_rows = self.lift_fingers = np.zeros(0, np.int64)
+        else:
+            self.lift_rows, self.lift_fingers = np.nonzero(self.lift > 0)
+            if self.lift_slack is None:
+                self.lift_slack = np.zeros((len(self.lift_rows), 6))
+            self.lift_tips = self.tips[self.lift_rows, self.lift_fingers].copy()
+            self.lift_tips[:, 2] += self.lift[self.lift_rows, self.lift_fingers]
 
     def rotation(self, pos, idx):
         """c4: Euler rotations (k, 3) of chords ``idx`` at positions ``pos`` (k, 3), and
@@ -131,7 +143,11 @@ class Problem:
         first column and _FAR in the others."""
         rot, ygrad = self.rotation(pos, idx)
         matrices = euler_matrices(rot)
-        where, val, jac = self._finger_margins(pos, idx, rot, matrices, ygrad, with_jac)
+        where, val, jac = self._finger_margins(pos, idx, False, with_jac, rot, matrices, ygrad)
+        if len(self.lift_rows):
+            lw, lv, lj = self._finger_margins(pos, idx, True, with_jac, rot, matrices, ygrad)
+            where, val = np.concatenate([where, lw]), np.concatenate([val, lv])
+            jac = np.concatenate([jac, lj]) if with_jac else None
         k = len(idx)
         pv = np.full((k, 6), _FAR)
         pv[:, 0] = np.minimum(self.palm_margins(pos, rot, matrices) + 10 * self.palm_slack[idx], _FAR)
@@ -142,18 +158,26 @@ class Problem:
         pj[:, 0, 2] = np.where(pv[:, 0] < _FAR, 10.0, 0.0)
         return where, val, np.concatenate([jac, pj])
 
-    def _finger_margins(self, pos, idx, rot, matrices, ygrad, with_jac):
+    def _finger_margins(self, pos, idx, lifted, with_jac, rot=None, matrices=None, ygrad=None):
+        """The c1/c2 rows of chords ``idx`` at ``pos``: (rows into idx, values, jacobian);
+        ``lifted``: the lift's rows (the stroke's start), with their slack."""
+        all_rows, all_fingers = (self.lift_rows, self.lift_fingers) if lifted else (self.rows, self.fingers)
         if idx[-1] - idx[0] == len(idx) - 1:  # a window: its rows are one slice
-            sel = slice(np.searchsorted(self.rows, idx[0]), np.searchsorted(self.rows, idx[-1], "right"))
+            sel = slice(np.searchsorted(all_rows, idx[0]), np.searchsorted(all_rows, idx[-1], "right"))
         else:
-            sel = np.isin(self.rows, idx)
-        rows, fingers = self.rows[sel], self.fingers[sel]
+            sel = np.isin(all_rows, idx)
+        rows, fingers = all_rows[sel], all_fingers[sel]
+        if rot is None:
+            rot, ygrad = self.rotation(pos, idx)
+            matrices = euler_matrices(rot)
         where = np.searchsorted(idx, rows)
         r = matrices[where]  # (r, 3, 3)
-        t = self.tips[rows, fingers] - pos[where]
+        t = (self.lift_tips[sel] if lifted else self.tips[rows, fingers]) - pos[where]
         q = np.einsum("rji,rj->ri", r, t)  # R^T (t - P): pad in the hand frame
         local = self.model.to_local(q, fingers)
         val, grad_local = self.model.margins(local, fingers, with_jac)
+        if lifted and self.lift_slack is not None:
+            val = val + self.lift_slack[sel]
         if not with_jac:
             return where, val, None
         # d q / d P = -R^T + (dR/dyaw)^T (t - P) (d yaw / d P)^T
@@ -316,7 +340,49 @@ def make_feasible(problem: Problem, pos0, iterations=200):
         problem.palm_slack[low] = np.inf
         pos, infeasible = _feasible(problem, pos0, np.where(low[:, None], pos0, pos), iterations)
         _raised(problem, pos, np.flatnonzero(low))
+        _higher_wrist(problem, pos, np.flatnonzero(low & ~infeasible & (problem.palm_slack > C.REACH_MARGIN)))
     return pos, infeasible
+
+
+def _higher_wrist(problem: Problem, pos, idx):
+    """Chords ``idx`` whose palm stays low (``_raised``) tried again with the palm's
+    margin whole and the hand pitched up as well (the wrist higher, the fingers more
+    curled: ``_stretch_turn`` with ``pitch``), kept where that reaches them (in place in
+    ``pos``, their slack then 0)."""
+    turns: dict = {}
+    for i in idx:
+        slack = problem.palm_slack[i]
+        problem.palm_slack[i] = 0.0
+        best = _stretch_turn(problem, i, pos[i], turns, pitch=True)
+        if best is None:
+            problem.palm_slack[i] = slack
+        else:
+            pos[i] = best
+
+
+@single_threaded_blas()
+def reach_strokes(problem: Problem, pos, lift, iterations=200) -> Problem:
+    """``problem`` with the rows of ``lift`` (``Problem.lift``: where the strokes start),
+    the feasible wrist positions ``pos`` (n, 3) first moved, in place, to where those are
+    in reach too (Levenberg-Marquardt, kept only where every margin then holds): a pose
+    made feasible stops at the edge of reach, often a finger on its joint limit at the
+    pressed key, its key's top at rest out of reach. Each lift row may then stay as far
+    below its margins' room (1e-3, make_feasible's aim) as it is at ``pos``: the
+    optimisation keeps the stroke's start in reach where the pose has it, and no
+    farther out of reach where it has not."""
+    strict = replace(problem, lift=lift, lift_slack=None)
+    if not len(strict.lift_rows):
+        return strict
+    target = 1e-3
+    idx = np.flatnonzero((worst_margin(strict, pos) < target) & (worst_margin(problem, pos) >= -FEASIBLE_TOL))
+    if len(idx):
+        trial = pos.copy()
+        _levenberg_marquardt(strict, trial, idx, target, iterations)
+        met = idx[worst_margin(strict, trial[idx], idx) >= -FEASIBLE_TOL]
+        pos[met] = trial[met]
+    _, val, _ = strict._finger_margins(pos, np.arange(len(pos)), True, False)
+    strict.lift_slack = np.maximum(target - val, 0.0)
+    return strict
 
 
 def _raised(problem: Problem, pos, idx, steps=20):
@@ -411,7 +477,7 @@ def _copies(problem: Problem, i, k) -> Problem:
     )
 
 
-def _stretch_turn(problem: Problem, i, pos_i, turns):
+def _stretch_turn(problem: Problem, i, pos_i, turns, pitch=False):
     """The smallest extra turn (yaw, up to STRETCH_YAW) and tilt (roll, up to
     STRETCH_ROLL) with a wrist position near ``pos_i`` at which chord ``i`` is within
     reach. Eq. 5-7 give the orientation of the hand's usual poses; for a wide stretch
@@ -426,18 +492,25 @@ def _stretch_turn(problem: Problem, i, pos_i, turns):
     there: the shape is rounded to 0.01 mm). A failure is cached only for the exact
     same targets, start and angles: the same solve from the same numbers fails the same
     way, so a chord out of reach struck again costs its solves once, while a shape
-    equal only to 0.01 mm (or transposed) may still be reached from its own start."""
+    equal only to 0.01 mm (or transposed) may still be reached from its own start.
+    ``pitch``: the hand may pitch up as well (up to STRETCH_PITCH), the caller's ``turns``
+    then its own."""
     idx = np.array([i])
-    yaw0, roll0 = float(problem.yaw_offset[i]), float(problem.roll[i])
+    yaw0, roll0, pitch0 = float(problem.yaw_offset[i]), float(problem.roll[i]), float(problem.pitch[i])
     angles = (yaw0, roll0, float(problem.pitch[i]))
     failed = ("failed", problem.tips[i].tobytes(), np.asarray(pos_i).tobytes(), problem.instructed[i].tobytes(), angles)
     if failed in turns:
         return None
 
-    def turn(v):  # v: wrist offset (cm, 3), extra yaw and roll (degrees)
+    def turn(v):  # v: wrist offset (cm, 3), extra yaw and roll (and pitch) (degrees)
         problem.yaw_offset[i] = yaw0 + np.radians(v[3])
         problem.roll[i] = roll0 + np.radians(v[4])
+        if pitch:
+            problem.pitch[i] = pitch0 + np.radians(v[5])
         return pos_i + v[:3] / 100
+
+    def restore():
+        problem.yaw_offset[i], problem.roll[i], problem.pitch[i] = yaw0, roll0, pitch0
 
     shape = np.round((problem.tips[i] - pos_i) * 1e5).astype(np.int64)  # 0.01 mm
     key = (
@@ -451,25 +524,31 @@ def _stretch_turn(problem: Problem, i, pos_i, turns):
         pos = turn(turns[key])
         if worst_margin(problem, pos[None], idx)[0] >= -FEASIBLE_TOL:
             return pos
-        problem.yaw_offset[i], problem.roll[i] = yaw0, roll0
+        restore()
 
     def margins(v):
         pos = turn(v)
         return problem.margins(pos[None], idx, with_jac=False)[1].ravel() - 5 * FEASIBLE_TOL
 
-    copies = _copies(problem, i, 6)  # the margins at v and its 5 steps, in one call
+    copies = _copies(problem, i, 7 if pitch else 6)  # the margins at v and a step in each, in one call
 
     def margins_at(vs):
         copies.yaw_offset[:] = yaw0 + np.radians(vs[:, 3])
         copies.roll[:] = roll0 + np.radians(vs[:, 4])
+        if pitch:
+            copies.pitch[:] = pitch0 + np.radians(vs[:, 5])
         _, val, _ = copies.margins(pos_i + vs[:, :3] / 100, np.arange(len(vs)), with_jac=False)
         fingers = len(val) - len(vs)  # each copy's finger rows, then the palm's rows
         per_copy = np.hstack([val[:fingers].reshape(len(vs), -1), val[fingers:]])
         return per_copy - 5 * FEASIBLE_TOL
 
-    w = np.array([0.1, 0.1, 0.1, 1.0, 1.0])
+    w = np.array([0.1, 0.1, 0.1, 1.0, 1.0, 1.0][: 6 if pitch else 5])
     bounds = [(None, None)] * 3 + [(-C.STRETCH_YAW, C.STRETCH_YAW), (-C.STRETCH_ROLL, C.STRETCH_ROLL)]
-    upper = np.array([np.inf] * 3 + [C.STRETCH_YAW, C.STRETCH_ROLL])
+    lower = -np.array([np.inf] * 3 + [C.STRETCH_YAW, C.STRETCH_ROLL])
+    if pitch:
+        bounds.append((-C.STRETCH_PITCH, 0.0))
+        lower = np.append(lower, -C.STRETCH_PITCH)
+    upper = np.array([b if b is not None else np.inf for _, b in bounds])
     best = None
     for start in (
         (0, 0),
@@ -478,7 +557,7 @@ def _stretch_turn(problem: Problem, i, pos_i, turns):
         (0, C.STRETCH_ROLL / 2),
         (0, -C.STRETCH_ROLL / 2),
     ):
-        x0 = np.array([0.0, 0.0, 0.0, *start])
+        x0 = np.array([0.0, 0.0, 0.0, *start, *((-C.STRETCH_PITCH / 2,) if pitch else ())])
         res = minimize(
             lambda v: (float(w @ (v * v)), 2 * w * v),
             x0,
@@ -486,7 +565,7 @@ def _stretch_turn(problem: Problem, i, pos_i, turns):
             method="SLSQP",
             bounds=bounds,
             constraints=[
-                {"type": "ineq", "fun": margins, "jac": lambda v: forward_differences(margins_at, v, -upper, upper)}
+                {"type": "ineq", "fun": margins, "jac": lambda v: forward_differences(margins_at, v, lower, upper)}
             ],
             options={"maxiter": 100, "ftol": 1e-6},
         )
@@ -499,7 +578,7 @@ def _stretch_turn(problem: Problem, i, pos_i, turns):
         if best is not None and not any(start):
             break  # the plain start found one: the nearest turn
     if best is None:
-        problem.yaw_offset[i], problem.roll[i] = yaw0, roll0
+        restore()
         turns[failed] = None
         return None
     turns[key] = best
