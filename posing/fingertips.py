@@ -80,14 +80,3 @@ def chord_targets(model: HandModel, fc: FingeredChord, between_black=False):
         tips[idle, 0] = x
         tips[idle, 2] += C.HOVER_Z
     return tips, instructed, pitch
-
-
-def stroke_lift(chords, tips):
-    """(n, 5) m: per chord, how far its striking fingers' keys rise above their targets
-    ``tips`` (n, 5, 3) at rest, where the stroke starts (0 for the other fingers)."""
-    lift = np.zeros(tips.shape[:2])
-    for i, fc in enumerate(chords):
-        for pitch, f in zip(fc.chord.pitches, fc.fingers):
-            y = tips[i, f - 1, 1]
-            lift[i, f - 1] = keyboard.key_top_z(pitch, y) - keyboard.key_top_z(pitch, y, keyboard.KEY_PRESS_ANGLE)
-    return lift

@@ -92,24 +92,12 @@ class Problem:
     held_yaw: np.ndarray | None = None  # (n,) a yaw held whatever the position (NaN: eq. 5's), or None
     # (n,) m: how much lower than PALM_CLEARANCE a palm may go (make_feasible; default 0)
     palm_slack: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    # (n, 5) m: a striking finger's key travel above its target (where its stroke starts,
-    # the key's top at rest), a c1/c2 row of its own where > 0 (``with_lift``); or None
-    lift: np.ndarray | None = None
-    lift_slack: np.ndarray | None = None  # (rows of lift, 6): how far below 0 their margins may go
 
     def __post_init__(self):
         self.rows, self.fingers = np.nonzero(self.instructed)  # one per (chord, instructed finger)
         self.palm = palm_corners(self.model.geometry.scale)
         if len(self.palm_slack) != len(self.tips):
             self.palm_slack = np.zeros(len(self.tips))
-        if self.lift is None:
-            self.lift_rows = self.lift_fingers = np.zeros(0, np.int64)
-        else:
-            self.lift_rows, self.lift_fingers = np.nonzero(self.lift > 0)
-            if self.lift_slack is None:
-                self.lift_slack = np.zeros((len(self.lift_rows), 6))
-            self.lift_tips = self.tips[self.lift_rows, self.lift_fingers].copy()
-            self.lift_tips[:, 2] += self.lift[self.lift_rows, self.lift_fingers]
 
     def rotation(self, pos, idx):
         """c4: Euler rotations (k, 3) of chords ``idx`` at positions ``pos`` (k, 3), and
@@ -143,11 +131,7 @@ class Problem:
         first column and _FAR in the others."""
         rot, ygrad = self.rotation(pos, idx)
         matrices = euler_matrices(rot)
-        where, val, jac = self._finger_margins(pos, idx, False, with_jac, rot, matrices, ygrad)
-        if len(self.lift_rows):
-            lw, lv, lj = self._finger_margins(pos, idx, True, with_jac, rot, matrices, ygrad)
-            where, val = np.concatenate([where, lw]), np.concatenate([val, lv])
-            jac = np.concatenate([jac, lj]) if with_jac else None
+        where, val, jac = self._finger_margins(pos, idx, rot, matrices, ygrad, with_jac)
         k = len(idx)
         pv = np.full((k, 6), _FAR)
         pv[:, 0] = np.minimum(self.palm_margins(pos, rot, matrices) + 10 * self.palm_slack[idx], _FAR)
@@ -158,26 +142,18 @@ class Problem:
         pj[:, 0, 2] = np.where(pv[:, 0] < _FAR, 10.0, 0.0)
         return where, val, np.concatenate([jac, pj])
 
-    def _finger_margins(self, pos, idx, lifted, with_jac, rot=None, matrices=None, ygrad=None):
-        """The c1/c2 rows of chords ``idx`` at ``pos``: (rows into idx, values, jacobian);
-        ``lifted``: the lift's rows (the stroke's start), with their slack."""
-        all_rows, all_fingers = (self.lift_rows, self.lift_fingers) if lifted else (self.rows, self.fingers)
+    def _finger_margins(self, pos, idx, rot, matrices, ygrad, with_jac):
         if idx[-1] - idx[0] == len(idx) - 1:  # a window: its rows are one slice
-            sel = slice(np.searchsorted(all_rows, idx[0]), np.searchsorted(all_rows, idx[-1], "right"))
+            sel = slice(np.searchsorted(self.rows, idx[0]), np.searchsorted(self.rows, idx[-1], "right"))
         else:
-            sel = np.isin(all_rows, idx)
-        rows, fingers = all_rows[sel], all_fingers[sel]
-        if rot is None:
-            rot, ygrad = self.rotation(pos, idx)
-            matrices = euler_matrices(rot)
+            sel = np.isin(self.rows, idx)
+        rows, fingers = self.rows[sel], self.fingers[sel]
         where = np.searchsorted(idx, rows)
         r = matrices[where]  # (r, 3, 3)
-        t = (self.lift_tips[sel] if lifted else self.tips[rows, fingers]) - pos[where]
+        t = self.tips[rows, fingers] - pos[where]
         q = np.einsum("rji,rj->ri", r, t)  # R^T (t - P): pad in the hand frame
         local = self.model.to_local(q, fingers)
         val, grad_local = self.model.margins(local, fingers, with_jac)
-        if lifted and self.lift_slack is not None:
-            val = val + self.lift_slack[sel]
         if not with_jac:
             return where, val, None
         # d q / d P = -R^T + (dR/dyaw)^T (t - P) (d yaw / d P)^T
@@ -358,31 +334,6 @@ def _higher_wrist(problem: Problem, pos, idx):
             problem.palm_slack[i] = slack
         else:
             pos[i] = best
-
-
-@single_threaded_blas()
-def reach_strokes(problem: Problem, pos, lift, iterations=200) -> Problem:
-    """``problem`` with the rows of ``lift`` (``Problem.lift``: where the strokes start),
-    the feasible wrist positions ``pos`` (n, 3) first moved, in place, to where those are
-    in reach too (Levenberg-Marquardt, kept only where every margin then holds): a pose
-    made feasible stops at the edge of reach, often a finger on its joint limit at the
-    pressed key, its key's top at rest out of reach. Each lift row may then stay as far
-    below its margins' room (1e-3, make_feasible's aim) as it is at ``pos``: the
-    optimisation keeps the stroke's start in reach where the pose has it, and no
-    farther out of reach where it has not."""
-    strict = replace(problem, lift=lift, lift_slack=None)
-    if not len(strict.lift_rows):
-        return strict
-    target = 1e-3
-    idx = np.flatnonzero((worst_margin(strict, pos) < target) & (worst_margin(problem, pos) >= -FEASIBLE_TOL))
-    if len(idx):
-        trial = pos.copy()
-        _levenberg_marquardt(strict, trial, idx, target, iterations)
-        met = idx[worst_margin(strict, trial[idx], idx) >= -FEASIBLE_TOL]
-        pos[met] = trial[met]
-    _, val, _ = strict._finger_margins(pos, np.arange(len(pos)), True, False)
-    strict.lift_slack = np.maximum(target - val, 0.0)
-    return strict
 
 
 def _raised(problem: Problem, pos, idx, steps=20):

@@ -10,10 +10,10 @@ from ..fingering.model import FingeringPlan, HandPlan
 from ..score.model import Performance
 from . import arpeggio, crossover
 from . import constants as C
-from .fingertips import chord_targets, stroke_lift
+from .fingertips import chord_targets
 from .kinematics import hand_model, mirror_points, mirror_rotation
 from .model import HandPoses, KeyPose, MotionCost, PosePlan, WristPose
-from .optimise import Problem, make_feasible, motion, optimise, reach_strokes
+from .optimise import Problem, make_feasible, motion, optimise
 from .wrist import eq5_weights, initial_pose
 
 
@@ -134,8 +134,7 @@ def pose_hand(plan: HandPlan, size: HandSize, optimise_poses=True) -> HandPoses:
     problem = _let_go_for_the_palm(problem, size, chords, left, pos0, infeasible)
     tips_r, instructed = problem.tips, problem.instructed
     tips = mirror_points(tips_r) if left else tips_r
-    lifted = reach_strokes(problem, pos0, stroke_lift(chords, tips_r))
-    pos1 = optimise(lifted, pos0, infeasible) if optimise_poses else pos0
+    pos1 = optimise(problem, pos0, infeasible) if optimise_poses else pos0
     rot0 = problem.rotation(pos0, every)[0]
     rot1 = problem.rotation(pos1, every)[0]
     return HandPoses(
