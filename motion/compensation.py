@@ -12,6 +12,7 @@ from . import constants as C
 _TAU = np.linspace(0.0, 1.0, 7)[1:]  # keys after the onset (the onset key exists already)
 _UP_DOWN = np.sin(np.pi * _TAU)
 _DOWN_UP_DOWN = -np.sin(2.0 * np.pi * _TAU) * (1.0 - 0.5 * _TAU)
+DEEPEST_SINK = float(-_DOWN_UP_DOWN.min())  # of a loud response, per unit of its amplitude
 
 
 def compensation_keys(onset, free_until, velocity, scale=None):

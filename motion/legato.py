@@ -9,9 +9,13 @@ posing's model)."""
 import numpy as np
 
 from ..assets import keyboard as kb
+from ..assets.hand_geometry import palm_corners
 from ..assets.hand_size import HandSize
-from ..posing.kinematics import hand_model, to_hand, wrist_frames
+from ..posing.constants import PALM_CLEARANCE, REACH_MARGIN
+from ..posing.kinematics import hand_model, mirror_points, mirror_rotation, to_hand, wrist_frames
+from ..posing.optimise import palm_clearance
 from . import constants as C
+from .compensation import DEEPEST_SINK
 from .finger_reach import workspace_gap
 from .posing_input import PoseArrays
 from .wrist_arc import pose_distance
@@ -60,11 +64,19 @@ def compensation_room(hp: PoseArrays, strokes, size: HandSize):
     loc, rot = hp.location[chord], hp.rotation[chord]
     base = reach_gap(model, hp, note, loc, rot)
     height = C.COMPENSATION_AMPLITUDE * np.clip(hp.velocity[chord], 0, 127) / 127.0
+    # a loud response sinks the wrist first: not the palm into the keys (posing keeps it
+    # PALM_CLEARANCE above them, REACH_MARGIN of it room)
+    loud = hp.velocity >= C.LOUD_VELOCITY
+    sink = np.where(loud, C.COMPENSATION_AMPLITUDE * np.clip(hp.velocity, 0, 127) / 127.0 * DEEPEST_SINK, 0.0)
+    wl, wr = hp.location, hp.rotation
+    if hp.side == "L":
+        wl, wr = mirror_points(wl), mirror_rotation(wr)
+    palm = palm_clearance(palm_corners(model.geometry.scale), wl, wr) - (PALM_CLEARANCE - REACH_MARGIN)
     room = np.zeros(n)
     for share in sorted(C.COMPENSATION_SHARES):
         up = loc + np.column_stack([np.zeros((len(chord), 2)), share * height])
         off = reach_gap(model, hp, note, up, rot) >= np.maximum(base, 0.0) + C.NEW_REACH_TOL
-        fine = np.ones(n, bool)
+        fine = (share * sink <= np.maximum(palm, 0.0)) | (share == 0)
         fine[chord[off]] = False
         room[fine] = share
     return room

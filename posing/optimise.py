@@ -79,6 +79,18 @@ def single_threaded_blas():
         set_(before)
 
 
+def palm_clearance(palm, pos, rot, matrices=None):
+    """(k,) m: how far the palm's lowest corner (``palm``: hand_geometry.palm_corners) is
+    above the key tops under it, the wrist at ``pos`` (k, 3) turned ``rot`` (k, 3; right
+    hand's frame; ``matrices``: their euler_matrices, where the caller has them): a white
+    key's top from PALM_FRONT before the keys' front, a black key's from their front on."""
+    matrices = euler_matrices(rot) if matrices is None else matrices
+    pts = np.einsum("kij,pj->kpi", matrices, palm) + pos[:, None]
+    y = pts[..., 1]
+    floor = np.where(y >= BLACK_KEY_FRONT_Y, BLACK_KEY_HEIGHT, np.where(y >= -C.PALM_FRONT, 0.0, -np.inf))
+    return (pts[..., 2] - floor).min(1)
+
+
 @dataclass
 class Problem:
     model: HandModel
@@ -118,11 +130,7 @@ class Problem:
         ``matrices``: their euler_matrices, where the caller has them): (k,); its gradient
         with respect to the position is 10 along z below _FAR (the key tops under the
         corners taken as fixed)."""
-        matrices = euler_matrices(rot) if matrices is None else matrices
-        pts = np.einsum("kij,pj->kpi", matrices, self.palm) + pos[:, None]
-        y = pts[..., 1]
-        floor = np.where(y >= BLACK_KEY_FRONT_Y, BLACK_KEY_HEIGHT, np.where(y >= -C.PALM_FRONT, 0.0, -np.inf))
-        return np.minimum(10 * ((pts[..., 2] - floor).min(1) - C.PALM_CLEARANCE), _FAR)
+        return np.minimum(10 * (palm_clearance(self.palm, pos, rot, matrices) - C.PALM_CLEARANCE), _FAR)
 
     def margins(self, pos, idx, with_jac=True):
         """c1/c2 margins of chords ``idx`` (k,) at ``pos`` (k, 3): (rows (r,) into idx,

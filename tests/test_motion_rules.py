@@ -698,3 +698,29 @@ def test_keys_to_wait_for_are_those_out_of_reach_from_the_arrival():
     hp = hand_poses("R", posed(perf).hands["R"].optimised, row_of, strokes)
     wait = keys_to_wait_for(hp, strokes, plan.hand_size, legato_arrivals(hp, strokes, plan.hand_size))
     np.testing.assert_allclose(wait, [0.4 - C.UNHELD_ALLOWANCE])
+
+
+def test_the_wrist_compensation_does_not_sink_the_palm_into_the_keys(monkeypatch):
+    """The Maple Leaf Rag's C5 D5 F5 A#5, loud (its palm 2.0 mm above the keys at
+    105.94 s): posed with the palm PALM_CLEARANCE above the keys, a loud strike's
+    response would sink the wrist by 3 mm, the palm with it; it is left out there
+    (legato.compensation_room) and the palm stays no lower than the issue's 5 mm."""
+    from piano_anim.assets.hand_geometry import palm_corners
+    from piano_anim.motion import build as motion_build
+    from piano_anim.posing.constants import PALM_CLEARANCE, REACH_MARGIN
+    from piano_anim.posing.optimise import palm_clearance
+
+    plan = posed(performance_from([(p, 0.0, 1.0, 110, "R") for p in (72, 74, 77, 82)]))
+    scale = plan.hand_size.scale
+
+    def lowest(motion):
+        w = motion.hands["R"].wrist_location
+        t = np.linspace(0.0, 0.9, 300)
+        loc = np.column_stack([np.interp(t, w.times, w.values[:, d]) for d in range(3)])
+        r = motion.hands["R"].wrist_rotation
+        rot = np.column_stack([np.interp(t, r.times, r.values[:, d]) for d in range(3)])
+        return palm_clearance(palm_corners(scale), loc, rot).min()
+
+    assert lowest(build_motion(plan, fps=30.0)) >= PALM_CLEARANCE - REACH_MARGIN - 1e-6
+    monkeypatch.setattr(motion_build, "compensation_room", lambda hp, *a: np.ones(len(hp.onset)))
+    assert lowest(build_motion(plan, fps=30.0)) < PALM_CLEARANCE - REACH_MARGIN - 0.001

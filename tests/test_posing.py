@@ -558,26 +558,35 @@ def test_the_palm_stays_above_the_black_keys_in_an_octave_on_them():
     assert _palm_clearance(poses.optimised[0]) >= C.PALM_CLEARANCE - 1e-4
 
 
-def test_a_stretch_that_needs_the_palm_low_is_still_played():
-    """A tenth (C4-E5, 1-5) has the hand flat: no pose reaches it with the palm
-    PALM_CLEARANCE above the keys, so it is posed without that margin (the keys are
-    played), raised as far as the fingers reach, and the optimisation keeps it no lower."""
-    chords = (fingered("R", [60, 76], [1, 5], 0.0), fingered("R", [60, 76], [1, 5], 0.5))
+@pytest.mark.parametrize(
+    "pitches, fingers",
+    [([60, 76], [1, 5]), ([72, 74, 77, 82], [1, 2, 3, 5])],
+    ids=["tenth C4-E5", "the rag's C5 D5 F5 A#5"],
+)
+def test_a_stretch_reached_only_flat_is_posed_from_a_higher_wrist(pitches, fingers):
+    """A tenth (C4-E5, 1-5), and the Maple Leaf Rag's C5 D5 F5 A#5 with 1 2 3 5 (its palm
+    2.4 mm into the keys at 107.5 s): with eq. 6's pitch (the hand pitched down as the
+    fingers spread) only a flat hand reaches them, its palm 4-9 mm lower than
+    PALM_CLEARANCE; pitched up (the wrist higher, the fingers more curled, as the rig's
+    joints allow) the palm is PALM_CLEARANCE above the keys, the keys still played, and
+    the optimisation keeps it so."""
+    chords = (fingered("R", pitches, fingers, 0.0), fingered("R", pitches, fingers, 0.5))
     poses = pose_hand(HandPlan("R", chords), SIZE)
     assert poses.infeasible == ()
     assert_reachable(poses.optimised)
-    low = [_palm_clearance(p) for p in poses.optimised]
-    assert all(0.0 < c < C.PALM_CLEARANCE for c in low), low
-    assert min(low) >= min(_palm_clearance(p) for p in poses.initial) - 1e-4
+    for pose in poses.optimised:
+        assert _palm_clearance(pose) >= C.PALM_CLEARANCE - 1e-4, _palm_clearance(pose)
+        assert pose.wrist.rotation[0] < 0.0  # pitched up: eq. 6 pitches a spread hand down
 
 
 def test_a_held_key_that_would_keep_the_palm_in_the_keys_is_let_go():
-    """The little finger holding A5 while the thumb strikes F#4 (h186 at 34.3 s): the
-    stretch is reached only with the hand flat, its palm about 5 mm into the keys; posed
-    with A5 let go (the chord's held notes dropped: motion lets the key up once the finger
-    no longer reaches it), the palm is PALM_CLEARANCE above the keys. A held key that
-    fits (E5 under the little finger) stays held."""
-    for top, let_go in ((81, True), (76, False)):
+    """The little finger holding A#5 while the thumb strikes F#4: the stretch is reached
+    only with the hand flat, its palm in the keys, even pitched up; posed with A#5 let go
+    (the chord's held notes dropped: motion lets the key up once the finger no longer
+    reaches it), the palm is PALM_CLEARANCE above the keys. A held key that fits stays
+    held: E5 under the little finger, and A5 (h186 at 34.3 s, let go before the hand
+    could be pitched up: from a higher wrist the palm is PALM_CLEARANCE above the keys)."""
+    for top, let_go in ((82, True), (81, False), (76, False)):
         first = fingered("R", [top], [5], 0.0)
         second = replace(fingered("R", [66], [1], 0.25), held=((first.chord.notes[0], 5),))
         poses = pose_hand(HandPlan("R", (first, second)), SIZE)
