@@ -79,6 +79,18 @@ def single_threaded_blas():
         set_(before)
 
 
+def palm_clearance(palm, pos, rot, matrices=None):
+    """(k,) m: how far the palm's lowest corner (``palm``: hand_geometry.palm_corners) is
+    above the key tops under it, the wrist at ``pos`` (k, 3) turned ``rot`` (k, 3; right
+    hand's frame; ``matrices``: their euler_matrices, where the caller has them): a white
+    key's top from PALM_FRONT before the keys' front, a black key's from their front on."""
+    matrices = euler_matrices(rot) if matrices is None else matrices
+    pts = np.einsum("kij,pj->kpi", matrices, palm) + pos[:, None]
+    y = pts[..., 1]
+    floor = np.where(y >= BLACK_KEY_FRONT_Y, BLACK_KEY_HEIGHT, np.where(y >= -C.PALM_FRONT, 0.0, -np.inf))
+    return (pts[..., 2] - floor).min(1)
+
+
 @dataclass
 class Problem:
     model: HandModel
@@ -118,11 +130,7 @@ class Problem:
         ``matrices``: their euler_matrices, where the caller has them): (k,); its gradient
         with respect to the position is 10 along z below _FAR (the key tops under the
         corners taken as fixed)."""
-        matrices = euler_matrices(rot) if matrices is None else matrices
-        pts = np.einsum("kij,pj->kpi", matrices, self.palm) + pos[:, None]
-        y = pts[..., 1]
-        floor = np.where(y >= BLACK_KEY_FRONT_Y, BLACK_KEY_HEIGHT, np.where(y >= -C.PALM_FRONT, 0.0, -np.inf))
-        return np.minimum(10 * ((pts[..., 2] - floor).min(1) - C.PALM_CLEARANCE), _FAR)
+        return np.minimum(10 * (palm_clearance(self.palm, pos, rot, matrices) - C.PALM_CLEARANCE), _FAR)
 
     def margins(self, pos, idx, with_jac=True):
         """c1/c2 margins of chords ``idx`` (k,) at ``pos`` (k, 3): (rows (r,) into idx,
@@ -316,7 +324,24 @@ def make_feasible(problem: Problem, pos0, iterations=200):
         problem.palm_slack[low] = np.inf
         pos, infeasible = _feasible(problem, pos0, np.where(low[:, None], pos0, pos), iterations)
         _raised(problem, pos, np.flatnonzero(low))
+        _higher_wrist(problem, pos, np.flatnonzero(low & ~infeasible & (problem.palm_slack > C.REACH_MARGIN)))
     return pos, infeasible
+
+
+def _higher_wrist(problem: Problem, pos, idx):
+    """Chords ``idx`` whose palm stays low (``_raised``) tried again with the palm's
+    margin whole and the hand pitched up as well (the wrist higher, the fingers more
+    curled: ``_stretch_turn`` with ``pitch``), kept where that reaches them (in place in
+    ``pos``, their slack then 0)."""
+    turns: dict = {}
+    for i in idx:
+        slack = problem.palm_slack[i]
+        problem.palm_slack[i] = 0.0
+        best = _stretch_turn(problem, i, pos[i], turns, pitch=True)
+        if best is None:
+            problem.palm_slack[i] = slack
+        else:
+            pos[i] = best
 
 
 def _raised(problem: Problem, pos, idx, steps=20):
@@ -411,7 +436,7 @@ def _copies(problem: Problem, i, k) -> Problem:
     )
 
 
-def _stretch_turn(problem: Problem, i, pos_i, turns):
+def _stretch_turn(problem: Problem, i, pos_i, turns, pitch=False):
     """The smallest extra turn (yaw, up to STRETCH_YAW) and tilt (roll, up to
     STRETCH_ROLL) with a wrist position near ``pos_i`` at which chord ``i`` is within
     reach. Eq. 5-7 give the orientation of the hand's usual poses; for a wide stretch
@@ -426,18 +451,25 @@ def _stretch_turn(problem: Problem, i, pos_i, turns):
     there: the shape is rounded to 0.01 mm). A failure is cached only for the exact
     same targets, start and angles: the same solve from the same numbers fails the same
     way, so a chord out of reach struck again costs its solves once, while a shape
-    equal only to 0.01 mm (or transposed) may still be reached from its own start."""
+    equal only to 0.01 mm (or transposed) may still be reached from its own start.
+    ``pitch``: the hand may pitch up as well (up to STRETCH_PITCH), the caller's ``turns``
+    then its own."""
     idx = np.array([i])
-    yaw0, roll0 = float(problem.yaw_offset[i]), float(problem.roll[i])
+    yaw0, roll0, pitch0 = float(problem.yaw_offset[i]), float(problem.roll[i]), float(problem.pitch[i])
     angles = (yaw0, roll0, float(problem.pitch[i]))
     failed = ("failed", problem.tips[i].tobytes(), np.asarray(pos_i).tobytes(), problem.instructed[i].tobytes(), angles)
     if failed in turns:
         return None
 
-    def turn(v):  # v: wrist offset (cm, 3), extra yaw and roll (degrees)
+    def turn(v):  # v: wrist offset (cm, 3), extra yaw and roll (and pitch) (degrees)
         problem.yaw_offset[i] = yaw0 + np.radians(v[3])
         problem.roll[i] = roll0 + np.radians(v[4])
+        if pitch:
+            problem.pitch[i] = pitch0 + np.radians(v[5])
         return pos_i + v[:3] / 100
+
+    def restore():
+        problem.yaw_offset[i], problem.roll[i], problem.pitch[i] = yaw0, roll0, pitch0
 
     shape = np.round((problem.tips[i] - pos_i) * 1e5).astype(np.int64)  # 0.01 mm
     key = (
@@ -451,25 +483,31 @@ def _stretch_turn(problem: Problem, i, pos_i, turns):
         pos = turn(turns[key])
         if worst_margin(problem, pos[None], idx)[0] >= -FEASIBLE_TOL:
             return pos
-        problem.yaw_offset[i], problem.roll[i] = yaw0, roll0
+        restore()
 
     def margins(v):
         pos = turn(v)
         return problem.margins(pos[None], idx, with_jac=False)[1].ravel() - 5 * FEASIBLE_TOL
 
-    copies = _copies(problem, i, 6)  # the margins at v and its 5 steps, in one call
+    copies = _copies(problem, i, 7 if pitch else 6)  # the margins at v and a step in each, in one call
 
     def margins_at(vs):
         copies.yaw_offset[:] = yaw0 + np.radians(vs[:, 3])
         copies.roll[:] = roll0 + np.radians(vs[:, 4])
+        if pitch:
+            copies.pitch[:] = pitch0 + np.radians(vs[:, 5])
         _, val, _ = copies.margins(pos_i + vs[:, :3] / 100, np.arange(len(vs)), with_jac=False)
         fingers = len(val) - len(vs)  # each copy's finger rows, then the palm's rows
         per_copy = np.hstack([val[:fingers].reshape(len(vs), -1), val[fingers:]])
         return per_copy - 5 * FEASIBLE_TOL
 
-    w = np.array([0.1, 0.1, 0.1, 1.0, 1.0])
+    w = np.array([0.1, 0.1, 0.1, 1.0, 1.0, 1.0][: 6 if pitch else 5])
     bounds = [(None, None)] * 3 + [(-C.STRETCH_YAW, C.STRETCH_YAW), (-C.STRETCH_ROLL, C.STRETCH_ROLL)]
-    upper = np.array([np.inf] * 3 + [C.STRETCH_YAW, C.STRETCH_ROLL])
+    lower = -np.array([np.inf] * 3 + [C.STRETCH_YAW, C.STRETCH_ROLL])
+    if pitch:
+        bounds.append((-C.STRETCH_PITCH, 0.0))
+        lower = np.append(lower, -C.STRETCH_PITCH)
+    upper = np.array([b if b is not None else np.inf for _, b in bounds])
     best = None
     for start in (
         (0, 0),
@@ -478,7 +516,7 @@ def _stretch_turn(problem: Problem, i, pos_i, turns):
         (0, C.STRETCH_ROLL / 2),
         (0, -C.STRETCH_ROLL / 2),
     ):
-        x0 = np.array([0.0, 0.0, 0.0, *start])
+        x0 = np.array([0.0, 0.0, 0.0, *start, *((-C.STRETCH_PITCH / 2,) if pitch else ())])
         res = minimize(
             lambda v: (float(w @ (v * v)), 2 * w * v),
             x0,
@@ -486,7 +524,7 @@ def _stretch_turn(problem: Problem, i, pos_i, turns):
             method="SLSQP",
             bounds=bounds,
             constraints=[
-                {"type": "ineq", "fun": margins, "jac": lambda v: forward_differences(margins_at, v, -upper, upper)}
+                {"type": "ineq", "fun": margins, "jac": lambda v: forward_differences(margins_at, v, lower, upper)}
             ],
             options={"maxiter": 100, "ftol": 1e-6},
         )
@@ -499,7 +537,7 @@ def _stretch_turn(problem: Problem, i, pos_i, turns):
         if best is not None and not any(start):
             break  # the plain start found one: the nearest turn
     if best is None:
-        problem.yaw_offset[i], problem.roll[i] = yaw0, roll0
+        restore()
         turns[failed] = None
         return None
     turns[key] = best
