@@ -113,3 +113,30 @@ def test_a_key_the_next_pose_does_not_hold_rises_once_out_of_reach():
     c6 = next(n for n in perf.notes if n.pitch == 84)
     assert c6 not in held.unheld
     assert c6 in motion.unheld and motion.unheld[c6].release_s < 0.5, motion.unheld.get(c6)
+
+
+@pytest.mark.parametrize("side", ["R", "L"])
+def test_the_slide_fades_out_as_the_hand_leaves_without_a_jump(side):
+    """A wrist rising away from a held target (in 0.25 mm steps): the target slides on its
+    key the whole way while that brings it within HELD_SLIDE_GAP[0] of the finger's reach,
+    in part up to HELD_SLIDE_GAP[1] (the pad then left short of the reach), then not at
+    all: the slide fades out as the hand leaves, with no jump between two steps."""
+    f, pitch, y = 3, 62, 0.03
+    x = float(kb.key_centre_x(pitch)) + 0.004 * (1 if side == "R" else -1)
+    target = np.array([[x, y, float(kb.key_top_z(pitch, y, kb.KEY_PRESS_ANGLE))]])
+    rot = np.radians([[5.0, 0.0, 0.0]])
+    base = np.array([[x, -0.085, 0.03]])
+    lifts = np.arange(0.0, 0.08, 0.00025)
+    outs, after = [], []
+    for dz in lifts:
+        loc = base + [[0.0, 0.0, dz]]
+        out = fr.reachable_on_key(target, f, loc, rot, side, SIZE)
+        outs.append(out[0])
+        after.append(_gap(out, f, loc, rot, side)[0])
+    slide = np.linalg.norm(np.array(outs) - target[0], axis=1)
+    after = np.array(after)
+    slid = np.flatnonzero(slide > 0.0)
+    assert len(slid) >= 4 and (after[slid] <= C.HELD_SLIDE_GAP[0] + 1e-6).any()  # the whole way
+    assert (after[slid] > C.HELD_SLIDE_GAP[0] + 1e-6).any()  # in part
+    assert (slide[slid[-1] + 1 :] == 0.0).all() and slid[-1] < len(lifts) - 1  # then none
+    assert np.abs(np.diff(slide)).max() < 0.3 * slide.max()  # no jump
