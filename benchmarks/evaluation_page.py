@@ -25,7 +25,7 @@ from synthetic import SHARED_DATA
 
 from piano_anim import pipeline
 from piano_anim.assets.hand_size import hand_size
-from piano_anim.fingering.evaluate import corpus_match_rates
+from piano_anim.fingering.evaluate import KNOWN_DEFECTS, corpus_match_rates
 from piano_anim.fingering.model import HandPlan
 from piano_anim.posing.plan import pose_hand
 
@@ -40,16 +40,21 @@ sys.path.insert(0, str(REPO / "scripts"))
 
 
 def _pct(a, b):
-    return f"{100 * a / b:.1f}%" if b else "-"
+    return f"{100 * a / b:.2f}%" if b else "-"
 
 
 def fingering_rows():
-    rates = corpus_match_rates(SHARED_DATA / "beringer" / "fingering", SIZE)
+    """Per category, every note of the book and without its known defects (fingering.evaluate.KNOWN_DEFECTS)."""
+    book = SHARED_DATA / "beringer" / "fingering"
+    rates, kept = corpus_match_rates(book, SIZE), corpus_match_rates(book, SIZE, defects=KNOWN_DEFECTS)
     rows = []
     for category in sorted({c for c, _ in rates}):
-        r, l = rates.get((category, "R"), (0, 0)), rates.get((category, "L"), (0, 0))
+        r, l, kr, kl = (table.get((category, hand), (0, 0)) for table in (rates, kept) for hand in ("R", "L"))
         rows.append(
-            (f"fingering = Beringer & Dunhill, {category.replace('_', ' ')} (R / L)", f"{_pct(*r)} / {_pct(*l)}")
+            (
+                f"fingering = Beringer & Dunhill, {category.replace('_', ' ')} (R / L; without the book's known defects)",
+                f"{_pct(*r)} / {_pct(*l)} ({_pct(*kr)} / {_pct(*kl)})",
+            )
         )
     return rows
 
