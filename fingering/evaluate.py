@@ -322,9 +322,9 @@ def piece_match(paths, size="M", defects=()) -> dict[str, tuple[int, int]]:
     fingers the files write."""
     alternatives = [read_pig(p) for p in paths]
     plan = plan_fingering(chords_of([replace(p.note, finger=0) for p in alternatives[0]]), size)
-    counts = []
-    for ref in alternatives:
-        counts.append(match_counts(plan, ref, frozenset(p for p in ref if any(d.covers(p) for d in defects))))
+    counts = [
+        match_counts(plan, ref, frozenset(p for p in ref if any(d.covers(p) for d in defects))) for ref in alternatives
+    ]
     return {hand: max((c[hand] for c in counts), key=lambda ht: ht[0] / max(ht[1], 1)) for hand in ("R", "L")}
 
 
@@ -340,6 +340,7 @@ def held_out(piece: str) -> bool:
 
 
 def defects_of(piece: str, defects=KNOWN_DEFECTS) -> tuple[Defect, ...]:
+    """The ``defects`` of the Beringer piece named ``piece``."""
     return tuple(d for d in defects if d.piece == piece)
 
 

@@ -341,9 +341,9 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     # or less to it, the ring finger for a fourth (B7: E 1 F-sharp 3 A-sharp 2; A-flat
     # major: C 1 E-flat 4 A-flat 2), as RING_BY_LITTLE by the little finger.
     by_index = np.zeros(len(at), bool)
+    turns = np.flatnonzero(thumb_turn)
     for side in (-1, 1):  # the way up to the turn and the way down from it
-        t = np.flatnonzero(thumb_turn)
-        t = t[(t + 2 * side >= 0) & (t + 2 * side < len(at))]
+        t = turns[(turns + 2 * side >= 0) & (turns + 2 * side < len(at))]
         t = t[(same_before if side < 0 else same_after)[t + side] & (first[at][t + 2 * side] == 1)]
         by_index[t + side] = True
         usual[t + side] = np.where(np.abs(pitches[t] - pitches[t + side]) > 4, 4, 3)

@@ -187,7 +187,7 @@ def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fp
         t, pos, kind = _held_in_reach(t, pos, kind, f, wrist, poses.side, size)
         t, pos, kind = _within_reach(t, pos, kind, f, wrist, poses.side, size, other)
         reached[f] = (t, _above_keys(pos, kind), kind)  # (where the straight pieces between keys pass over black keys)
-    reached = _pads_apart(reached, lambda f, t, pos: _as_reached(pos, f, wrist, t, poses.side, size))
+    reached = _pads_apart(reached, lambda t, tips: _as_reached(tips, wrist, t, poses.side, size))
     out = {}
     for f, p in paths.items():
         t, pos, kind = reached[f]
@@ -288,11 +288,18 @@ def _close_times(T, P, a, b):
     return np.concatenate([T[i] + s[i] * dt, np.repeat(T[i], n) + k * np.repeat(dt / n, n)])
 
 
-def _as_reached(pos, f, wrist: WristPath, t, side, size):
-    """Targets ``pos`` of finger f at times ``t`` as far as the finger reaches them from
-    the wrist then (posing's model, no slack): where IK leaves the pad."""
+def _as_reached(tips, wrist: WristPath, t, side, size):
+    """Targets ``tips`` (5, n, 3) of the five fingers at times ``t`` (n,) as far as each
+    finger reaches them from the wrist then (posing's model, no slack): where IK leaves
+    the pads."""
     loc, r = wrist_frames(*_wrist_at(wrist, t), side)
-    return to_world(into_workspace(hand_model(size), f - 1, to_hand(pos, loc, r, side), slack=0.0), loc, r, side)
+    model = hand_model(size)
+    return np.stack(
+        [
+            to_world(into_workspace(model, i, to_hand(p, loc, r, side), slack=0.0), loc, r, side)
+            for i, p in enumerate(tips)
+        ]
+    )
 
 
 def _pads_apart(curves, reached=None):
@@ -303,14 +310,15 @@ def _pads_apart(curves, reached=None):
     each) is pushed away from the other, the push coming and going at PAD_GAP_SPEED and
     gone by its contacts. The push is about PAD_GAP at most, so it makes no jump.
     ``curves``: finger -> (times, pos, kind); returns the same. With ``reached``
-    (finger, times, pos -> pos) the distances are those of the places the fingers reach
-    (a target out of reach leaves its pad short of it, nearer its neighbour)."""
+    (times (n,), the five fingers' targets then (5, n, 3) -> the same) the distances are
+    those of the places the fingers reach (a target out of reach leaves its pad short of
+    it, nearer its neighbour)."""
     T = np.unique(np.concatenate([curves[f][0] for f in range(1, 6)]))
     pairs = [(a, b) for a in range(5) for b in range(a + 1, 5)]
 
     def at(T):
-        P = [interp_rows(T, curves[f][0], curves[f][1]) for f in range(1, 6)]
-        return np.stack(P if reached is None else [reached(f, T, p) for f, p in zip(range(1, 6), P)])
+        P = np.stack([interp_rows(T, curves[f][0], curves[f][1]) for f in range(1, 6)])
+        return P if reached is None else reached(T, P)
 
     P = at(T)
     extra = np.concatenate([_close_times(T, P, a, b) for a, b in pairs])

@@ -63,11 +63,11 @@ def compensation_room(hp: PoseArrays, strokes, size: HandSize):
     model = hand_model(size)
     loc, rot = hp.location[chord], hp.rotation[chord]
     base = reach_gap(model, hp, note, loc, rot)
-    height = C.COMPENSATION_AMPLITUDE * np.clip(hp.velocity[chord], 0, 127) / 127.0
+    amplitude = C.COMPENSATION_AMPLITUDE * np.clip(hp.velocity, 0, 127) / 127.0  # per chord
+    height = amplitude[chord]
     # a loud response sinks the wrist first: not the palm into the keys (posing keeps it
     # PALM_CLEARANCE above them, REACH_MARGIN of it room)
-    loud = hp.velocity >= C.LOUD_VELOCITY
-    sink = np.where(loud, C.COMPENSATION_AMPLITUDE * np.clip(hp.velocity, 0, 127) / 127.0 * DEEPEST_SINK, 0.0)
+    sink = np.where(hp.velocity >= C.LOUD_VELOCITY, amplitude * DEEPEST_SINK, 0.0)
     wl, wr = hp.location, hp.rotation
     if hp.side == "L":
         wl, wr = mirror_points(wl), mirror_rotation(wr)

@@ -456,7 +456,7 @@ def _stretch_turn(problem: Problem, i, pos_i, turns, pitch=False):
     then its own."""
     idx = np.array([i])
     yaw0, roll0, pitch0 = float(problem.yaw_offset[i]), float(problem.roll[i]), float(problem.pitch[i])
-    angles = (yaw0, roll0, float(problem.pitch[i]))
+    angles = (yaw0, roll0, pitch0)
     failed = ("failed", problem.tips[i].tobytes(), np.asarray(pos_i).tobytes(), problem.instructed[i].tobytes(), angles)
     if failed in turns:
         return None
@@ -503,11 +503,10 @@ def _stretch_turn(problem: Problem, i, pos_i, turns, pitch=False):
 
     w = np.array([0.1, 0.1, 0.1, 1.0, 1.0, 1.0][: 6 if pitch else 5])
     bounds = [(None, None)] * 3 + [(-C.STRETCH_YAW, C.STRETCH_YAW), (-C.STRETCH_ROLL, C.STRETCH_ROLL)]
-    lower = -np.array([np.inf] * 3 + [C.STRETCH_YAW, C.STRETCH_ROLL])
     if pitch:
         bounds.append((-C.STRETCH_PITCH, 0.0))
-        lower = np.append(lower, -C.STRETCH_PITCH)
-    upper = np.array([b if b is not None else np.inf for _, b in bounds])
+    lower = np.array([-np.inf if a is None else a for a, _ in bounds])
+    upper = np.array([np.inf if b is None else b for _, b in bounds])
     best = None
     for start in (
         (0, 0),

@@ -97,16 +97,7 @@ def _let_go_for_the_palm(problem: Problem, size, chords, left, pos, infeasible) 
         pos[i], infeasible[i] = reached[k], False
         take_turn(i, k)
         problem.palm_slack[i] = trial.palm_slack[k]
-    return Problem(
-        model,
-        tips_all,
-        instructed_all,
-        problem.pitch,
-        problem.roll,
-        problem.yaw_offset,
-        problem.weights,
-        palm_slack=problem.palm_slack,
-    )
+    return replace(problem, tips=tips_all, instructed=instructed_all)
 
 
 def pose_hand(plan: HandPlan, size: HandSize, optimise_poses=True) -> HandPoses:

@@ -745,13 +745,13 @@ def test_free_fingertip_targets_pulled_together_are_pushed_apart_without_a_jump(
     # the thumb): judged where the fingers reach, they are pushed apart there
     apart = {1: (t, np.zeros((3, 3)), np.full(3, WAIT)), 2: (t, np.tile([0.02, 0.0, 0.0], (3, 1)), np.full(3, WAIT))}
 
-    def reached(f, times, pos):
-        return pos - [0.018, 0.0, 0.0] if f == 2 else pos
+    def reached(times, tips):
+        return tips - np.array([0.0, 0.018, 0.0, 0.0, 0.0])[:, None, None] * [1.0, 0.0, 0.0]
 
     curves = {**apart, **far}
     assert _pads_apart(curves) is curves  # (the targets alone are far enough apart)
     out = _pads_apart(curves, reached)
-    pads = [reached(f, grid, interp_rows(grid, *out[f][:2])) for f in (1, 2)]
+    pads = reached(grid, np.stack([interp_rows(grid, *out[f][:2]) for f in range(1, 6)]))
     assert np.linalg.norm(pads[0] - pads[1], axis=1)[40:-40].min() >= C.PAD_GAP - 5e-4
 
 
