@@ -118,8 +118,9 @@ def played_rows(reports, label):
             f"{g['key_recall_50ms']:.3f} / {g['key_f1_50ms']:.3f}",
         ),
         (
-            f"{label}: key recall with 50 ms, the notes not holdable due down until their key rises",
-            f"{g['key_recall_50ms_plan']:.3f}",
+            f"{label}: the same, the notes not holdable due down until their key rises",
+            f"{g['key_precision_exact']:.3f} / {g['key_recall_exact_plan']:.3f} / {g['key_f1_exact_plan']:.3f}; "
+            f"{g['key_recall_50ms_plan']:.3f} / {g['key_f1_50ms_plan']:.3f}",
         ),
         (
             f"{label}: keys that start rising before their note's end (the motion's count)",

@@ -151,6 +151,11 @@ def targets(rs) -> list:
         ),
         ("key F1 exact", f"{g['key_f1_exact']:.3f}", g["key_f1_exact"] >= 0.95),
         (
+            "... notes not holdable due until their key rises",
+            f"{g['key_f1_exact_plan']:.3f}",
+            g["key_f1_exact_plan"] >= 0.95,
+        ),
+        (
             "keys down without a note",
             str(sum(r.keys_without_note for r in rs)),
             not any(r.keys_without_note for r in rs),

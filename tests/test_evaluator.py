@@ -104,7 +104,8 @@ def test_the_scene_as_animated_is_played(scene):
     assert base.keys_without_note == base.sink_samples == base.keys_moving_alone == base.limit_samples == 0
     g = base.figures()
     # the keys pass half their travel within a grid step before the onset and at the note's end
-    assert g["key_recall_exact"] == g["key_precision_exact"] == g["key_f1_50ms"] == g["key_recall_50ms_plan"] == 1.0
+    assert g["key_recall_exact"] == g["key_precision_exact"] == g["key_f1_50ms"] == 1.0
+    assert g["key_recall_exact_plan"] == g["key_f1_exact_plan"] == g["key_recall_50ms_plan"] == 1.0
 
 
 def test_a_key_down_with_its_finger_12_mm_above_is_a_miss_at_onset_and_through_the_hold(ev, scene, edit):
@@ -173,12 +174,15 @@ def test_a_note_the_plan_marks_as_not_holdable_is_counted_apart(ev, scene, edit)
     assert g["hold_share"] == 1.0 and g["not_holdable_share"] == pytest.approx(1 / 3)
     # key recall: the samples from half way up (1.92 s) to 50 ms before the end are missed
     # against the note, none against the plan (due down until 1.9 s)
-    assert rep.key_fn[1] > 0 and rep.key_fn_plan == 0 and g["key_recall_50ms_plan"] == 1.0
+    assert rep.key_fn[1] > 0 and rep.key_fn_plan == [0, 0] and g["key_recall_50ms_plan"] == 1.0
     assert g["key_recall_50ms"] < 1.0
+    # exact: the samples from 1.92 s to the note's end against the note, none against the plan
+    assert rep.key_fn[0] > rep.key_fn[1] and g["key_recall_exact_plan"] == 1.0 > g["key_recall_exact"]
+    assert g["key_f1_exact_plan"] > g["key_f1_exact"]
     # unmarked, the same scene fails the hold, and the plan's recall is the note's
     unmarked = ev.evaluate_loaded(result, record)
     assert unmarked.hold_failures == {"key not down": 1}
-    assert unmarked.key_fn_plan == unmarked.key_fn[1] == rep.key_fn[1]
+    assert unmarked.key_fn_plan == unmarked.key_fn == rep.key_fn
 
 
 def test_a_pad_3_mm_into_a_neighbouring_key_is_a_sink_into_another_key(ev, scene, edit):

@@ -43,9 +43,9 @@ Definitions (the tolerances are the constants below):
                tolerance and the shared check_scene.py): pressed keys within 50 ms of an
                interval count as true, only samples more than 50 ms inside one can be
                missed. precision = tp / (tp + fp), recall = tp / (tp + fn), F1 = 2 tp /
-               (2 tp + fp + fn). Against the plan (``key_fn_plan``, with tolerance): a
-               note the plan marks as not holdable is due down only until its
-               ``release_s`` (the notes counted apart, as the hold is).
+               (2 tp + fp + fn). Against the plan (``key_fn_plan``, exact and with
+               tolerance): a note the plan marks as not holdable is due down only until
+               its ``release_s`` (the notes counted apart, as the hold is).
   keys without note  samples of a key down (angle above KEY_DOWN_SHARE of the press)
                outside every note of its pitch widened by STRIKE_LEAD before the onset and
                RELEASE_LAG after the end.
@@ -140,7 +140,8 @@ class FileReport:
     key_tp: list = field(default_factory=lambda: [0, 0])  # grid samples: exact, with TOL_F1
     key_fp: list = field(default_factory=lambda: [0, 0])
     key_fn: list = field(default_factory=lambda: [0, 0])
-    key_fn_plan: int | None = None  # with TOL_F1, not-holdable notes due until their release_s (None: not measured)
+    # as key_fn, not-holdable notes due until their release_s (None: not measured)
+    key_fn_plan: list | None = None
     keys_without_note: int = 0  # (sample, key) pairs
     keys_without_note_pitches: list = field(default_factory=list)
     keys_moving_alone: int = 0  # (grid interval, key) pairs
@@ -214,7 +215,10 @@ def figures(reports) -> dict:
         out[f"key_recall_{name}"] = _ratio(tp[k], tp[k] + fn[k])
         out[f"key_f1_{name}"] = _ratio(2 * tp[k], 2 * tp[k] + fp[k] + fn[k])
     plan = [r.key_fn_plan for r in reports]
-    out["key_recall_50ms_plan"] = float("nan") if None in plan else _ratio(tp[1], tp[1] + sum(plan))
+    fn_plan = np.sum(plan, axis=0) if None not in plan else np.full(2, np.nan)
+    for k, name in enumerate(("exact", "50ms")):
+        out[f"key_recall_{name}_plan"] = _ratio(tp[k], tp[k] + fn_plan[k])
+        out[f"key_f1_{name}_plan"] = _ratio(2 * tp[k], 2 * tp[k] + fp[k] + fn_plan[k])
     return out
 
 
@@ -675,7 +679,7 @@ def _key_f1(rep, scene, notes, pidx):
         rep.key_tp[k] = int((pressed & may).sum())
         rep.key_fp[k] = int((pressed & ~may).sum())
         rep.key_fn[k] = missed(end, tol)
-    rep.key_fn_plan = missed(planned, TOL_F1)
+    rep.key_fn_plan = [missed(planned, 0.0), missed(planned, TOL_F1)]
 
 
 def _keys_without_note(rep, scene, notes, pidx):
