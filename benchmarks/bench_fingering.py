@@ -149,7 +149,7 @@ def real_speed(files=()):
 # scale's second and third sections, five single notes, two copies of other pieces).
 TARGET = 100.0
 REACHED = {
-    ("scales", "R"): (99.5, 99.6),
+    ("scales", "R"): (99.9, 100.0),
     ("scales", "L"): (94.3, 100.0),
     ("arpeggios", "R"): (100.0, 100.0),
     ("arpeggios", "L"): (99.8, 99.9),

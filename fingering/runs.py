@@ -172,7 +172,26 @@ def _scale_fingers(groups, pitches, outer, hand) -> np.ndarray:
     lead[0] = want[1] - towards_little[0]
     lead[1:] = want[:-1] + towards_little
     lead = np.where((lead >= 1) & (lead <= 5), lead, 0)
-    return np.where(outer, lead, want)
+    fingers = np.where(outer, lead, want)
+    if hand == "R":
+        _black_ends(fingers, want, pitches)
+    return fingers
+
+
+def _black_ends(fingers, want, pitches) -> None:
+    """A right-hand scale passage that begins on black keys takes the index on the first
+    and counts up to the thumb on the first white key (E-flat major: E-flat 2 F 1, A-flat
+    major: A-flat 2 B-flat 3 C 1, not the scale's 3 and 3 4), and ends on black keys the
+    same way back (... F 1 E-flat 2; ... C 1 B-flat 3 A-flat 2), as the right hand begins
+    an arpeggio on a black key (runs._black_lead_in). In place, on ``fingers``."""
+    black = _BLACK[pitches]
+    n = len(pitches)
+    j = int(np.argmin(black))  # the first white key (0 if there is none)
+    if 0 < j <= 3 and not black[j] and want[j] == 1 and (np.diff(pitches[: j + 1]) > 0).all():
+        fingers[:j] = np.arange(2, 2 + j)
+    k = n - 1 - int(np.argmin(black[::-1]))  # the last white key
+    if 0 < n - 1 - k <= 3 and not black[k] and want[k] == 1 and (np.diff(pitches[k:]) < 0).all():
+        fingers[k + 1 :] = np.arange(n - k, 1, -1)
 
 
 def run_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:

@@ -331,6 +331,21 @@ def test_no_thumb_passage_just_before_the_top():
     assert fingers[:4] == [2, 3, 4, 1]  # G A-flat B-flat C as in the scale
 
 
+def test_a_right_hand_scale_begins_and_ends_on_black_keys_with_the_index():
+    """E-flat major from E-flat 4: E-flat 2 F 1 up and F 1 E-flat 2 at the end, E-flat 3
+    within (Beringer & Dunhill's first fingering of every scale on a black key); A-flat
+    major: A-flat 2 B-flat 3 C 1, and back. The left hand keeps the scale's finger (3)."""
+    for tonic, lead in ((63, [2, 1]), (56, [2, 3, 1])):
+        pitches = major_scale(tonic)
+        plan = plan_fingering(chords_of(melody(pitches, step=0.125)))
+        fingers = [f for (f,) in fingers_by_start(plan, "R")]
+        assert fingers[: len(lead)] == lead and fingers[-len(lead) :] == lead[::-1], tonic
+        assert fingers[7] == 3  # the tonic within the scale
+    plan = plan_fingering(chords_of(melody([p - 12 for p in major_scale(63)], hand="L", step=0.125)))
+    fingers = [f for (f,) in fingers_by_start(plan, "L")]
+    assert fingers[0] == fingers[-1] == 3
+
+
 def test_left_hand_b_major_starts_with_the_ring_finger():
     pitches = major_scale(47)
     plan = plan_fingering(chords_of(melody(pitches, hand="L", step=0.125)))
@@ -613,7 +628,7 @@ def test_cli_writes_pig_json_and_chart(tmp_path, shared_data):
 # piece in test_fingering_quality.py. Left-hand scales stay below 95 % counting every
 # note: B major's second and third sections are fingered two degrees off.
 BERINGER_FLOORS = {
-    ("scales", "R"): (0.994, 0.995),
+    ("scales", "R"): (0.999, 1.0),
     ("scales", "L"): (0.94, 1.0),
     ("arpeggios", "R"): (0.999, 1.0),
     ("arpeggios", "L"): (0.998, 0.999),

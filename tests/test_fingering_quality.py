@@ -104,34 +104,30 @@ def test_a_right_hand_line_ends_on_a_black_key_with_the_index():
 MISSES = {
     ("arpeggios_common_fsharp_minor", "L"): 2,
     ("arpeggios_dim7_aflat", "R"): 1,
-    ("arpeggios_dom7_b", "L"): 2,
     ("arpeggios_dom7_c", "L"): 1,
     ("arpeggios_dom7_d", "L"): 1,
     ("broken_chords_b_minor", "R"): 1,
     ("scales_a_major", "L"): 1,
     ("scales_b_major", "L"): 58,
-    ("scales_eflat_major", "R"): 2,
-    ("scales_fsharp_major", "R"): 3,
+    ("scales_fsharp_major", "R"): 1,
 }
 MISSES_BUT_DEFECTS = {
     ("arpeggios_common_fsharp_minor", "L"): 2,
-    ("arpeggios_dom7_b", "L"): 2,
     ("broken_chords_b_minor", "R"): 1,
-    ("scales_eflat_major", "R"): 2,
-    ("scales_fsharp_major", "R"): 2,
 }
 PIECES = sorted(beringer_pieces(BERINGER)) if BERINGER.is_dir() else []
 
 
 @pytest.mark.parametrize("piece", PIECES)
 def test_beringer_piece(shared_data, piece):
-    """Every piece of the book at 100 % in both hands but the misses above (no more)."""
+    """Every piece of the book at 100 % in both hands but the misses above, exactly (a
+    miss fixed comes off the lists)."""
     paths = beringer_pieces(shared_data / "beringer" / "fingering")[piece]
     for hand, (hits, total) in piece_match(paths).items():
         assert total > 0
-        assert total - hits <= MISSES.get((piece, hand), 0), (piece, hand, hits, total)
+        assert total - hits == MISSES.get((piece, hand), 0), (piece, hand, hits, total)
     for hand, (hits, total) in piece_match(paths, defects=defects_of(piece)).items():
-        assert total - hits <= MISSES_BUT_DEFECTS.get((piece, hand), 0), (piece, hand, hits, total)
+        assert total - hits == MISSES_BUT_DEFECTS.get((piece, hand), 0), (piece, hand, hits, total)
 
 
 def test_the_b_major_scales_left_hand_is_fingered_two_degrees_off(shared_data):
