@@ -152,7 +152,7 @@ REACHED = {
     ("scales", "R"): (99.9, 100.0),
     ("scales", "L"): (94.3, 100.0),
     ("arpeggios", "R"): (100.0, 100.0),
-    ("arpeggios", "L"): (99.9, 100.0),
+    ("arpeggios", "L"): (99.8, 99.9),
     ("broken_chords", "R"): (99.9, 99.9),
     ("broken_chords", "L"): (100.0, 100.0),
 }

@@ -281,31 +281,24 @@ def _black_lead_in(hand, begin, count, pitches, far_from, far_to, thumb) -> np.n
     reached by a leap, where the first plan puts the thumb there (``thumb``, per note):
     the first with the index (2), the others with the finger their spans give (-1); and
     the same way back, from a falling arpeggio's last white key to its end on a black key
-    (``far_from`` that end), the last with the index. A left-hand triad's arpeggio that
-    begins (or ends) on one black key before the thumb's white key takes the middle
-    finger there (F-sharp minor: F-sharp 3 A 1 C-sharp 4), the finger its pattern of
-    three (4 2 1) leaves free; a seventh chord's has all four and keeps its own. 0 for
-    every other note."""
+    (``far_from`` that end), the last with the index; 0 for every other note."""
     lead = np.zeros(len(pitches), int)
+    if hand != "R":
+        return lead
     black = _BLACK[pitches]
-    finger = 2 if hand == "R" else 3
     for i, n in zip(begin.tolist(), count.tolist()):
-        if hand != "R" and len(np.unique(pitches[i : i + n] % OCTAVE)) != 3:
-            continue
         j = i
         while j < i + n and black[j]:
             j += 1
         if i < j < i + n and far_to[i] and thumb[j] and pitches[i + 1] > pitches[i] and pitches[j] - pitches[j - 1] > 2:
-            if hand == "R" or j == i + 1:
-                lead[i:j] = -1
-                lead[i] = finger
+            lead[i:j] = -1
+            lead[i] = 2
         end = k = i + n - 1
         while k >= i and black[k]:
             k -= 1
         if i <= k < end and far_from[end] and thumb[k] and pitches[k] - pitches[k + 1] > 2:
-            if hand == "R" or k == end - 1:
-                lead[k + 1 : end + 1] = -1
-                lead[end] = finger
+            lead[k + 1 : end + 1] = -1
+            lead[end] = 2
     return lead
 
 

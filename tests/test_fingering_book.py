@@ -25,13 +25,6 @@ def right_hand(notes):
     return [fc.fingers[0] for fc in plan.hands["R"].chords]
 
 
-def left_hand(notes):
-    notes = [note(n.pitch, n.start, n.end, "L") for n in notes]
-    plan = plan_fingering(chords_of(notes))
-    assert playability(plan, notes).problems == 0
-    return [fc.fingers[0] for fc in plan.hands["L"].chords]
-
-
 def test_a_run_rising_from_a_black_key_begins_with_the_index():
     """C minor in root position, then from E-flat (first inversion), two octaves each: the
     second begins E-flat 2 G 1, though E-flat takes 3 within it (E-flat G C: 3 1 2)."""
@@ -80,21 +73,6 @@ def test_a_left_hand_arpeggio_begins_and_ends_on_a_black_key_with_the_runs_finge
     fingers = [fc.fingers[0] for fc in plan.hands["L"].chords]
     assert fingers[3] == fingers[9] == 3  # B-flat 3, up and down
     assert fingers[0] == fingers[-1] == 3
-
-
-def test_a_left_hand_triad_begins_and_ends_on_a_black_key_by_the_thumb_with_the_middle_finger():
-    """F-sharp minor and A-flat major, left hand, two octaves up from the black root and
-    back: the middle finger where the line begins and ends, the thumb on the white key next
-    to it (F-sharp 3 A 1 C-sharp 4), though the root takes the index within the run (the
-    book: F-sharp minor's only fingering, and one of A-flat's two). A seventh chord's four
-    fingers go round: the dominant seventh of A-flat from E-flat keeps the index there
-    (E-flat 2 G 1 B-flat 4 D-flat 3, the book's only fingering)."""
-    for line, end in (([42, 45, 49, 54, 57, 61, 66], 3), ([44, 48, 51, 56, 60, 63, 68], 3)):
-        fingers = left_hand(arpeggio(line))
-        assert fingers[0] == fingers[-1] == end, (line, fingers)
-        assert fingers[1] == 1 and fingers[3] == fingers[9] == 2, (line, fingers)
-    fingers = left_hand(arpeggio([51, 55, 58, 61, 63, 67, 70, 73, 75]))
-    assert fingers[:4] == [2, 1, 4, 3] and fingers[-1] == 2, fingers
 
 
 def test_a_right_hand_arpeggio_enters_and_leaves_its_black_keys_with_the_index():

@@ -102,6 +102,7 @@ def test_a_right_hand_line_ends_on_a_black_key_with_the_index():
 # give the textbook fingers two notes early; five single notes, each the only step of its
 # kind in the book; two pieces that are copies of others).
 MISSES = {
+    ("arpeggios_common_fsharp_minor", "L"): 2,
     ("arpeggios_dim7_aflat", "R"): 1,
     ("arpeggios_dom7_c", "L"): 1,
     ("arpeggios_dom7_d", "L"): 1,
@@ -110,7 +111,10 @@ MISSES = {
     ("scales_b_major", "L"): 58,
     ("scales_fsharp_major", "R"): 1,
 }
-MISSES_BUT_DEFECTS = {("broken_chords_b_minor", "R"): 1}
+MISSES_BUT_DEFECTS = {
+    ("arpeggios_common_fsharp_minor", "L"): 2,
+    ("broken_chords_b_minor", "R"): 1,
+}
 PIECES = sorted(beringer_pieces(BERINGER)) if BERINGER.is_dir() else []
 
 
