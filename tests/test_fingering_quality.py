@@ -163,7 +163,7 @@ def test_every_known_defect_names_notes_of_the_book(shared_data):
 
 def test_the_tuning_holds_on_the_keys_held_out(shared_data):
     """33 of the 84 pieces (the keys evaluate.HELD_OUT_ROOTS) were kept out of the tuning;
-    they match as well as the rest (99.7 % against 98.8 %; 99.8 % against 99.98 % without
+    they match as well as the rest (99.9 % against 98.8 %; 99.9 % against 99.98 % without
     the data's known defects)."""
     folder = shared_data / "beringer" / "fingering"
     pieces = beringer_pieces(folder)
