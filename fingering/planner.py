@@ -173,7 +173,10 @@ SOLVERS = {"dp": solve_dp_all, "dijkstra": _dijkstra_all}
 
 def _solve(trellises: list[Trellis], solver: str) -> list[tuple[Trellis, np.ndarray]]:
     """Each trellis with the run costs, a first shortest path, the same-key preference it
-    implies for each run, and the final path (the hands solved together)."""
+    implies for each run, and the final path (the hands solved together). The run costs
+    add into the edges in place (runs.chord_figure_costs): a trellis with written fingers
+    gets a copy, as plan_hands may constrain its base again and solve it anew."""
+    trellises = [replace(t, edge=t.edge.copy()) if t.written.any() else t for t in trellises]
     lines = [runs(t) for t in trellises]
     trellises = [chord_figure_costs(run_costs(t, r), r) for t, r in zip(trellises, lines)]
     paths = [p for p, _ in SOLVERS[solver](trellises)]

@@ -357,7 +357,8 @@ def chord_figure_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
     """Edge costs of a thumb passage (or a finger over it) within a chord figure: a run's
     notes going one way, at most five within an octave, as in a broken chord, are taken
     by one hand shape (B major, right hand, D-sharp F-sharp B D-sharp: 1 2 4 5 with the
-    thumb on the black key, not 2 3 1 4)."""
+    thumb on the black key, not 2 3 1 4). Added into ``trellis.edge`` in place (a copy of
+    the edges of a long piece costs more than the rest)."""
     lines = [r for r in lines if len(r) >= 3]
     if not lines:
         return trellis
@@ -385,7 +386,7 @@ def chord_figure_costs(trellis: Trellis, lines: list[np.ndarray]) -> Trellis:
     # ... in the five-finger position, as trellis.node_costs places a chord
     apart = np.abs(after - before) * WHITE_KEYS_PER_SEMITONE
     shape = np.abs(apart[:, None, None] - np.abs(order)[None])
-    edge = trellis.edge.copy()
+    edge = trellis.edge  # in place: the planner's trellises own their edges (planner._solve)
     edge[at, :5, :5] += CHORD_FIGURE_PASSAGE * crossed + weight[:, None, None] * np.where(crossed, 0.0, shape)
     # ... with the thumb or the little finger on a black key as freely as in a chord of
     # three notes (trellis.node_costs)

@@ -4,6 +4,7 @@ the planner uses: the programme's sums into every node come from scipy's compile
 Dijkstra (a Python loop over the layers costs numpy's per-call overhead thousands of
 times), its back pointers from one vectorised pass over all the layers."""
 
+import operator
 from collections.abc import Sequence
 from functools import lru_cache
 from typing import NamedTuple
@@ -42,17 +43,14 @@ def solve_dijkstra(trellis: Trellis) -> tuple[np.ndarray, float]:
 
 class _Steps(NamedTuple):
     """The steps between valid nodes of a trellis (a layer's valid nodes come first), in
-    the order (layer j, node d of layer j + 1, node c of layer j), nodes numbered
-    layer * M + node."""
+    the order (layer j, node c of layer j, node d of layer j + 1), nodes numbered
+    layer * M + node: the rows of Dijkstra's graph, by the node a step leaves."""
 
     origin: np.ndarray  # j * M + c
     into: np.ndarray  # (j + 1) * M + d
-    c: np.ndarray
     edge: np.ndarray  # the step's place in Trellis.edge, flat
-    by_origin: np.ndarray  # the steps in the order (layer j, node c, node d): rows of Dijkstra's graph
-    targets: np.ndarray  # ``into`` in that order
+    targets: np.ndarray  # ``into`` as int32: scipy's graphs index with it (int64 would be copied)
     outflow: np.ndarray  # L * M: how many steps leave each node
-    group: np.ndarray  # where the steps into each node begin (c = 0)
 
 
 @lru_cache(maxsize=2)  # one a hand
@@ -63,14 +61,10 @@ def _layout(width: bytes, M: int) -> _Steps:
     count = a * b
     j = np.repeat(np.arange(len(count)), count)
     within = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
-    d, c = np.divmod(within, a[j])
+    c, d = np.divmod(within, b[j])
     origin, into = j * M + c, (j + 1) * M + d
     outflow = np.concatenate([np.where(np.arange(M) < a[:, None], b[:, None], 0).ravel(), np.zeros(M, np.int64)])
-    by_origin = np.argsort(origin, kind="stable")
-    # int32: scipy's graphs index with it (int64 would be copied)
-    targets = into[by_origin].astype(np.int32)
-    group = np.flatnonzero(c == 0)
-    return _Steps(origin, into, c, origin * M + d, by_origin, targets, outflow, group)
+    return _Steps(origin, into, origin * M + d, into.astype(np.int32), outflow)
 
 
 def _steps(trellis: Trellis) -> tuple[_Steps, np.ndarray]:
@@ -80,32 +74,53 @@ def _steps(trellis: Trellis) -> tuple[_Steps, np.ndarray]:
     return steps, trellis.edge.ravel()[steps.edge] + trellis.node.ravel()[steps.into]
 
 
-def _least_sums(trellises: Sequence[Trellis], steps: list[tuple[_Steps, np.ndarray]]) -> list[np.ndarray] | None:
-    """Per trellis (L, M) the least total of node and edge costs into each node, from
-    the first layer on: the dynamic programme's sums, by scipy's Dijkstra over one graph
-    of all the trellises (a source, then every node). Its totals are the programme's
-    additions (a node's total is the least of its predecessors' totals, each final, plus
-    the step), so they are equal float for float. None if a step costs less than
-    nothing (Dijkstra cannot take it)."""
+# The last graph of _least_sums, with what it was made for (the trellises' _Steps and
+# first layers): both solves of a plan share it, with other costs.
+_GRAPH: list[tuple[list, list[bytes], csr_matrix]] = []
+
+
+def _graph(trellises: Sequence[Trellis], steps: list[_Steps]) -> csr_matrix:
+    """The graph of _least_sums (its costs left to set): rows by the node a step leaves,
+    the source first, to the first layers' valid nodes, then each trellis's steps."""
+    firsts = [t.valid[0].tobytes() for t in trellises]
+    if _GRAPH and len(_GRAPH[0][0]) == len(steps) and all(map(operator.is_, _GRAPH[0][0], steps)):
+        if _GRAPH[0][1] == firsts:
+            return _GRAPH[0][2]
     M = trellises[0].node.shape[1]
-    sizes = [len(t.layers) for t in trellises]
-    starts = np.cumsum([1, *(M * n for n in sizes)])  # each trellis's first node in the graph
-    # Rows of the graph by the node a step leaves (the source first, to the first layers)
-    costs = [t.node[0, t.valid[0]] for t in trellises]
+    starts = np.cumsum([1, *(M * len(t.layers) for t in trellises)])  # each trellis's first node
     targets = [np.flatnonzero(t.valid[0]).astype(np.int32) + np.int32(start) for t, start in zip(trellises, starts)]
-    counts = [np.array([sum(len(c) for c in costs)])]
-    for start, (s, cost) in zip(starts, steps):
-        costs.append(cost[s.by_origin])
+    counts = [np.array([sum(map(len, targets))])]
+    for start, s in zip(starts, steps):
         targets.append(s.targets + np.int32(start))
         counts.append(s.outflow)
-    cost = np.concatenate(costs)
-    if cost.min(initial=0.0) < 0:
-        return None
     indptr = np.zeros(starts[-1] + 1, np.int32)
     np.cumsum(np.concatenate(counts), out=indptr[1:])
-    graph = csr_matrix((cost, np.concatenate(targets), indptr), shape=(starts[-1], starts[-1]))
-    total = dijkstra(graph, indices=0)
-    return [total[a:b].reshape(n, M) for a, b, n in zip(starts[:-1], starts[1:], sizes)]
+    targets = np.concatenate(targets)
+    graph = csr_matrix((np.zeros(len(targets)), targets, indptr), shape=(starts[-1], starts[-1]))
+    _GRAPH[:] = [(list(steps), firsts, graph)]
+    return graph
+
+
+def _least_sums(
+    trellises: Sequence[Trellis], steps: list[tuple[_Steps, np.ndarray]]
+) -> list[tuple[np.ndarray, np.ndarray]] | None:
+    """Per trellis (L, M) the least total of node and edge costs into each node, from
+    the first layer on, and per node of the layers but the first (flat, (L - 1) * M) the
+    node of the layer before that its total came from: the dynamic programme's sums, by
+    scipy's Dijkstra over one graph of all the trellises (a source, then every node). Its
+    totals are the programme's additions (a node's total is the least of its
+    predecessors' totals, each final, plus the step), so they are equal float for float;
+    of predecessors with equal sums it keeps the one it met first, not always the lowest
+    (see _path). None if a step costs less than nothing (Dijkstra cannot take it)."""
+    graph = _graph(trellises, [s for s, _ in steps])
+    costs = [t.node[0, t.valid[0]] for t in trellises] + [cost for _, cost in steps]
+    np.concatenate(costs, out=graph.data)
+    if graph.data.min(initial=0.0) < 0:
+        return None
+    total, came = dijkstra(graph, indices=0, return_predecessors=True)
+    M = trellises[0].node.shape[1]
+    starts = np.cumsum([1, *(M * len(t.layers) for t in trellises)])
+    return [(total[a:b].reshape(-1, M), (came[a + M : b] - a) % M) for a, b in zip(starts[:-1], starts[1:])]
 
 
 def _layer_by_layer(trellises: Sequence[Trellis]) -> list[np.ndarray]:
@@ -133,32 +148,83 @@ def _back_pointers(best: np.ndarray, steps: _Steps, cost: np.ndarray) -> np.ndar
     as an argmin per layer picks (0 where d is not valid)."""
     M = best.shape[1]
     flat = best.ravel()
-    key = np.where(flat[steps.origin] + cost == flat[steps.into], steps.c, M)
-    group = steps.group  # the steps into each node, from c = 0 on
+    order = np.argsort(steps.into, kind="stable")  # the steps into each node, from c = 0 on
+    origin, into = steps.origin[order], steps.into[order]
+    key = np.where(flat[origin] + cost[order] == flat[into], origin % M, M)
+    group = np.flatnonzero(np.diff(into, prepend=-1))
     back = np.zeros((len(best) - 1) * M, int)
     if len(group):
-        back[steps.into[group] - M] = np.minimum.reduceat(key, group)
+        back[into[group] - M] = np.minimum.reduceat(key, group)
     return back
 
 
+def _lowest_ties(trellis: Trellis, best: np.ndarray, path: np.ndarray, layers: np.ndarray) -> np.ndarray:
+    """Per layer j of ``layers`` (but the last), the lowest node of j whose least sum
+    (``best``) plus the step to the path's next node gives that node's sum: the one the
+    programme's argmin picks (-1 if none does)."""
+    after = path[layers + 1]
+    step = trellis.edge[layers, :, after] + trellis.node[layers + 1, after][:, None]
+    ties = best[layers] + step == best[layers + 1, after][:, None]
+    return np.where(ties.any(axis=1), ties.argmax(axis=1), -1)
+
+
+_MENDS = 64  # ties mended along one path before the back pointers of every node are taken
+
+
+def _path(trellis: Trellis, best: np.ndarray, came: list[int], node: int) -> np.ndarray | None:
+    """The programme's path to ``node`` of the last layer from Dijkstra's predecessors
+    (``came``, per node of the layers but the first, flat): where one of equal sums is
+    not the lowest node, that node takes its place and the path before it follows the
+    predecessors again, up to where it meets the old one; checked again there. None
+    after _MENDS mends."""
+    L, M = best.shape
+    path = _walk(came, node, L, M)
+    todo = np.arange(L - 1)  # the layers whose node is to be checked
+    for _ in range(_MENDS):
+        low = _lowest_ties(trellis, best, path, todo)
+        wrong = np.flatnonzero(low != path[todo])
+        if not len(wrong):
+            return path
+        if low.min() < 0:
+            return None
+        j = int(todo[wrong[-1]])  # the last: the path after it is the programme's
+        path[j] = low[wrong[-1]]
+        i, node = j, int(path[j])
+        while i > 0 and came[(i - 1) * M + node] != path[i - 1]:
+            node = path[i - 1] = came[(i - 1) * M + node]
+            i -= 1
+        todo = np.union1d(todo[wrong[:-1]], np.arange(max(i - 1, 0), j))
+    return None
+
+
+def _walk(came: list[int], node: int, L: int, M: int) -> np.ndarray:
+    """The path from ``node`` of the last of L layers back to the first, ``came`` giving
+    per layer but the first and node (flat) the node of the layer before."""
+    path = [node]
+    for at in range(M * (L - 2), -1, -M):
+        node = came[at + node]
+        path.append(node)
+    return np.array(path[::-1])
+
+
 def solve_dp_all(trellises: Sequence[Trellis]) -> list[tuple[np.ndarray, float]]:
-    """solve_dp of several trellises at once: the least sums into every node first
-    (_least_sums), then the back pointers of all the layers at once (_back_pointers)."""
+    """solve_dp of several trellises at once: the least sums into every node and the
+    path their predecessors give, the lowest of equal sums taken as the programme takes
+    them (_least_sums, _path); or the back pointers of all the layers at once
+    (_back_pointers)."""
     steps = [_steps(t) for t in trellises]
-    sums = _least_sums(trellises, steps)
-    if sums is None:
-        sums = _layer_by_layer(trellises)
+    solved: Sequence[tuple[np.ndarray, np.ndarray | None]] | None = _least_sums(trellises, steps)
+    if solved is None:
+        solved = [(best, None) for best in _layer_by_layer(trellises)]
     out = []
-    for best, (s, cost) in zip(sums, steps):
-        came = _back_pointers(best, s, cost).tolist()
+    for t, (best, came), (s, cost) in zip(trellises, solved, steps):
+        L, M = best.shape
         node = int(best[-1].argmin())
         value = float(best[-1, node])
-        M = best.shape[1]
-        path = [node]
-        for at in range(M * (len(best) - 2), -1, -M):
-            node = came[at + node]
-            path.append(node)
-        out.append((np.array(path[::-1]), value))
+        path = _path(t, best, came.tolist(), node) if came is not None and np.isfinite(value) else None
+        if path is None:
+            path = _walk(_back_pointers(best, s, cost).tolist(), node, L, M)
+        out.append((path, value))
     return out
 
 

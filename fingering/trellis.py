@@ -180,21 +180,42 @@ def playable(notes, hand, spans: FingerSpans) -> bool:
     return bool(playable_each([tuple(notes)], hand, spans)[0])
 
 
-def chord_times(chords) -> tuple[np.ndarray, np.ndarray]:
+class _ChordNotes(NamedTuple):
+    """The notes of chords, chord after chord, each chord's in pitch order, read once."""
+
+    sizes: np.ndarray  # notes per chord
+    notes: list[Note]
+    starts: np.ndarray  # per note
+    ends: np.ndarray
+
+
+def _chord_notes(chords) -> _ChordNotes:
+    by_chord = list(map(_NOTES, chords))
+    notes = list(chain.from_iterable(by_chord))  # (map and attrgetter: no Python frame a note)
+    return _ChordNotes(
+        np.fromiter(map(len, by_chord), int, len(chords)),
+        notes,
+        np.fromiter(map(_START, notes), float, len(notes)),
+        np.fromiter(map(_END, notes), float, len(notes)),
+    )
+
+
+def chord_times(chords, notes: _ChordNotes | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Chord.start and the last of its notes' ends, of all ``chords`` at once (a min()
-    per chord is a Python frame per note)."""
+    per chord is a Python frame per note); ``notes``: their _chord_notes, if read."""
     if not chords:
         return np.zeros(0), np.zeros(0)
-    by_chord = list(map(_NOTES, chords))
-    sizes = np.fromiter(map(len, by_chord), int, len(chords))
-    notes = list(chain.from_iterable(by_chord))
-    first = np.cumsum(sizes) - sizes
-    starts, ends = np.fromiter(map(_START, notes), float, len(notes)), np.fromiter(map(_END, notes), float, len(notes))
-    return np.minimum.reduceat(starts, first), np.maximum.reduceat(ends, first)
+    notes = notes or _chord_notes(chords)
+    first = np.cumsum(notes.sizes) - notes.sizes
+    return np.minimum.reduceat(notes.starts, first), np.maximum.reduceat(notes.ends, first)
 
 
-def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tuple[Layer, ...]:
-    onsets, last = chord_times(chords)
+def build_layers(
+    chords: tuple[Chord, ...], hand: str, spans: FingerSpans, notes: _ChordNotes
+) -> tuple[tuple[Layer, ...], list[int]]:
+    """The layers of ``chords`` (their _chord_notes ``notes``), and the indices of those
+    that hold notes of earlier chords."""
+    onsets, last = chord_times(chords, notes)
     # A layer is its chord (in hand order, nothing held) unless a note of the last layer
     # sounds on into it (or the last one holds notes of earlier ones): made all at once,
     # then the others one by one, from the first on.
@@ -204,6 +225,7 @@ def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tu
     sounds_on = np.flatnonzero(last[:-1] > onsets[1:] + HOLD_MARGIN_S) + 1
     fits = _fits_held(chords, own, limits, sounds_on.tolist(), hand, spans)
     done = 0  # the layers before it are made
+    holding = []
     for i in sounds_on.tolist():
         if i < done:
             continue
@@ -222,16 +244,17 @@ def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tu
             else:
                 held = []
             if held:
-                notes = tuple(in_hand_order(held + list(chord.notes), hand))
+                both = tuple(in_hand_order(held + list(chord.notes), hand))
                 held_ids = {id(n) for n in held}
-                flags = tuple(id(n) in held_ids for n in notes)
+                flags = tuple(id(n) in held_ids for n in both)
+                holding.append(i)
             else:  # the chord's notes are in pitch order already
-                notes, flags = own[i], (False,) * len(own[i])
-            layers[i] = _new_layer((chord, notes, flags, layers[i].onset, len(held) < len(sounding)))
+                both, flags = own[i], (False,) * len(own[i])
+            layers[i] = _new_layer((chord, both, flags, layers[i].onset, len(held) < len(sounding)))
             carried = bool(held)
             i += 1
         done = i
-    return tuple(layers)
+    return tuple(layers), holding
 
 
 def _fits_held(chords, own, limits, sounds_on, hand, spans: FingerSpans) -> dict[tuple[int, ...], bool]:
@@ -284,23 +307,39 @@ def _still_held(sounding, notes, hand, spans: FingerSpans) -> list[Note]:
     return held
 
 
-def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _layer_notes(
+    layers, holding: list[int], notes: _ChordNotes, hand: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Per layer: its number of notes (L,), their pitches (L, 5), held flags (L, 5),
     written fingers (L, 5) and ends (L, 5), in the layer's note order, padded with -1,
-    False, 0 and -inf."""
-    by_layer = list(map(_NOTES, layers))
-    sizes = np.fromiter(map(len, by_layer), int, len(layers))
+    False, 0 and -inf: the chords' ``notes`` (_chord_notes) in hand order, but for the
+    layers in ``holding`` (build_layers), which hold earlier notes too."""
+    L, n = len(layers), len(notes.notes)
+    sizes = notes.sizes.copy()
+    order = np.arange(n)
+    if hand == "L":  # each chord's notes from the top
+        first = np.cumsum(sizes) - sizes
+        order = np.repeat(2 * first + sizes - 1, sizes) - order
+    pitch, held = np.full((L, 5), -1), np.zeros((L, 5), bool)
+    written, ends = np.zeros((L, 5), int), np.full((L, 5), -np.inf)
     filled = np.arange(5) < sizes[:, None]
-    notes = list(chain.from_iterable(by_layer))  # (map and attrgetter: no Python frame a note)
-    n = len(notes)
-    pitch = np.full((len(layers), 5), -1)
-    pitch[filled] = np.fromiter(map(_PITCH, notes), int, n)
-    held = np.zeros((len(layers), 5), bool)
-    held[filled] = np.fromiter(chain.from_iterable(map(_HELD, layers)), bool, n)
-    written = np.zeros((len(layers), 5), int)
-    written[filled] = np.fromiter(map(_FINGER, notes), int, n)
-    ends = np.full((len(layers), 5), -np.inf)
-    ends[filled] = np.fromiter(map(_END, notes), float, n)
+    pitch[filled] = np.fromiter(map(_PITCH, notes.notes), int, n)[order]
+    written[filled] = np.fromiter(map(_FINGER, notes.notes), int, n)[order]
+    ends[filled] = notes.ends[order]
+    if holding:
+        by_layer = [layers[i].notes for i in holding]
+        sizes[holding] = list(map(len, by_layer))
+        filled = np.arange(5) < sizes[holding, None]
+        more = list(chain.from_iterable(by_layer))
+        for out, pad, values in (
+            (pitch, -1, np.fromiter(map(_PITCH, more), int, len(more))),
+            (held, False, np.fromiter(chain.from_iterable(layers[i].held for i in holding), bool, len(more))),
+            (written, 0, np.fromiter(map(_FINGER, more), int, len(more))),
+            (ends, -np.inf, np.fromiter(map(_END, more), float, len(more))),
+        ):
+            rows = np.full((len(holding), 5), pad, out.dtype)
+            rows[filled] = values
+            out[holding] = rows
     return sizes, pitch, held, written, ends
 
 
@@ -790,9 +829,10 @@ def _first_of_each(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> Trellis:
-    layers = build_layers(chords, hand, spans)
+    notes = _chord_notes(chords)
+    layers, holding = build_layers(chords, hand, spans, notes)
     L = len(layers)
-    sizes, layer_pitches, layer_held, written, ends = _layer_notes(layers)
+    sizes, layer_pitches, layer_held, written, ends = _layer_notes(layers, holding, notes, hand)
     # Music repeats itself: each distinct layer (its keys and held notes) and each
     # distinct transition between two (the keys and held notes of both, the time between
     # them, the ease, a roll) is costed once.
@@ -814,7 +854,7 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
     fingers, valid, node = (np.take(v, kind, axis=0) for v in (fingers, valid, node))
     state = _finger_state(sizes[one], layer_pitches[one], layer_held[one], (len(one), MAX_CHOICES), hand)
     continues = np.array([chord.continues for chord in chords], bool)
-    onsets = np.array([layer.onset for layer in layers], float)
+    onsets = chord_times(chords, notes)[0]  # the layers' onsets
     edge = np.full((0, MAX_CHOICES, MAX_CHOICES), np.inf)
     moves = np.zeros((0, MAX_CHOICES, MAX_CHOICES), np.uint8)
     inverse = np.zeros(max(L - 1, 0), int)

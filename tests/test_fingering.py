@@ -156,9 +156,32 @@ def test_dijkstra_sums_equal_the_layer_loop_float_for_float():
     rng = np.random.default_rng(5)
     spans = finger_spans()
     trellises = [build_trellis(_random_piece(rng, int(rng.integers(2, 60))), "R", spans) for _ in range(6)]
-    dijkstra = solver_module._least_sums(trellises, [solver_module._steps(t) for t in trellises])
+    dijkstra = [s for s, _ in solver_module._least_sums(trellises, [solver_module._steps(t) for t in trellises])]
     for by_dijkstra, by_layer in zip(dijkstra, solver_module._layer_by_layer(trellises)):
         assert np.array_equal(by_dijkstra, by_layer)
+
+
+def test_dijkstra_path_takes_the_lowest_of_equal_sums_as_the_layer_loop():
+    # Dijkstra's predecessor of a node is the first of equal sums it meets; the planner's
+    # path is the programme's, whose argmin takes the lowest. Costs in whole units tie
+    # often: the path mended from the predecessors (or, past too many mends, from every
+    # node's back pointers) must be the layer loop's.
+    rng = np.random.default_rng(3)
+    spans = finger_spans()
+    for round_to in (None, 0, -1):
+        trellises = [build_trellis(_random_piece(rng, int(rng.integers(2, 60))), "R", spans) for _ in range(8)]
+        if round_to is not None:
+            trellises = [
+                dataclasses.replace(t, node=np.round(t.node, round_to), edge=np.round(t.edge, round_to))
+                for t in trellises
+            ]
+        for t, best, (path, _) in zip(
+            trellises, solver_module._layer_by_layer(trellises), solver_module.solve_dp_all(trellises)
+        ):
+            steps, cost = solver_module._steps(t)
+            back = solver_module._back_pointers(best, steps, cost).tolist()
+            expected = solver_module._walk(back, int(best[-1].argmin()), *best.shape)
+            assert np.array_equal(path, expected)
 
 
 def test_dynamic_programming_takes_steps_that_cost_less_than_nothing():
