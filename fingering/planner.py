@@ -2,6 +2,8 @@
 path, and the idle fingers' positions."""
 
 import bisect
+import gc
+from contextlib import contextmanager
 from dataclasses import replace
 from operator import attrgetter
 
@@ -259,9 +261,28 @@ def plan_hands(
     return plans, notices
 
 
+@contextmanager
+def _no_collection():
+    """Python's cyclic garbage collector paused (as it was after): a plan makes tens of
+    thousands of tuples and objects but no cycles, and each of the collector's passes over
+    every live object (Blender's, the caller's) then comes for nothing."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def plan_fingering(chords: dict, size="M", solver="dp", chord_tolerance: float = CHORD_TOLERANCE) -> FingeringPlan:
     """Fingering of both hands from chord events per hand ("R", "L"), grouped with
     ``chord_tolerance`` (s; notes taken over by the other hand join its chord within it)."""
+    with _no_collection():
+        return _plan(chords, size, solver, chord_tolerance)
+
+
+def _plan(chords: dict, size, solver, chord_tolerance: float) -> FingeringPlan:
     size = hand_size(size)
     spans = finger_spans(size)
     chords, reassigned = resolve_overflow(chords, spans, chord_tolerance)
