@@ -161,7 +161,7 @@ def _flags(trellis: Trellis, path) -> list[frozenset]:
         names = [flag for flag, bit in _FLAG_BITS if c & bit]
         names += [model.RELEASED] * bool(c & _RELEASED_BIT) + [model.UNPLAYABLE_SPAN] * bool(c & _UNPLAYABLE_BIT)
         sets[c] = frozenset(names)
-    return [sets[c] for c in code.tolist()]
+    return list(map(sets.__getitem__, code.tolist()))
 
 
 def _dijkstra_all(trellises):

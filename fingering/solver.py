@@ -2,7 +2,8 @@
 and the same optimum by dynamic programming over the layers (Viterbi), which is what
 the planner uses: the programme's sums into every node come from scipy's compiled
 Dijkstra (a Python loop over the layers costs numpy's per-call overhead thousands of
-times), its back pointers from one vectorised pass over all the layers."""
+times), its path from Dijkstra's predecessors, mended where the programme's argmin takes
+another of equal sums."""
 
 import operator
 from collections.abc import Sequence
@@ -168,15 +169,15 @@ def _lowest_ties(trellis: Trellis, best: np.ndarray, path: np.ndarray, layers: n
     return np.where(ties.any(axis=1), ties.argmax(axis=1), -1)
 
 
-_MENDS = 64  # ties mended along one path before the back pointers of every node are taken
+_MENDS = 64  # rounds of mends along one path before the back pointers of every node are taken
 
 
 def _path(trellis: Trellis, best: np.ndarray, came: list[int], node: int) -> np.ndarray | None:
     """The programme's path to ``node`` of the last layer from Dijkstra's predecessors
     (``came``, per node of the layers but the first, flat): where one of equal sums is
     not the lowest node, that node takes its place and the path before it follows the
-    predecessors again, up to where it meets the old one; checked again there. None
-    after _MENDS mends."""
+    predecessors again, up to where it meets the old one; the layers walked again are
+    checked in the next round. None after _MENDS rounds."""
     L, M = best.shape
     path = _walk(came, node, L, M)
     todo = np.arange(L - 1)  # the layers whose node is to be checked
@@ -187,13 +188,20 @@ def _path(trellis: Trellis, best: np.ndarray, came: list[int], node: int) -> np.
             return path
         if low.min() < 0:
             return None
-        j = int(todo[wrong[-1]])  # the last: the path after it is the programme's
-        path[j] = low[wrong[-1]]
-        i, node = j, int(path[j])
-        while i > 0 and came[(i - 1) * M + node] != path[i - 1]:
-            node = path[i - 1] = came[(i - 1) * M + node]
-            i -= 1
-        todo = np.union1d(todo[wrong[:-1]], np.arange(max(i - 1, 0), j))
+        again = []
+        floor = L  # the layers from floor on are checked again (walked again, or after such)
+        for w in wrong[::-1].tolist():  # from the last: the path after it is the programme's
+            j = int(todo[w])
+            if j >= floor:
+                continue
+            path[j] = low[w]
+            i, node = j, int(path[j])
+            while i > 0 and came[(i - 1) * M + node] != path[i - 1]:
+                node = path[i - 1] = came[(i - 1) * M + node]
+                i -= 1
+            floor = max(i - 1, 0)
+            again.append(np.arange(floor, j))
+        todo = np.concatenate(again[::-1])
     return None
 
 

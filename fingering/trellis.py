@@ -112,7 +112,7 @@ MOVE_THUMB_UNDER, MOVE_FINGER_OVER, MOVE_JUMP, MOVE_SUBSTITUTION, MOVE_UNPLAYABL
 _UNITS = keyboard.key_centre_x(np.arange(128)) / keyboard.WHITE_KEY_WIDTH
 _BLACK = keyboard.is_black(np.arange(128))
 _PITCH, _FINGER, _START, _END = attrgetter("pitch"), attrgetter("finger"), attrgetter("start"), attrgetter("end")
-_NOTES, _HELD = attrgetter("notes"), attrgetter("held")
+_NOTES, _HELD, _CONTINUES = attrgetter("notes"), attrgetter("held"), attrgetter("continues")
 
 
 def hand_units(pitches, hand) -> np.ndarray:
@@ -853,7 +853,7 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         fingers[idx, :m, :n] = COMBOS[n]
     fingers, valid, node = (np.take(v, kind, axis=0) for v in (fingers, valid, node))
     state = _finger_state(sizes[one], layer_pitches[one], layer_held[one], (len(one), MAX_CHOICES), hand)
-    continues = np.array([chord.continues for chord in chords], bool)
+    continues = np.fromiter(map(_CONTINUES, chords), bool, len(chords))
     onsets = chord_times(chords, notes)[0]  # the layers' onsets
     edge = np.full((0, MAX_CHOICES, MAX_CHOICES), np.inf)
     moves = np.zeros((0, MAX_CHOICES, MAX_CHOICES), np.uint8)
