@@ -956,7 +956,9 @@ def add_cut_short_costs(edge, pitches, held, ends, onsets, hand, spans: FingerSp
     kind = 6 * sizes[rows] + sizes[rows + 1]
     order = np.argsort(kind, kind="stable")
     kinds, starts = np.unique(kind[order], return_index=True)
-    flat = edge.reshape(len(edge), MAX_CHOICES * MAX_CHOICES)  # a view: edges of a layer pair in a row
+    # a view, indexed by a layer pair's place times MAX_CHOICES ** 2 plus a node pair's
+    # (one index is faster than two)
+    flat = edge.reshape(-1)
     for code, at in zip(kinds.tolist(), np.split(rows[order], starts[1:])):
         n, k = divmod(code, 6)
         m, q = len(COMBOS[n]), len(COMBOS[k])
@@ -964,11 +966,11 @@ def add_cut_short_costs(edge, pitches, held, ends, onsets, hand, spans: FingerSp
         some = (other & (cut[at, :n, None] > 0)).reshape(len(at), n * k).any(axis=1)
         at, other = at[some], other[some]
         if n == k == 1:  # one finger a node: the same finger on the diagonal (p * 1.0 is p)
-            flat[at[:, None], np.arange(5) * (MAX_CHOICES + 1)] += CUT_SHORT_COST * cut[at, :1]
+            flat[MAX_CHOICES**2 * at[:, None] + np.arange(5) * (MAX_CHOICES + 1)] += CUT_SHORT_COST * cut[at, :1]
             continue
         pairs = CUT_SHORT_COST * cut[at, :n, None] * other  # (rows, n, k)
         cost = pairs.reshape(len(at), n * k) @ _SAME_FINGER[n, k]
-        flat[at[:, None], (MAX_CHOICES * np.arange(m)[:, None] + np.arange(q)).ravel()] += cost
+        flat[MAX_CHOICES**2 * at[:, None] + (MAX_CHOICES * np.arange(m)[:, None] + np.arange(q)).ravel()] += cost
 
 
 def _move_bits(parts: dict) -> np.ndarray:
