@@ -45,13 +45,14 @@ def in_finger_order(u, movable, gap):
 # Per set of playing fingers (bit f for finger f, 0-based): whether each plays, and its
 # nearest playing neighbours (_neighbours): a chord's lookups by its set
 _PLAYS = (np.arange(32)[:, None] >> np.arange(5)) & 1 > 0
+_BITS = 1 << np.arange(5)
 _LOWER, _UPPER = _neighbours(_PLAYS)
 
 
 def finger_set(playing: np.ndarray) -> np.ndarray:
     """(...) the set of fingers that play (``playing``, (..., 5) bool) as a number, bit f
     for finger f (0-based): a row of _PLAYS and of the tables made by the set."""
-    return playing[..., 0] + 2 * playing[..., 1] + 4 * playing[..., 2] + 8 * playing[..., 3] + 16 * playing[..., 4]
+    return playing @ _BITS  # (a product: fewer numpy calls than five slices added)
 
 
 def place_free_fingers(pos: np.ndarray, spans: FingerSpans) -> np.ndarray:

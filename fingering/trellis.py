@@ -600,7 +600,8 @@ def _playing_slots(playing: np.ndarray, offset: np.ndarray) -> tuple[np.ndarray,
     _moves_added) up to five slots."""
     code = finger_set(playing)
     padded = np.concatenate([offset, np.zeros(offset.shape[:2] + (1,), offset.dtype)], axis=2)
-    return _count(playing), np.take_along_axis(padded, _SLOT_FINGERS[code], axis=2)
+    node = 6 * np.arange(code.size).reshape(code.shape + (1,))  # each node's six in ``padded``, flat
+    return _count(playing), padded.reshape(-1).take(node + _SLOT_FINGERS[code])
 
 
 def _moves_added(p_pitch, n_pitch, tables: _MoveTables, bits_only: np.ndarray, none: np.ndarray):
@@ -886,8 +887,9 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
                 rows = np.flatnonzero(slot[pair_of] >= 0)  # the distinct transitions of these pairs
                 idx = first[rows]
                 parts = timed_costs({key: v[slot[pair_of[rows]]] for key, v in shape.items()}, gap[idx])
-                costs[rows, :m, :k] = edge_total(parts, ease[idx][:, None, None])
-                costs[rows, :m, :k] += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
+                total = edge_total(parts, ease[idx][:, None, None])
+                total += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
+                costs[rows, :m, :k] = total
                 moves[rows, :m, :k] = _move_bits(parts)
         edge = np.take(costs, inverse, axis=0)
         add_cut_short_costs(edge, layer_pitches, layer_held, ends, onsets, hand, spans)
