@@ -65,6 +65,10 @@ from .pair_cost import beyond_reach, pair_cost
 OCTAVE = 12  # semitones
 MAX_CHOICES = 10  # C(5, 2) = C(5, 3): the widest layer
 COMBOS = {n: np.array(list(combinations(range(1, 6), n))) for n in range(1, 6)}
+# Per finger and chord size n, the note each combination gives that finger (n: none)
+_SLOT_OF = {
+    f: {n: np.where((c == f).any(axis=1), (c == f).argmax(axis=1), n) for n, c in COMBOS.items()} for f in (1, 5)
+}
 
 
 class Layer(NamedTuple):  # a tuple: one is made per chord, and a dataclass takes five times as long
@@ -151,8 +155,9 @@ def node_costs(u: np.ndarray, black: np.ndarray, spans: FingerSpans, pitches=Non
     # thumb on B-flat, B minor with the little finger on F-sharp), and in one that has
     # another black key: that pushes the hand in anyway (C-sharp A-sharp, a sixth: 1 5).
     alone = black & (black.sum(axis=1, keepdims=True) - black == 0) & (black.shape[1] < 3)
-    cost += THUMB_ON_BLACK * ((combos == 1) & alone[:, None, :]).sum(axis=2)
-    cost += FIFTH_ON_BLACK * ((combos == 5) & alone[:, None, :]).sum(axis=2)
+    alone = np.concatenate([alone, np.zeros((len(alone), 1), bool)], axis=1)  # and a note none plays
+    cost += THUMB_ON_BLACK * alone[:, _SLOT_OF[1][u.shape[1]]]
+    cost += FIFTH_ON_BLACK * alone[:, _SLOT_OF[5][u.shape[1]]]
     return cost
 
 
@@ -815,6 +820,8 @@ def _first_of_each(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     their bytes are. Each row is hashed to one number (np.unique sorts numbers fast, rows
     slowly) and checked against the first of its hash; should two rows share one, the
     rows' bytes are told apart in a dict."""
+    if len(rows) < 2:  # (the sets playable() asks of one at a time)
+        return np.arange(len(rows)), np.zeros(len(rows), int)
     bits = np.ascontiguousarray(rows, np.float64).view(np.uint64)
     _, at, number = np.unique(bits @ _MIX[: bits.shape[1]], return_index=True, return_inverse=True)
     order = np.argsort(at)  # the hashes in the order they first come
