@@ -116,7 +116,7 @@ MOVE_THUMB_UNDER, MOVE_FINGER_OVER, MOVE_JUMP, MOVE_SUBSTITUTION, MOVE_UNPLAYABL
 _UNITS = keyboard.key_centre_x(np.arange(128)) / keyboard.WHITE_KEY_WIDTH
 _BLACK = keyboard.is_black(np.arange(128))
 _PITCH, _FINGER, _START, _END = attrgetter("pitch"), attrgetter("finger"), attrgetter("start"), attrgetter("end")
-_NOTES, _HELD, _CONTINUES = attrgetter("notes"), attrgetter("held"), attrgetter("continues")
+_NOTES, _CONTINUES = attrgetter("notes"), attrgetter("continues")
 
 
 def hand_units(pitches, hand) -> np.ndarray:
@@ -338,7 +338,11 @@ def _layer_notes(
         more = list(chain.from_iterable(by_layer))
         for out, pad, values in (
             (pitch, -1, np.fromiter(map(_PITCH, more), int, len(more))),
-            (held, False, np.fromiter(chain.from_iterable(layers[i].held for i in holding), bool, len(more))),
+            (
+                held,
+                False,
+                np.fromiter(chain.from_iterable(layers[i].held for i in holding), bool, len(more)),
+            ),
             (written, 0, np.fromiter(map(_FINGER, more), int, len(more))),
             (ends, -np.inf, np.fromiter(map(_END, more), float, len(more))),
         ):
