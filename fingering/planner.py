@@ -2,6 +2,8 @@
 path, and the idle fingers' positions."""
 
 import bisect
+import gc
+from contextlib import contextmanager
 from dataclasses import replace
 from operator import attrgetter
 
@@ -159,7 +161,7 @@ def _flags(trellis: Trellis, path) -> list[frozenset]:
         names = [flag for flag, bit in _FLAG_BITS if c & bit]
         names += [model.RELEASED] * bool(c & _RELEASED_BIT) + [model.UNPLAYABLE_SPAN] * bool(c & _UNPLAYABLE_BIT)
         sets[c] = frozenset(names)
-    return [sets[c] for c in code.tolist()]
+    return list(map(sets.__getitem__, code.tolist()))
 
 
 def _dijkstra_all(trellises):
@@ -173,7 +175,10 @@ SOLVERS = {"dp": solve_dp_all, "dijkstra": _dijkstra_all}
 
 def _solve(trellises: list[Trellis], solver: str) -> list[tuple[Trellis, np.ndarray]]:
     """Each trellis with the run costs, a first shortest path, the same-key preference it
-    implies for each run, and the final path (the hands solved together)."""
+    implies for each run, and the final path (the hands solved together). The run costs
+    add into the edges in place (runs.chord_figure_costs): a trellis with written fingers
+    gets a copy, as plan_hands may constrain its base again and solve it anew."""
+    trellises = [replace(t, edge=t.edge.copy()) if t.written.any() else t for t in trellises]
     lines = [runs(t) for t in trellises]
     trellises = [chord_figure_costs(run_costs(t, r), r) for t, r in zip(trellises, lines)]
     paths = [p for p, _ in SOLVERS[solver](trellises)]
@@ -256,9 +261,28 @@ def plan_hands(
     return plans, notices
 
 
+@contextmanager
+def _no_collection():
+    """Python's cyclic garbage collector paused (as it was after): a plan makes tens of
+    thousands of tuples and objects but no cycles, and each of the collector's passes over
+    every live object (Blender's, the caller's) then comes for nothing."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def plan_fingering(chords: dict, size="M", solver="dp", chord_tolerance: float = CHORD_TOLERANCE) -> FingeringPlan:
     """Fingering of both hands from chord events per hand ("R", "L"), grouped with
     ``chord_tolerance`` (s; notes taken over by the other hand join its chord within it)."""
+    with _no_collection():
+        return _plan(chords, size, solver, chord_tolerance)
+
+
+def _plan(chords: dict, size, solver, chord_tolerance: float) -> FingeringPlan:
     size = hand_size(size)
     spans = finger_spans(size)
     chords, reassigned = resolve_overflow(chords, spans, chord_tolerance)

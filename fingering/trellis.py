@@ -65,6 +65,10 @@ from .pair_cost import beyond_reach, pair_cost
 OCTAVE = 12  # semitones
 MAX_CHOICES = 10  # C(5, 2) = C(5, 3): the widest layer
 COMBOS = {n: np.array(list(combinations(range(1, 6), n))) for n in range(1, 6)}
+# Per finger and chord size n, the note each combination gives that finger (n: none)
+_SLOT_OF = {
+    f: {n: np.where((c == f).any(axis=1), (c == f).argmax(axis=1), n) for n, c in COMBOS.items()} for f in (1, 5)
+}
 
 
 class Layer(NamedTuple):  # a tuple: one is made per chord, and a dataclass takes five times as long
@@ -112,7 +116,7 @@ MOVE_THUMB_UNDER, MOVE_FINGER_OVER, MOVE_JUMP, MOVE_SUBSTITUTION, MOVE_UNPLAYABL
 _UNITS = keyboard.key_centre_x(np.arange(128)) / keyboard.WHITE_KEY_WIDTH
 _BLACK = keyboard.is_black(np.arange(128))
 _PITCH, _FINGER, _START, _END = attrgetter("pitch"), attrgetter("finger"), attrgetter("start"), attrgetter("end")
-_NOTES, _HELD = attrgetter("notes"), attrgetter("held")
+_NOTES, _CONTINUES = attrgetter("notes"), attrgetter("continues")
 
 
 def hand_units(pitches, hand) -> np.ndarray:
@@ -151,8 +155,9 @@ def node_costs(u: np.ndarray, black: np.ndarray, spans: FingerSpans, pitches=Non
     # thumb on B-flat, B minor with the little finger on F-sharp), and in one that has
     # another black key: that pushes the hand in anyway (C-sharp A-sharp, a sixth: 1 5).
     alone = black & (black.sum(axis=1, keepdims=True) - black == 0) & (black.shape[1] < 3)
-    cost += THUMB_ON_BLACK * ((combos == 1) & alone[:, None, :]).sum(axis=2)
-    cost += FIFTH_ON_BLACK * ((combos == 5) & alone[:, None, :]).sum(axis=2)
+    alone = np.concatenate([alone, np.zeros((len(alone), 1), bool)], axis=1)  # and a note none plays
+    cost += THUMB_ON_BLACK * alone[:, _SLOT_OF[1][u.shape[1]]]
+    cost += FIFTH_ON_BLACK * alone[:, _SLOT_OF[5][u.shape[1]]]
     return cost
 
 
@@ -180,21 +185,42 @@ def playable(notes, hand, spans: FingerSpans) -> bool:
     return bool(playable_each([tuple(notes)], hand, spans)[0])
 
 
-def chord_times(chords) -> tuple[np.ndarray, np.ndarray]:
+class _ChordNotes(NamedTuple):
+    """The notes of chords, chord after chord, each chord's in pitch order, read once."""
+
+    sizes: np.ndarray  # notes per chord
+    notes: list[Note]
+    starts: np.ndarray  # per note
+    ends: np.ndarray
+
+
+def _chord_notes(chords) -> _ChordNotes:
+    by_chord = list(map(_NOTES, chords))
+    notes = list(chain.from_iterable(by_chord))  # (map and attrgetter: no Python frame a note)
+    return _ChordNotes(
+        np.fromiter(map(len, by_chord), int, len(chords)),
+        notes,
+        np.fromiter(map(_START, notes), float, len(notes)),
+        np.fromiter(map(_END, notes), float, len(notes)),
+    )
+
+
+def chord_times(chords, notes: _ChordNotes | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Chord.start and the last of its notes' ends, of all ``chords`` at once (a min()
-    per chord is a Python frame per note)."""
+    per chord is a Python frame per note); ``notes``: their _chord_notes, if read."""
     if not chords:
         return np.zeros(0), np.zeros(0)
-    by_chord = list(map(_NOTES, chords))
-    sizes = np.fromiter(map(len, by_chord), int, len(chords))
-    notes = list(chain.from_iterable(by_chord))
-    first = np.cumsum(sizes) - sizes
-    starts, ends = np.fromiter(map(_START, notes), float, len(notes)), np.fromiter(map(_END, notes), float, len(notes))
-    return np.minimum.reduceat(starts, first), np.maximum.reduceat(ends, first)
+    notes = notes or _chord_notes(chords)
+    first = np.cumsum(notes.sizes) - notes.sizes
+    return np.minimum.reduceat(notes.starts, first), np.maximum.reduceat(notes.ends, first)
 
 
-def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tuple[Layer, ...]:
-    onsets, last = chord_times(chords)
+def build_layers(
+    chords: tuple[Chord, ...], hand: str, spans: FingerSpans, notes: _ChordNotes
+) -> tuple[tuple[Layer, ...], list[int]]:
+    """The layers of ``chords`` (their _chord_notes ``notes``), and the indices of those
+    that hold notes of earlier chords."""
+    onsets, last = chord_times(chords, notes)
     # A layer is its chord (in hand order, nothing held) unless a note of the last layer
     # sounds on into it (or the last one holds notes of earlier ones): made all at once,
     # then the others one by one, from the first on.
@@ -204,6 +230,7 @@ def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tu
     sounds_on = np.flatnonzero(last[:-1] > onsets[1:] + HOLD_MARGIN_S) + 1
     fits = _fits_held(chords, own, limits, sounds_on.tolist(), hand, spans)
     done = 0  # the layers before it are made
+    holding = []
     for i in sounds_on.tolist():
         if i < done:
             continue
@@ -222,16 +249,17 @@ def build_layers(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> tu
             else:
                 held = []
             if held:
-                notes = tuple(in_hand_order(held + list(chord.notes), hand))
+                both = tuple(in_hand_order(held + list(chord.notes), hand))
                 held_ids = {id(n) for n in held}
-                flags = tuple(id(n) in held_ids for n in notes)
+                flags = tuple(id(n) in held_ids for n in both)
+                holding.append(i)
             else:  # the chord's notes are in pitch order already
-                notes, flags = own[i], (False,) * len(own[i])
-            layers[i] = _new_layer((chord, notes, flags, layers[i].onset, len(held) < len(sounding)))
+                both, flags = own[i], (False,) * len(own[i])
+            layers[i] = _new_layer((chord, both, flags, layers[i].onset, len(held) < len(sounding)))
             carried = bool(held)
             i += 1
         done = i
-    return tuple(layers)
+    return tuple(layers), holding
 
 
 def _fits_held(chords, own, limits, sounds_on, hand, spans: FingerSpans) -> dict[tuple[int, ...], bool]:
@@ -284,23 +312,43 @@ def _still_held(sounding, notes, hand, spans: FingerSpans) -> list[Note]:
     return held
 
 
-def _layer_notes(layers) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _layer_notes(
+    layers, holding: list[int], notes: _ChordNotes, hand: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Per layer: its number of notes (L,), their pitches (L, 5), held flags (L, 5),
     written fingers (L, 5) and ends (L, 5), in the layer's note order, padded with -1,
-    False, 0 and -inf."""
-    by_layer = list(map(_NOTES, layers))
-    sizes = np.fromiter(map(len, by_layer), int, len(layers))
+    False, 0 and -inf: the chords' ``notes`` (_chord_notes) in hand order, but for the
+    layers in ``holding`` (build_layers), which hold earlier notes too."""
+    L, n = len(layers), len(notes.notes)
+    sizes = notes.sizes.copy()
+    order = np.arange(n)
+    if hand == "L":  # each chord's notes from the top
+        first = np.cumsum(sizes) - sizes
+        order = np.repeat(2 * first + sizes - 1, sizes) - order
+    pitch, held = np.full((L, 5), -1), np.zeros((L, 5), bool)
+    written, ends = np.zeros((L, 5), int), np.full((L, 5), -np.inf)
     filled = np.arange(5) < sizes[:, None]
-    notes = list(chain.from_iterable(by_layer))  # (map and attrgetter: no Python frame a note)
-    n = len(notes)
-    pitch = np.full((len(layers), 5), -1)
-    pitch[filled] = np.fromiter(map(_PITCH, notes), int, n)
-    held = np.zeros((len(layers), 5), bool)
-    held[filled] = np.fromiter(chain.from_iterable(map(_HELD, layers)), bool, n)
-    written = np.zeros((len(layers), 5), int)
-    written[filled] = np.fromiter(map(_FINGER, notes), int, n)
-    ends = np.full((len(layers), 5), -np.inf)
-    ends[filled] = np.fromiter(map(_END, notes), float, n)
+    pitch[filled] = np.fromiter(map(_PITCH, notes.notes), int, n)[order]
+    written[filled] = np.fromiter(map(_FINGER, notes.notes), int, n)[order]
+    ends[filled] = notes.ends[order]
+    if holding:
+        by_layer = [layers[i].notes for i in holding]
+        sizes[holding] = list(map(len, by_layer))
+        filled = np.arange(5) < sizes[holding, None]
+        more = list(chain.from_iterable(by_layer))
+        for out, pad, values in (
+            (pitch, -1, np.fromiter(map(_PITCH, more), int, len(more))),
+            (
+                held,
+                False,
+                np.fromiter(chain.from_iterable(layers[i].held for i in holding), bool, len(more)),
+            ),
+            (written, 0, np.fromiter(map(_FINGER, more), int, len(more))),
+            (ends, -np.inf, np.fromiter(map(_END, more), float, len(more))),
+        ):
+            rows = np.full((len(holding), 5), pad, out.dtype)
+            rows[filled] = values
+            out[holding] = rows
     return sizes, pitch, held, written, ends
 
 
@@ -561,7 +609,8 @@ def _playing_slots(playing: np.ndarray, offset: np.ndarray) -> tuple[np.ndarray,
     _moves_added) up to five slots."""
     code = finger_set(playing)
     padded = np.concatenate([offset, np.zeros(offset.shape[:2] + (1,), offset.dtype)], axis=2)
-    return _count(playing), np.take_along_axis(padded, _SLOT_FINGERS[code], axis=2)
+    node = 6 * np.arange(code.size).reshape(code.shape + (1,))  # each node's six in ``padded``, flat
+    return _count(playing), padded.reshape(-1).take(node + _SLOT_FINGERS[code])
 
 
 def _moves_added(p_pitch, n_pitch, tables: _MoveTables, bits_only: np.ndarray, none: np.ndarray):
@@ -775,6 +824,8 @@ def _first_of_each(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     their bytes are. Each row is hashed to one number (np.unique sorts numbers fast, rows
     slowly) and checked against the first of its hash; should two rows share one, the
     rows' bytes are told apart in a dict."""
+    if len(rows) < 2:  # (the sets playable() asks of one at a time)
+        return np.arange(len(rows)), np.zeros(len(rows), int)
     bits = np.ascontiguousarray(rows, np.float64).view(np.uint64)
     _, at, number = np.unique(bits @ _MIX[: bits.shape[1]], return_index=True, return_inverse=True)
     order = np.argsort(at)  # the hashes in the order they first come
@@ -790,9 +841,10 @@ def _first_of_each(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> Trellis:
-    layers = build_layers(chords, hand, spans)
+    notes = _chord_notes(chords)
+    layers, holding = build_layers(chords, hand, spans, notes)
     L = len(layers)
-    sizes, layer_pitches, layer_held, written, ends = _layer_notes(layers)
+    sizes, layer_pitches, layer_held, written, ends = _layer_notes(layers, holding, notes, hand)
     # Music repeats itself: each distinct layer (its keys and held notes) and each
     # distinct transition between two (the keys and held notes of both, the time between
     # them, the ease, a roll) is costed once.
@@ -813,8 +865,8 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         fingers[idx, :m, :n] = COMBOS[n]
     fingers, valid, node = (np.take(v, kind, axis=0) for v in (fingers, valid, node))
     state = _finger_state(sizes[one], layer_pitches[one], layer_held[one], (len(one), MAX_CHOICES), hand)
-    continues = np.array([chord.continues for chord in chords], bool)
-    onsets = np.array([layer.onset for layer in layers], float)
+    continues = np.fromiter(map(_CONTINUES, chords), bool, len(chords))
+    onsets = chord_times(chords, notes)[0]  # the layers' onsets
     edge = np.full((0, MAX_CHOICES, MAX_CHOICES), np.inf)
     moves = np.zeros((0, MAX_CHOICES, MAX_CHOICES), np.uint8)
     inverse = np.zeros(max(L - 1, 0), int)
@@ -846,8 +898,9 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
                 rows = np.flatnonzero(slot[pair_of] >= 0)  # the distinct transitions of these pairs
                 idx = first[rows]
                 parts = timed_costs({key: v[slot[pair_of[rows]]] for key, v in shape.items()}, gap[idx])
-                costs[rows, :m, :k] = edge_total(parts, ease[idx][:, None, None])
-                costs[rows, :m, :k] += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
+                total = edge_total(parts, ease[idx][:, None, None])
+                total += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
+                costs[rows, :m, :k] = total
                 moves[rows, :m, :k] = _move_bits(parts)
         edge = np.take(costs, inverse, axis=0)
         add_cut_short_costs(edge, layer_pitches, layer_held, ends, onsets, hand, spans)
@@ -916,7 +969,9 @@ def add_cut_short_costs(edge, pitches, held, ends, onsets, hand, spans: FingerSp
     kind = 6 * sizes[rows] + sizes[rows + 1]
     order = np.argsort(kind, kind="stable")
     kinds, starts = np.unique(kind[order], return_index=True)
-    flat = edge.reshape(len(edge), MAX_CHOICES * MAX_CHOICES)  # a view: edges of a layer pair in a row
+    # a view, indexed by a layer pair's place times MAX_CHOICES ** 2 plus a node pair's
+    # (one index is faster than two)
+    flat = edge.reshape(-1)
     for code, at in zip(kinds.tolist(), np.split(rows[order], starts[1:])):
         n, k = divmod(code, 6)
         m, q = len(COMBOS[n]), len(COMBOS[k])
@@ -924,11 +979,11 @@ def add_cut_short_costs(edge, pitches, held, ends, onsets, hand, spans: FingerSp
         some = (other & (cut[at, :n, None] > 0)).reshape(len(at), n * k).any(axis=1)
         at, other = at[some], other[some]
         if n == k == 1:  # one finger a node: the same finger on the diagonal (p * 1.0 is p)
-            flat[at[:, None], np.arange(5) * (MAX_CHOICES + 1)] += CUT_SHORT_COST * cut[at, :1]
+            flat[MAX_CHOICES**2 * at[:, None] + np.arange(5) * (MAX_CHOICES + 1)] += CUT_SHORT_COST * cut[at, :1]
             continue
         pairs = CUT_SHORT_COST * cut[at, :n, None] * other  # (rows, n, k)
         cost = pairs.reshape(len(at), n * k) @ _SAME_FINGER[n, k]
-        flat[at[:, None], (MAX_CHOICES * np.arange(m)[:, None] + np.arange(q)).ravel()] += cost
+        flat[MAX_CHOICES**2 * at[:, None] + (MAX_CHOICES * np.arange(m)[:, None] + np.arange(q)).ravel()] += cost
 
 
 def _move_bits(parts: dict) -> np.ndarray:
