@@ -312,33 +312,44 @@ def _pads_apart(curves, reached=None):
     ``curves``: finger -> (times, pos, kind); returns the same. With ``reached``
     (times (n,), the five fingers' targets then (5, n, 3) -> the same) the distances are
     those of the places the fingers reach (a target out of reach leaves its pad short of
-    it, nearer its neighbour)."""
+    it, nearer its neighbour), looked at again where the pushed targets are: a target
+    pushed out of reach moves its pad less than the push, which is made up there."""
     T = np.unique(np.concatenate([curves[f][0] for f in range(1, 6)]))
     pairs = [(a, b) for a in range(5) for b in range(a + 1, 5)]
 
-    def at(T):
-        P = np.stack([interp_rows(T, curves[f][0], curves[f][1]) for f in range(1, 6)])
+    def targets(T):
+        return np.stack([interp_rows(T, curves[f][0], curves[f][1]) for f in range(1, 6)])
+
+    def at(T, P):
         return P if reached is None else reached(T, P)
 
-    P = at(T)
+    P = at(T, targets(T))
     extra = np.concatenate([_close_times(T, P, a, b) for a, b in pairs])
     if not len(extra):
         return curves
     T = np.union1d(T, extra)
-    P = at(T)
+    aim = targets(T)
+    P = at(T, aim)
     free = np.stack([~_fixed_at(curves[f][0], curves[f][2], T) for f in range(1, 6)]).astype(float)
     push = np.zeros_like(P)
-    for _ in range(3):  # (a push may bring a third finger near)
-        for a, b in pairs:
-            d = (P[a] + push[a]) - (P[b] + push[b])
-            n = np.linalg.norm(d, axis=1)
-            short = np.maximum(C.PAD_GAP - n, 0.0) * (free[a] + free[b] > 0)
-            if not short.any():
-                continue
-            u = np.where(n[:, None] > 1e-9, d / np.maximum(n, 1e-9)[:, None], [0.0, 0.0, 1.0])
-            k = (short / np.maximum(free[a] + free[b], 1.0))[:, None] * u
-            push[a] += free[a][:, None] * k
-            push[b] -= free[b][:, None] * k
+    for look in range(2):  # pushed targets out of reach move their pads less: once more from there
+        if look:
+            moved = np.flatnonzero(np.abs(push).max(axis=(0, 2)) > 0)
+            if not len(moved):
+                break
+            P = P.copy()
+            P[:, moved] = at(T[moved], aim[:, moved] + push[:, moved]) - push[:, moved]
+        for _ in range(3):  # (a push may bring a third finger near)
+            for a, b in pairs:
+                d = (P[a] + push[a]) - (P[b] + push[b])
+                n = np.linalg.norm(d, axis=1)
+                short = np.maximum(C.PAD_GAP - n, 0.0) * (free[a] + free[b] > 0)
+                if not short.any():
+                    continue
+                u = np.where(n[:, None] > 1e-9, d / np.maximum(n, 1e-9)[:, None], [0.0, 0.0, 1.0])
+                k = (short / np.maximum(free[a] + free[b], 1.0))[:, None] * u
+                push[a] += free[a][:, None] * k
+                push[b] -= free[b][:, None] * k
     out = dict(curves)
     for f in range(1, 6):
         mag = np.linalg.norm(push[f - 1], axis=1)
