@@ -9,7 +9,7 @@ from ..score.model import Note
 from . import constants as C
 from .fingertips import hand_fingertips, legato_limits, ride_limits
 from .keys import key_curves, pedal_curves
-from .legato import compensation_room, in_reach, keys_to_wait_for, last_chord, legato_arrivals, reach_gap
+from .legato import compensation_room, in_reach, keys_to_wait_for, last_chord, legato_arrivals, palm_height, reach_gap
 from .model import LINEAR, Curve, HandMotion, PerformanceMotion, Unheld, interp_rows
 from .posing_input import PoseArrays, hand_poses
 from .reaching import minimum_jerk
@@ -36,6 +36,7 @@ def _wrist(hp: PoseArrays, strokes, fps, size):
         arrive=arrive,
         compensation=compensation_room(hp, strokes, size),
         hold_until=keys_to_wait_for(hp, strokes, size, arrive),
+        palm=palm_height(hp, size),
     )
 
 

@@ -196,6 +196,13 @@ IK_BLEND_MIN_TIME = 0.40  # free movements shorter than this stay on IK
 MIN_FINGERTIP_GAP = 0.012
 CROSS_CLEARANCE = 0.015  # a moving fingertip passing a neighbour goes this far above it (a finger's thickness)
 CROSS_LIFT_SPEED = 0.5  # m/s: how fast that extra lift comes and goes (estimate)
+# The wrist's path keeps the palm posing's PALM_CLEARANCE above the key tops, looked at
+# every PALM_STEP (as PAD_GAP_STEP; between, within REACH_MARGIN of it), the raise coming
+# and going at PALM_RISE_SPEED (estimate, half CROSS_LIFT_SPEED: the whole hand), keyed
+# PALM_KEYS times a frame (the evaluation's sub-frames).
+PALM_STEP = 0.002
+PALM_RISE_SPEED = 0.25
+PALM_KEYS = 4
 
 # Free (moving or waiting) fingertips keep at least this x distance from their
 # neighbours at every moment (fingertips._spaced_free_moves; estimate); a free thumb from

@@ -49,6 +49,20 @@ def in_reach(model, hp: PoseArrays, notes, loc, rot, tol):
     return reach_gap(model, hp, notes, loc, rot) < tol
 
 
+def palm_height(hp: PoseArrays, size: HandSize):
+    """Wrist locations, rotations (k, 3) of this hand -> (k,) m: how far its palm's
+    lowest corner is above the key tops under it (posing.optimise.palm_clearance, the
+    pose problem's)."""
+    corners = palm_corners(hand_model(size).geometry.scale)
+
+    def height(loc, rot):
+        if hp.side == "L":
+            loc, rot = mirror_points(loc), mirror_rotation(rot)
+        return palm_clearance(corners, loc, rot)
+
+    return height
+
+
 def compensation_room(hp: PoseArrays, strokes, size: HandSize):
     """(n,): per chord, the share of the wrist's compensation (COMPENSATION_SHARES, the
     largest that will do) that leaves every key down after its onset (its own, and those
@@ -68,10 +82,7 @@ def compensation_room(hp: PoseArrays, strokes, size: HandSize):
     # a loud response sinks the wrist first: not the palm into the keys (posing keeps it
     # PALM_CLEARANCE above them, REACH_MARGIN of it room)
     sink = np.where(hp.velocity >= C.LOUD_VELOCITY, amplitude * DEEPEST_SINK, 0.0)
-    wl, wr = hp.location, hp.rotation
-    if hp.side == "L":
-        wl, wr = mirror_points(wl), mirror_rotation(wr)
-    palm = palm_clearance(palm_corners(model.geometry.scale), wl, wr) - (PALM_CLEARANCE - REACH_MARGIN)
+    palm = palm_height(hp, size)(hp.location, hp.rotation) - (PALM_CLEARANCE - REACH_MARGIN)
     room = np.zeros(n)
     for share in sorted(C.COMPENSATION_SHARES):
         up = loc + np.column_stack([np.zeros((len(chord), 2)), share * height])

@@ -13,15 +13,19 @@ proportional to the wrist translation (constants.LIFT_*).
 Where a key is held into chord i's onset and pose i cannot reach it, the wrist arrives
 only part of the way, or turned (``arrive``, from motion.legato), and catches up after the
 onset, as the paper's crossover does (4.2); compensation is added on top of the path.
+Last, the wrist rises where the path would bring the palm nearer the key tops than
+posing keeps it at the poses (a hand drawn back off the keys as it goes down passes its
+palm's front over them low).
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..posing.constants import PALM_CLEARANCE
 from . import constants as C
 from .compensation import compensation_keys
-from .model import interp_rows
+from .model import gradual, interp_rows
 from .reaching import lift_profile, minimum_jerk, window_samples
 
 
@@ -118,6 +122,34 @@ def _with_compensation(times, loc, rot, onset, free_until, velocity, scale=None)
     return dedupe(at, loc, rot)
 
 
+def _palm_above_keys(times, loc, rot, onset, posed, palm, fps):
+    """The wrist keys raised where the palm (``palm``, see ``wrist_path``; looked at every
+    PALM_STEP, the path straight between its keys) would come nearer the key tops than
+    PALM_CLEARANCE, or than the poses either side leave it (``posed``, (n,): a wide
+    stretch may need the hand flat), the raise coming and going at PALM_RISE_SPEED and
+    keyed PALM_KEYS times a frame (each key the most it needs either side, so the path
+    straight between keys is raised enough: denser keys only let the free fingertips,
+    kept in reach of the wrist at its keys, follow it more closely)."""
+    grid = np.union1d(times, np.arange(times[0], times[-1], C.PALM_STEP))
+    gl, gr = interp_rows(grid, times, loc), interp_rows(grid, times, rot)
+    k = np.clip(np.searchsorted(onset, grid, side="right") - 1, 0, len(onset) - 1)
+    floor = np.minimum(np.minimum(posed[k], posed[np.minimum(k + 1, len(onset) - 1)]), PALM_CLEARANCE)
+    need = np.maximum(floor - palm(gl, gr), 0.0)
+    if not need.any():
+        return times, loc, rot
+    rise = gradual(grid, need, C.PALM_RISE_SPEED)
+    keys = np.append(np.arange(times[0], times[-1], 1.0 / (fps * C.PALM_KEYS)), times[-1])
+    block = np.maximum.reduceat(rise, np.searchsorted(grid, keys[:-1]))  # over [key, next key)
+    lift = np.maximum(np.append(block, 0.0), np.insert(block, 0, 0.0))
+    up = lift > 0
+    up[1:] |= up[:-1].copy()
+    up[:-1] |= lift[1:] > 0
+    at = np.union1d(times, keys[up])
+    loc, rot = interp_rows(at, times, loc), interp_rows(at, times, rot)
+    loc[:, 2] += np.interp(at, keys, lift)
+    return dedupe(at, loc, rot)
+
+
 def wrist_path(
     onset,
     last_onset,
@@ -131,6 +163,7 @@ def wrist_path(
     arrive=None,
     compensation=None,
     hold_until=None,
+    palm=None,
 ) -> WristPath:
     """Per chord (arrays over the hand's chords in time order): ``onset`` (first note),
     ``last_onset`` (last note of a rolled chord), ``release`` (when its keys start rising),
@@ -144,7 +177,9 @@ def wrist_path(
     where there is room for it. ``compensation``: (n,) the share of the wrist's
     compensation per chord (default all of it; legato.compensation_room). ``hold_until``:
     (n - 1,) per chord, keys down until then that the hand must not leave before they
-    rise (legato.keys_to_wait_for; -inf: none)."""
+    rise (legato.keys_to_wait_for; -inf: none). ``palm``: wrist locations, rotations
+    (k, 3) -> how far (m) the palm is above the key tops under it (legato.palm_height):
+    the path then keeps it above them (``_palm_above_keys``)."""
     n = len(onset)
     nxt = onset[1:]
     step = location[1:] - location[:-1]
@@ -221,6 +256,8 @@ def wrist_path(
     rot = np.concatenate([rotation[:1], rot, crot, rotation[m_chord[wa]]])
     times, loc, rot = dedupe(times, loc, rot)
     times, loc, rot = _with_compensation(times, loc, rot, onset, free_until, velocity, compensation)
+    if palm is not None:
+        times, loc, rot = _palm_above_keys(times, loc, rot, onset, palm(location, rotation), palm, fps)
     from_aside = np.isin(w, idle)
     away_t, away_v = dedupe(np.concatenate([ta, t[from_aside]]), np.concatenate([sa, back[from_aside]]))
     if not len(away_t):

@@ -778,4 +778,38 @@ def test_the_wrist_compensation_does_not_sink_the_palm_into_the_keys(monkeypatch
 
     assert lowest(build_motion(plan, fps=30.0)) >= PALM_CLEARANCE - REACH_MARGIN - 1e-6
     monkeypatch.setattr(motion_build, "compensation_room", lambda hp, *a: np.ones(len(hp.onset)))
+    monkeypatch.setattr(motion_build, "palm_height", lambda *a: None)  # (the path's own floor off)
     assert lowest(build_motion(plan, fps=30.0)) < PALM_CLEARANCE - REACH_MARGIN - 0.001
+
+
+def test_the_wrist_drawn_back_off_the_keys_keeps_the_palm_above_them():
+    """The Maple Leaf Rag's right hand at 111.26 s (C#5 E5 C#6 to C5 E5 C6, legato: no
+    arc): the wrist goes 55 mm back, in front of the keys, and 20 mm down at once, so the
+    palm's front passes over the keys' front 0.1 mm above them, though both poses keep
+    it PALM_CLEARANCE up (2.0 mm in the evaluated scene). The path rises there by what
+    is short (wrist_arc._palm_above_keys), gradually, and is untouched elsewhere."""
+    from types import SimpleNamespace
+
+    from piano_anim.assets.hand_size import hand_size
+    from piano_anim.motion.legato import palm_height
+    from piano_anim.motion.model import interp_rows
+    from piano_anim.motion.wrist_arc import wrist_path
+    from piano_anim.posing.constants import PALM_CLEARANCE, REACH_MARGIN
+
+    height = palm_height(SimpleNamespace(side="R"), hand_size("M"))
+    location = np.array([[0.1798, -0.0385, 0.0175], [0.1726, -0.0931, -0.0023]])
+    rotation = np.radians([[5.8, 3.4, -5.8], [5.8, -0.2, -8.8]])
+    args = (np.array([0.0, 0.3]), np.array([0.0, 0.3]), np.array([0.3, 0.6]), np.full(2, 0.03), np.full(2, 96.0))
+    plain = wrist_path(*args, location, rotation, 30.0, compensation=np.zeros(2))
+    kept = wrist_path(*args, location, rotation, 30.0, compensation=np.zeros(2), palm=height)
+    grid = np.linspace(0.0, 0.6, 2401)
+
+    def palm(w):
+        return height(interp_rows(grid, w.times, w.location), interp_rows(grid, w.times, w.rotation))
+
+    assert palm(plain).min() < 0.001
+    assert palm(kept).min() >= PALM_CLEARANCE - REACH_MARGIN  # (looked at every PALM_STEP)
+    rise = interp_rows(grid, kept.times, kept.location) - interp_rows(grid, plain.times, plain.location)
+    assert np.abs(rise[:, :2]).max() < 1e-9 and rise[:, 2].min() >= -1e-9  # up only
+    assert np.abs(np.diff(rise[:, 2])).max() <= C.PALM_RISE_SPEED * (grid[1] - grid[0]) + 1e-6  # gradually
+    assert rise[grid <= 0.1, 2].max() == 0.0 and rise[grid >= 0.3, 2].max() == 0.0  # (the poses as they were)
