@@ -753,6 +753,16 @@ def test_free_fingertip_targets_pulled_together_are_pushed_apart_without_a_jump(
     out = _pads_apart(curves, reached)
     pads = reached(grid, np.stack([interp_rows(grid, *out[f][:2]) for f in range(1, 6)]))
     assert np.linalg.norm(pads[0] - pads[1], axis=1)[40:-40].min() >= C.PAD_GAP - 5e-4
+    # the index's pad goes only half as far as its target (out of reach, as op. 1 no. 4's
+    # little finger at 32.37 s): the push is made up where the pushed targets are
+    near = {1: apart[1], 2: (t, np.tile([0.004, 0.0, 0.0], (3, 1)), np.full(3, WAIT))}
+
+    def half(times, tips):
+        return tips * np.array([1.0, 0.5, 1.0, 1.0, 1.0])[:, None, None]
+
+    out = _pads_apart({**near, **far}, half)
+    pads = half(grid, np.stack([interp_rows(grid, *out[f][:2]) for f in range(1, 6)]))
+    assert np.linalg.norm(pads[0] - pads[1], axis=1)[40:-40].min() >= C.PAD_GAP - 5e-4
 
 
 def test_the_wrist_compensation_does_not_sink_the_palm_into_the_keys(monkeypatch):
