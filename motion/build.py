@@ -7,13 +7,13 @@ from ..posing.kinematics import hand_model, mirror_points
 from ..posing.model import PosePlan
 from ..score.model import Note
 from . import constants as C
-from .fingertips import hand_fingertips, legato_limits, ride_limits
+from .fingertips import hand_fingertips, legato_limits, ride_limits, strike_limits
 from .keys import key_curves, pedal_curves
 from .legato import compensation_room, in_reach, keys_to_wait_for, last_chord, legato_arrivals, reach_gap
 from .model import LINEAR, Curve, HandMotion, PerformanceMotion, Unheld, interp_rows
 from .posing_input import PoseArrays, hand_poses
 from .reaching import minimum_jerk
-from .timing import key_timing, release_by, rise_by
+from .timing import key_timing, release_by, rise_by, strike_by
 from .wrist_arc import wrist_path
 
 
@@ -196,6 +196,8 @@ def build_motion(pose_plan: PosePlan, fps: float = 30.0) -> PerformanceMotion:
     why[strokes.hold_end > before - C.MIN_KEY_STEP] = 0
     for side, hp in plans.items():  # the fingers ride their keys up, faster where the hand moves on
         strokes = rise_by(strokes, *ride_limits(hp, strokes, wrists[side], hand_model(hand_size)))
+    for side, hp in plans.items():  # and meet their keys where they start down
+        strokes = strike_by(strokes, *strike_limits(hp, strokes, wrists[side], hand_model(hand_size)))
     report["notes_released_early"] = int((strokes.hold_end < before - C.MIN_KEY_STEP).sum())
     unheld = _unheld(performance.notes, strokes, why)
     report["notes_not_held"] = len(unheld)

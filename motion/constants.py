@@ -60,6 +60,13 @@ PAD_MARGIN = 0.006
 # the key is up while still in the finger's reach, judged at this many instants of its
 # rise (fingertips.ride_limits).
 RIDE_SAMPLES = 13
+# A finger meets its key where the key starts down; where the wrist is still arriving
+# then, the key starts down once its place is within STRIKE_REACH_TOL of the finger's
+# workspace (posing's model), judged at STRIKE_SAMPLES instants of the strike, and goes
+# down faster, in no less than MIN_STRIKE_TIME (fingertips.strike_limits, timing.strike_by).
+STRIKE_SAMPLES = 9
+STRIKE_REACH_TOL = 0.003
+MIN_STRIKE_TIME = 0.016
 MIN_FREE_TIME = 0.02  # a finger lifts off and re-approaches separately only with this much time between
 MIN_MOVE_TIME = 0.02  # a waiting fingertip arrives at least this long after lifting off
 

@@ -110,6 +110,24 @@ def ride_limits(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, model)
     return rows[cut], t[cut, first[cut] - 1]
 
 
+def strike_limits(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, model):
+    """(rows, earliest strike time): a finger meets its key where the key starts down, so
+    where the wrist is still arriving as the strike would start (a late, fast move into
+    the chord), the key starts down at the first of STRIKE_SAMPLES instants of its strike
+    from which it stays in its finger's reach from the wrist (``model``: posing's hand
+    model, STRIKE_REACH_TOL) up to the onset: the key goes down faster, with the finger.
+    A key out of reach at its onset is left as it is."""
+    rows = poses.note_stroke
+    strike, onset = strokes.strike[rows], strokes.onset[rows]
+    t = strike[:, None] + np.linspace(0.0, 1.0, C.STRIKE_SAMPLES) * (onset - strike)[:, None]
+    loc, rot = (interp_rows(t.ravel(), wrist.times, v) for v in (wrist.location, wrist.rotation))
+    notes = np.repeat(np.arange(len(rows)), C.STRIKE_SAMPLES)
+    out = ~in_reach(model, poses, notes, loc, rot, C.STRIKE_REACH_TOL).reshape(t.shape)
+    cut = ~out[:, -1] & out.any(1)
+    last_out = out.shape[1] - 1 - np.argmax(out[:, ::-1], axis=1)
+    return rows[cut], t[cut, last_out[cut] + 1]
+
+
 def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps) -> FingerPath:
     rows, pitch, xy, dropped = _finger_strokes(poses, f, strokes)
     strike, onset = strokes.strike[rows], strokes.onset[rows]

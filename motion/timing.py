@@ -140,6 +140,16 @@ def rise_by(strokes: KeyStrokes, rows, latest_up) -> KeyStrokes:
     return _up_by(strokes, rows, latest_up, faster)
 
 
+def strike_by(strokes: KeyStrokes, rows, earliest) -> KeyStrokes:
+    """The strokes with rows ``rows`` starting down no sooner than ``earliest`` (the
+    finger is on the key only then): each goes down faster, in the time left to its
+    onset, but in no less than MIN_STRIKE_TIME."""
+    strike = strokes.strike.copy()
+    new = np.minimum(np.maximum(strike[rows], earliest), strokes.onset[rows] - C.MIN_STRIKE_TIME)
+    strike[rows] = np.maximum(strike[rows], new)
+    return replace(strokes, strike=strike)
+
+
 def _up_in_time(hold, latest_up):
     """Up by ``latest_up``, but never in less than MIN_RISE_TIME after ``hold``."""
     return np.maximum(latest_up, hold + C.MIN_RISE_TIME)

@@ -10,7 +10,7 @@ from test_motion_rules import HOLD, at, reaches
 
 from piano_anim.motion import constants as C
 from piano_anim.motion.build import build_motion
-from piano_anim.motion.timing import key_timing, release_by, rise_by
+from piano_anim.motion.timing import key_timing, release_by, rise_by, strike_by
 from piano_anim.score.model import Note
 
 C_MAJOR = [60, 62, 64, 65, 67, 69, 71, 72, 74, 76, 77, 79]
@@ -121,3 +121,45 @@ def test_a_key_the_other_hand_strikes_again_is_unheld_as_struck_again():
     # where no other stroke comes, its next chord's limit is the reason, as before
     _, plan, alone = build(left)
     assert alone.unheld and all(u.reason == motion_build.UNHELD_REASONS[2] for u in alone.unheld.values())
+
+
+def test_a_key_starts_down_no_sooner_than_its_finger_is_there_and_no_faster_than_min_strike_time():
+    notes = [Note(60, 0.2, 0.5, 90, "R", 0, 0), Note(62, 1.0, 1.3, 90, "R", 0, 0)]
+    strokes = key_timing(notes)
+    travel = float(strokes.onset[0] - strokes.strike[0])
+    later = strike_by(strokes, np.array([0]), np.array([0.2 - 2 * travel / 3]))
+    assert later.strike[0] == pytest.approx(0.2 - 2 * travel / 3) and later.onset[0] == strokes.onset[0]
+    # never in less than MIN_STRIKE_TIME, never sooner than it was; the other key as it was
+    floor = strike_by(strokes, np.array([0]), np.array([0.2]))
+    assert floor.strike[0] == pytest.approx(0.2 - C.MIN_STRIKE_TIME)
+    assert strike_by(strokes, np.array([0]), np.array([0.0])).strike[0] == strokes.strike[0]
+    assert floor.strike[1] == strokes.strike[1]
+
+
+def test_where_the_wrist_is_still_arriving_the_key_starts_down_once_the_finger_reaches_it(monkeypatch):
+    """A legato arpeggio up and down at 10 notes/s: the wrist, waiting for the key held
+    into each crossing's onset, arrives late and fast, so at the strike's usual start the
+    crossing finger's key is out of its reach. The key starts down once the finger
+    reaches it (STRIKE_REACH_TOL), faster, never in less than MIN_STRIKE_TIME."""
+    from piano_anim.motion import build as motion_build
+
+    plan = posed(performance_from(_run(10.0, [60, 64, 67, 72, 76, 79, 84, 79, 76, 72, 67, 64, 60])))
+
+    def out_at_strike(motion):
+        out = []
+        for kp in plan.hands["R"].optimised:
+            for note, finger in zip(kp.notes, kp.fingers):
+                key = motion.keys[note.pitch]
+                i = int(np.searchsorted(key.times, note.start - 1e-9))
+                strike = key.times[i - 1 - len(C.STRIKE_EASE_AT)]
+                t = np.linspace(strike, note.start, 5)
+                if not reaches(motion, finger, np.array(kp.fingertips[finger - 1]), t, C.STRIKE_REACH_TOL).all():
+                    out.append((note.pitch, note.start, note.start - strike))
+        return out
+
+    motion = build_motion(plan, fps=30.0)
+    late = out_at_strike(motion)
+    assert all(travel == pytest.approx(C.MIN_STRIKE_TIME) for _, _, travel in late)
+    assert not strokes_off(motion, plan)
+    monkeypatch.setattr(motion_build, "strike_limits", lambda *a: (np.zeros(0, int), np.zeros(0)))
+    assert len(out_at_strike(build_motion(plan, fps=30.0))) > len(late)
