@@ -5,7 +5,10 @@ release time before the note's end, so it is half way up (where the damper falls
 the string) as the note ends. A key struck again too soon to rise fully first rises part of
 the way (REPEAT_RISE) and is struck again from there; the times of repeated notes are
 squeezed so the key is always seen risen between two strikes, for at least one frame
-when there is room for it.
+when there is room for it. Where a finger must leave sooner, or its hand moves on as
+the key rises, the key rises sooner or faster (``release_by``, ``rise_by``); where the
+finger reaches its key only after the strike would start, the key starts down later,
+faster (``strike_by``).
 """
 
 from dataclasses import dataclass, replace
