@@ -5,7 +5,10 @@ release time before the note's end, so it is half way up (where the damper falls
 the string) as the note ends. A key struck again too soon to rise fully first rises part of
 the way (REPEAT_RISE) and is struck again from there; the times of repeated notes are
 squeezed so the key is always seen risen between two strikes, for at least one frame
-when there is room for it.
+when there is room for it. Where a finger must leave sooner, or its hand moves on as
+the key rises, the key rises sooner or faster (``release_by``, ``rise_by``); where the
+finger reaches its key only after the strike would start, the key starts down later,
+faster (``strike_by``).
 """
 
 from dataclasses import dataclass, replace
@@ -138,6 +141,16 @@ def rise_by(strokes: KeyStrokes, rows, latest_up) -> KeyStrokes:
         return new_up - rise, new_up
 
     return _up_by(strokes, rows, latest_up, faster)
+
+
+def strike_by(strokes: KeyStrokes, rows, earliest) -> KeyStrokes:
+    """The strokes with rows ``rows`` starting down no sooner than ``earliest`` (the
+    finger is on the key only then): each goes down faster, in the time left to its
+    onset, but in no less than MIN_STRIKE_TIME."""
+    strike = strokes.strike.copy()
+    new = np.minimum(np.maximum(strike[rows], earliest), strokes.onset[rows] - C.MIN_STRIKE_TIME)
+    strike[rows] = np.maximum(strike[rows], new)
+    return replace(strokes, strike=strike)
 
 
 def _up_in_time(hold, latest_up):
