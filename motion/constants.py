@@ -246,6 +246,10 @@ PEDAL_PRESS_TIME = 0.05  # time for the foot to bring a pedal down / let it up (
 
 # --- Keys of the curves ------------------------------------------------------------------
 MIN_KEY_STEP = 1e-4  # keys closer in time than this are merged (float32 frames stay ordered)
+# Blender's FCurve.update merges keys less than 0.01 frame apart (the first's frame with
+# the last's value: a pad then leaves its key as the key reaches its top); a fingertip's
+# free keys closer than this to a neighbour are dropped (fingertips._apart_in_frames).
+KEY_FRAME_GAP = 0.011
 SETTLE_TIME = 0.5  # after the last release, before the performance ends
 
 # A hand with IDLE_TIME (s) between its keys' release and its next chord's onset moves

@@ -209,12 +209,28 @@ def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fp
     out = {}
     for f, p in paths.items():
         t, pos, kind = reached[f]
+        t, pos, kind = _apart_in_frames(t, pos, kind, fps)
         pos = _above_keys(pos, kind)  # (again: a push apart may go down)
         blended = _while_blended(t, p.influence)
         loc, rot = _wrist_at(wrist, t[blended])
         fk = fk_angles(pos[blended], f, loc, rot, poses.side, size)
         out[f] = FingerPath(t, pos, kind, p.influence, p.dropped, fk, t[blended])
     return out
+
+
+def _apart_in_frames(t, pos, kind, fps):
+    """The keys without those Blender would merge into a neighbour (closer than
+    KEY_FRAME_GAP frames): a key off the key (not CONTACT) that close to a CONTACT one,
+    and a free key (not beside a stroke either) that close to the key before it or to
+    one beside a stroke after it. A stroke's own keys stay, however close."""
+    contact = kind == CONTACT
+    fixed = _with_neighbours(contact)
+    close = np.diff(t) < C.KEY_FRAME_GAP / fps
+    near_prev, near_next = np.append(False, close), np.append(close, False)
+    prev_contact, next_contact = np.append(False, contact[:-1]), np.append(contact[1:], False)
+    next_fixed = np.append(fixed[1:], False)
+    drop = ~contact & ((near_prev & (prev_contact | ~fixed)) | (near_next & (next_contact | (~fixed & next_fixed))))
+    return t[~drop], pos[~drop], kind[~drop]
 
 
 def _while_blended(t, influence):

@@ -163,3 +163,22 @@ def test_where_the_wrist_is_still_arriving_the_key_starts_down_once_the_finger_r
     assert not strokes_off(motion, plan)
     monkeypatch.setattr(motion_build, "strike_limits", lambda *a: (np.zeros(0, int), np.zeros(0)))
     assert len(out_at_strike(build_motion(plan, fps=30.0))) > len(late)
+
+
+def test_free_fingertip_keys_blender_would_merge_into_a_neighbour_are_dropped():
+    """Blender's FCurve.update merges keys less than 0.01 frame apart (the first's time,
+    the last's value): a free key 0.3 ms after the top of a ride would lift the pad off
+    its key as the key reaches its top, one 0.3 ms before an approach would take the
+    approach's place. Those go; the stroke's own keys stay, however close."""
+    from piano_anim.motion.fingertips import CONTACT, HOVER, _apart_in_frames
+
+    gap = 0.0003  # under 0.01 frame at 30 fps (0.33 ms)
+    t = np.array([0.0, 0.1, 0.1 + gap, 0.3, 0.4 - gap, 0.4, 0.45, 0.45 + gap, 0.6])
+    kind = np.array([HOVER, CONTACT, HOVER, HOVER, HOVER, HOVER, CONTACT, CONTACT, HOVER])
+    pos = np.arange(len(t) * 3, dtype=float).reshape(-1, 3)
+    kept_t, kept_pos, kept_kind = _apart_in_frames(t, pos, kind, 30.0)
+    # the free key after the ride's top and the one before the approach (at 0.4 s) go
+    assert kept_t.tolist() == [0.0, 0.1, 0.3, 0.4, 0.45, 0.45 + gap, 0.6]
+    assert (kept_pos == pos[[0, 1, 3, 5, 6, 7, 8]]).all() and len(kept_kind) == len(kept_t)
+    # at 240 fps 0.3 ms is 0.07 frame: nothing to merge
+    assert len(_apart_in_frames(t, pos, kind, 240.0)[0]) == len(t)
