@@ -195,10 +195,12 @@ def build_motion(pose_plan: PosePlan, fps: float = 30.0) -> PerformanceMotion:
     # a limit that leaves the key down as long as it was is not why it rises early: its
     # own timing is (the key is struck again, by either hand)
     why[strokes.hold_end > before - C.MIN_KEY_STEP] = 0
-    for side, hp in plans.items():  # the fingers ride their keys up, faster where the hand moves on
-        strokes = rise_by(strokes, *ride_limits(hp, strokes, wrists[side], hand_model(hand_size)))
-    for side, hp in plans.items():  # and meet their keys where they start down
-        strokes = strike_by(strokes, *strike_limits(hp, strokes, wrists[side], hand_model(hand_size)))
+    model = hand_model(hand_size)
+    for side, hp in plans.items():
+        # the fingers ride their keys up, faster where the hand moves on, and meet them
+        # where they start down (the two change different times of a stroke)
+        strokes = rise_by(strokes, *ride_limits(hp, strokes, wrists[side], model))
+        strokes = strike_by(strokes, *strike_limits(hp, strokes, wrists[side], model))
     report["notes_released_early"] = int((strokes.hold_end < before - C.MIN_KEY_STEP).sum())
     unheld = _unheld(performance.notes, strokes, why)
     report["notes_not_held"] = len(unheld)

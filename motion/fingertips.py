@@ -91,6 +91,16 @@ def legato_limits(poses: PoseArrays, strokes: KeyStrokes):
     return np.concatenate(rows), np.concatenate(latest)
 
 
+def _out_of_reach_along(poses: PoseArrays, start, end, samples, wrist: WristPath, model, tol):
+    """(t, out), (len(start), samples) each: ``samples`` instants from ``start`` to
+    ``end`` of each of the hand's notes, and whether its key is then out of its finger's
+    reach (``tol``) from the wrist (``model``: posing's hand model)."""
+    t = start[:, None] + np.linspace(0.0, 1.0, samples) * (end - start)[:, None]
+    loc, rot = (interp_rows(t.ravel(), wrist.times, v) for v in (wrist.location, wrist.rotation))
+    notes = np.repeat(np.arange(len(start)), samples)
+    return t, ~in_reach(model, poses, notes, loc, rot, tol).reshape(t.shape)
+
+
 def ride_limits(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, model):
     """(rows, latest key-up time): a finger rides its key all the way up, so where its hand
     moves on while the key rises (a leap leaves as the keys start rising), the key is up
@@ -98,13 +108,9 @@ def ride_limits(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, model)
     finger's reach from the wrist (``model``: posing's hand model, HELD_REACH_TOL, as
     held keys are): the finger rides it up faster rather than being dragged off it by
     IK. A key out of reach as it starts rising is left as it is."""
-    notes = np.arange(len(poses.note_stroke))
     rows = poses.note_stroke
     hold, up = strokes.hold_end[rows], strokes.up[rows]
-    t = hold[:, None] + np.linspace(0.0, 1.0, C.RIDE_SAMPLES) * (up - hold)[:, None]
-    loc, rot = (interp_rows(t.ravel(), wrist.times, v) for v in (wrist.location, wrist.rotation))
-    out = ~in_reach(model, poses, np.repeat(notes, C.RIDE_SAMPLES), loc, rot, C.HELD_REACH_TOL)
-    out = out.reshape(t.shape)
+    t, out = _out_of_reach_along(poses, hold, up, C.RIDE_SAMPLES, wrist, model, C.HELD_REACH_TOL)
     cut = ~out[:, 0] & out.any(1)
     first = np.argmax(out, axis=1)
     return rows[cut], t[cut, first[cut] - 1]
@@ -119,10 +125,7 @@ def strike_limits(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, mode
     A key out of reach at its onset is left as it is."""
     rows = poses.note_stroke
     strike, onset = strokes.strike[rows], strokes.onset[rows]
-    t = strike[:, None] + np.linspace(0.0, 1.0, C.STRIKE_SAMPLES) * (onset - strike)[:, None]
-    loc, rot = (interp_rows(t.ravel(), wrist.times, v) for v in (wrist.location, wrist.rotation))
-    notes = np.repeat(np.arange(len(rows)), C.STRIKE_SAMPLES)
-    out = ~in_reach(model, poses, notes, loc, rot, C.STRIKE_REACH_TOL).reshape(t.shape)
+    t, out = _out_of_reach_along(poses, strike, onset, C.STRIKE_SAMPLES, wrist, model, C.STRIKE_REACH_TOL)
     cut = ~out[:, -1] & out.any(1)
     last_out = out.shape[1] - 1 - np.argmax(out[:, ::-1], axis=1)
     return rows[cut], t[cut, last_out[cut] + 1]

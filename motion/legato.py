@@ -50,9 +50,9 @@ def in_reach(model, hp: PoseArrays, notes, loc, rot, tol):
 
 
 def palm_height(hp: PoseArrays, size: HandSize):
-    """Wrist locations, rotations (k, 3) of this hand -> (k,) m: how far its palm's
-    lowest corner is above the key tops under it (posing.optimise.palm_clearance, the
-    pose problem's)."""
+    """The function (wrist locations, rotations (k, 3) of this hand -> (k,) m) of how far
+    its palm's lowest corner is above the key tops under it (posing.optimise.palm_clearance,
+    the pose problem's)."""
     corners = palm_corners(hand_model(size).geometry.scale)
 
     def height(loc, rot):
