@@ -143,19 +143,9 @@ def real_speed(files=()):
             )
 
 
-# Figures the planner reached on the Beringer book (tests/test_fingering.py keeps floors
-# just below them and every piece at 100 % by name), with and without the notes of the
-# data's known defects (evaluate.KNOWN_DEFECTS, printed below: the left-hand B major
-# scale's second and third sections, five single notes, two copies of other pieces).
+# Issue 21's aim on the Beringer book: every note as published, both hands (the floors
+# the planner keeps are tests/test_fingering.py's BERINGER_FLOORS).
 TARGET = 100.0
-REACHED = {
-    ("scales", "R"): (99.9, 100.0),
-    ("scales", "L"): (94.3, 100.0),
-    ("arpeggios", "R"): (100.0, 100.0),
-    ("arpeggios", "L"): (99.8, 99.9),
-    ("broken_chords", "R"): (99.9, 99.9),
-    ("broken_chords", "L"): (100.0, 100.0),
-}
 
 
 def match_rates():
@@ -170,7 +160,7 @@ def match_rates():
     print(f"  tuned on the keys but {', '.join(sorted(HELD_OUT_ROOTS))}, held out (33 of 84 pieces)")
     for known, title in ((False, "every note"), (True, "without the known defects of the data")):
         print(f"  {title}:")
-        print(f"  {'category':14s} hand  {'all':>21s}  {'tuned on':>21s}  {'held out':>21s}  (reached, target)")
+        print(f"  {'category':14s} hand  {'all':>21s}  {'tuned on':>21s}  {'held out':>21s}  (target {TARGET:.0f} %)")
 
         def rate(category, hand, part, known=known):
             hits = total = 0
@@ -183,8 +173,7 @@ def match_rates():
         for category in CATEGORIES:
             for hand in ("R", "L"):
                 figures = "  ".join(rate(category, hand, part) for part in ("all", "tuned", "held"))
-                reached = REACHED[category, hand][known]
-                print(f"  {category:14s} {hand}     {figures}  ({reached:.1f}, {TARGET:.0f})")
+                print(f"  {category:14s} {hand}     {figures}")
         print("  pieces below 100 %:")
         for piece in pieces:
             for hand, (hits, total) in matches[piece, known].items():

@@ -646,7 +646,7 @@ def test_cli_writes_pig_json_and_chart(tmp_path, shared_data):
 # --- measured on real material --------------------------------------------------
 
 # Floors for the Beringer & Dunhill fingerings (highest match over the alternatives), just
-# below the rates benchmarks/bench_fingering.py reaches (its REACHED), counting every note
+# below the rates benchmarks/bench_fingering.py prints, counting every note
 # and without the notes of the data's known defects (evaluate.KNOWN_DEFECTS); piece by
 # piece in test_fingering_quality.py. Left-hand scales stay below 95 % counting every
 # note: B major's second and third sections are fingered two degrees off.
