@@ -298,6 +298,15 @@ KNOWN_DEFECTS = (
         "C#4 2 after E4 3 on the way down: the book's only crossing of two fingers but the thumb",
     ),
     Defect(
+        "broken_chords_b_minor",
+        "R",
+        0.626,
+        0.626,
+        "F#4 3 before B4 4 (both alternatives, rising D4 F#4 B4 D5): the book's only 3 to 4 on"
+        " a rising fourth, where 136 rising fourths take 2 to 4 and the same piece's way down"
+        " takes F#4 2",
+    ),
+    Defect(
         "arpeggios_common_b_major",
         "RL",
         0.0,

@@ -99,7 +99,7 @@ def test_a_right_hand_line_ends_on_a_black_key_with_the_index():
 # Pieces of the book below 100 % and the notes each hand misses (bench_fingering.py lists
 # them), counting every note, then without the notes of the data's known defects
 # (evaluate.KNOWN_DEFECTS: scales_b_major's left hand, whose second and third sections
-# give the textbook fingers two notes early; five single notes, each the only step of its
+# give the textbook fingers two notes early; six single notes, each the only step of its
 # kind in the book; two pieces that are copies of others).
 MISSES = {
     ("arpeggios_common_fsharp_minor", "L"): 2,
@@ -113,7 +113,6 @@ MISSES = {
 }
 MISSES_BUT_DEFECTS = {
     ("arpeggios_common_fsharp_minor", "L"): 2,
-    ("broken_chords_b_minor", "R"): 1,
 }
 PIECES = sorted(beringer_pieces(BERINGER)) if BERINGER.is_dir() else []
 
