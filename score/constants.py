@@ -43,6 +43,12 @@ TEXTURE_COST = 10.0
 # (a beginner's pieces). Tuned over 2 to 6 and 0.12 to 0.25 s (docs/tuning-log.md, split21b).
 RUN_COST = 3.0
 RUN_GAP = 0.14
+# A hand's octave right after its last octave costs no stretch (a bass in octaves) where
+# every note of the onset group lasts at least OCTAVE_HOLD seconds: quicker octaves
+# (Beringer's scales and arpeggios in octaves, 0.125 s) are the two hands' parallel lines.
+# Tried over 0.15 to 0.5 s (docs/tuning-log.md, split21c).
+OCTAVE = 12
+OCTAVE_HOLD = 0.2
 BEAM = 2  # paths kept into each split of an onset group (1: plain Viterbi)
 
 # --- Guards against absurd files (smf) ----------------------------------------------------

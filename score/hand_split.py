@@ -20,6 +20,9 @@ the lowest k notes go to the left hand and the rest to the right. A choice costs
   reaches as easily;
 - a quick run (single notes close on one another: a trill, a fast figure) stays in the
   hand playing it: a price for each of its notes the other hand takes, free as it may be;
+- a hand playing octaves: an octave right after the hand's last octave costs no stretch
+  (a bass in octaves stays in the left hand), unless the octaves are quick (a scale or an
+  arpeggio in octaves is the two hands' parallel lines);
 - a weak pull of each hand towards its home register (left below, right above middle C);
 - where a score tells the hands (``hints``, e.g. its staves), a price for each note put
   in the other hand.
@@ -46,6 +49,8 @@ from .constants import (
     HOME_PULL,
     MAX_NOTES_PER_HAND,
     MAX_SPAN,
+    OCTAVE,
+    OCTAVE_HOLD,
     REACH,
     RUN_COST,
     RUN_GAP,
@@ -69,11 +74,14 @@ def _reach_cost(lo, hi, count):
     return cost
 
 
-def _hand_cost(lo, hi, count, centre, held, pos):
+def _hand_cost(lo, hi, count, centre, held, pos, octaves):
     """Cost of ``count`` new notes from lo to hi (centre ``centre``) for a hand last at
-    ``pos`` that still holds ``held`` (lo, hi, count; count 0: nothing)."""
+    ``pos`` that still holds ``held`` (lo, hi, count; count 0: nothing); ``octaves``: the
+    hand's last notes were an octave and these, if one, are held long enough to be its next."""
     if held[2]:
         cost = _reach_cost(min(lo, held[0]), max(hi, held[1]), count + held[2]) + BUSY_COST * held[2] * count
+    elif octaves and count == 2 and hi - lo == OCTAVE:
+        cost = 0.0
     else:
         cost = _reach_cost(lo, hi, count)
     if pos == pos:  # not _NOWHERE
@@ -132,15 +140,17 @@ def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) ->
 
     # A state: (cost, left position, right position, left held, right held, notes the left
     # and the right hand struck in the group before, the hand of a quick run: 1 left, 0
-    # right, -1 none), held a tuple of (pitch, end). Only the current layer keeps states;
-    # the trace keeps (back, k).
+    # right, -1 none, whether the left and the right hand's last notes were an octave),
+    # held a tuple of (pitch, end). Only the current layer keeps states; the trace keeps
+    # (back, k).
     no_keys: tuple[tuple[int, float], ...] = ()
-    current = [(0.0, _NOWHERE, _NOWHERE, no_keys, no_keys, 0, 0, -1)]
+    current = [(0.0, _NOWHERE, _NOWHERE, no_keys, no_keys, 0, 0, -1, False, False)]
     trace: list[list[tuple[int, int]]] = []
     for a, b in zip(bounds[:-1], bounds[1:]):
         t = t_of[a]
         m = b - a
         quick = m == 1 and a > 0 and t - t_of[a - 1] <= RUN_GAP  # a single note close on the last
+        held_long = min(e[a:b]) - t >= OCTAVE_HOLD  # the group's notes, if octaves, are no quick run
         contexts: list[list[tuple[tuple[tuple[int, float], ...], tuple[int, int, int]]]] = []
         for _, _, _, held_l, held_r, *_ in current:
             still = []
@@ -158,17 +168,17 @@ def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) ->
             centre_l = (pitch_sum[a + k] - pitch_sum[a]) / k if k else _NOWHERE
             centre_r = (pitch_sum[b] - pitch_sum[a + k]) / (m - k) if k < m else _NOWHERE
             options = []
-            for back, (cost, pos_l, pos_r, _, _, last_l, last_r, run) in enumerate(current):
+            for back, (cost, pos_l, pos_r, _, _, last_l, last_r, run, octave_l, octave_r) in enumerate(current):
                 (_, held_at_l), (_, held_at_r) = contexts[back]
                 cost += base
                 if k:
-                    c = _hand_cost(p[a], p[a + k - 1], k, centre_l, held_at_l, pos_l)
+                    c = _hand_cost(p[a], p[a + k - 1], k, centre_l, held_at_l, pos_l, octave_l and held_long)
                     right_at = centre_r if k < m else pos_r
                     if right_at == right_at and p[a + k - 1] > right_at:  # crossing over
                         c += CROSS_PENALTY * (p[a + k - 1] - right_at)
                     cost += c
                 if k < m:
-                    c = _hand_cost(p[a + k], p[b - 1], m - k, centre_r, held_at_r, pos_r)
+                    c = _hand_cost(p[a + k], p[b - 1], m - k, centre_r, held_at_r, pos_r, octave_r and held_long)
                     left_at = centre_l if k else pos_l
                     if left_at == left_at and p[a + k] < left_at:
                         c += CROSS_PENALTY * (left_at - p[a + k])
@@ -189,9 +199,13 @@ def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) ->
                 if k < m:
                     pos_r = centre_r if pos_r != pos_r else FOLLOW * centre_r + (1 - FOLLOW) * pos_r
                     kept_r += tuple(zip(p[a + k : b], e[a + k : b]))
-                last_l, last_r = current[back][5:7]
+                last_l, last_r, _, octave_l, octave_r = current[back][5:]
                 run = k if quick and last_l + last_r == 1 and last_l == k else -1
-                layer.append((cost, pos_l, pos_r, kept_l, kept_r, k, m - k, run))
+                if k:
+                    octave_l = k == 2 and p[a + 1] - p[a] == OCTAVE
+                if k < m:
+                    octave_r = m - k == 2 and p[b - 1] - p[b - 2] == OCTAVE
+                layer.append((cost, pos_l, pos_r, kept_l, kept_r, k, m - k, run, octave_l, octave_r))
                 steps.append((back, k))
         trace.append(steps)
         current = layer

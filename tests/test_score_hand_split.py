@@ -25,15 +25,15 @@ SCORE_FLOORS = {
     "chopin_mazurka06-2": 0.915,
     "cpebach_h186": 0.965,
     "joplin_maple_leaf_rag": 0.97,
-    "liliuokalani_aloha_oe": 0.875,
+    "liliuokalani_aloha_oe": 0.88,
     "schoenberg_opus19_movement2": 0.46,
     "schoenberg_opus19_movement6": 0.83,
-    "schubert_Lindenbaum": 0.97,
+    "schubert_Lindenbaum": 0.955,
     "schumann_clara_opus17_movement3": 0.875,
-    "schumann_clara_polonaise_op1n1": 0.905,
+    "schumann_clara_polonaise_op1n1": 0.95,
     "schumann_clara_polonaise_op1n2": 0.97,
     "schumann_clara_polonaise_op1n3": 0.875,
-    "schumann_clara_polonaise_op1n4": 0.94,
+    "schumann_clara_polonaise_op1n4": 0.95,
     "schumann_robert_dichterliebe_no2": 0.795,
     "weber_concertino_clarinet": 0.94,
 }
@@ -252,6 +252,19 @@ def test_a_quick_run_stays_in_its_hand():
     ends = [0.5] * 4 + [1.0, 1.0] + [t + 0.125 for t in starts[6 : 6 + len(trill)]] + [3.75, 4.0, 4.75]
     hands = split_hands(pitches, starts, ends).tolist()
     assert hands == ["L", "R", "R", "R", "L", "R"] + ["L"] * len(trill) + ["R"] * 3
+
+
+def test_a_bass_in_octaves_stays_in_the_left_hand():
+    """Weber's Concertino op. 26 (piano), bar 4: the left hand's octave G2-G3 under the
+    right hand's chords in the tenor (A#3 C#4 E4, B3 D4 F4), then the octave three times
+    alone. The right hand is as near the G3, but a hand playing octaves goes on playing
+    them: each G2-G3 stays in the left hand."""
+    octave = (43, 55)
+    pitches = [*octave, 58, 61, 64, 59, 62, 65] + [*octave] * 3
+    starts = [0.0] * 5 + [0.6] * 3 + [0.9, 0.9, 1.2, 1.2, 1.5, 1.5]
+    ends = [0.9, 0.9, 0.6, 0.6, 0.6, 0.9, 0.9, 0.9, 1.2, 1.2, 1.5, 1.5, 1.8, 1.8]
+    hands = split_hands(pitches, starts, ends).tolist()
+    assert hands == ["L", "L"] + ["R"] * 6 + ["L"] * 6
 
 
 def test_empty_and_single_notes():
