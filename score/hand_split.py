@@ -76,11 +76,11 @@ def _reach_cost(lo, hi, count):
 
 def _hand_cost(lo, hi, count, centre, held, pos, octaves):
     """Cost of ``count`` new notes from lo to hi (centre ``centre``) for a hand last at
-    ``pos`` that still holds ``held`` (lo, hi, count; count 0: nothing); ``octaves``: the
-    hand's last notes were an octave and these, if one, are held long enough to be its next."""
+    ``pos`` that still holds ``held`` (lo, hi, count; count 0: nothing); ``octaves``: these
+    notes are an octave, held long enough to be a hand's next after its last octave."""
     if held[2]:
         cost = _reach_cost(min(lo, held[0]), max(hi, held[1]), count + held[2]) + BUSY_COST * held[2] * count
-    elif octaves and count == 2 and hi - lo == OCTAVE:
+    elif octaves:
         cost = 0.0
     else:
         cost = _reach_cost(lo, hi, count)
@@ -167,18 +167,21 @@ def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) ->
             base += home_l[a + k] - home_l[a] + home_r[b] - home_r[a + k]
             centre_l = (pitch_sum[a + k] - pitch_sum[a]) / k if k else _NOWHERE
             centre_r = (pitch_sum[b] - pitch_sum[a + k]) / (m - k) if k < m else _NOWHERE
+            octave_k_l = k == 2 and p[a + 1] - p[a] == OCTAVE  # the left hand's notes an octave
+            octave_k_r = m - k == 2 and p[b - 1] - p[b - 2] == OCTAVE
+            again_l, again_r = octave_k_l and held_long, octave_k_r and held_long
             options = []
             for back, (cost, pos_l, pos_r, _, _, last_l, last_r, run, octave_l, octave_r) in enumerate(current):
                 (_, held_at_l), (_, held_at_r) = contexts[back]
                 cost += base
                 if k:
-                    c = _hand_cost(p[a], p[a + k - 1], k, centre_l, held_at_l, pos_l, octave_l and held_long)
+                    c = _hand_cost(p[a], p[a + k - 1], k, centre_l, held_at_l, pos_l, again_l and octave_l)
                     right_at = centre_r if k < m else pos_r
                     if right_at == right_at and p[a + k - 1] > right_at:  # crossing over
                         c += CROSS_PENALTY * (p[a + k - 1] - right_at)
                     cost += c
                 if k < m:
-                    c = _hand_cost(p[a + k], p[b - 1], m - k, centre_r, held_at_r, pos_r, octave_r and held_long)
+                    c = _hand_cost(p[a + k], p[b - 1], m - k, centre_r, held_at_r, pos_r, again_r and octave_r)
                     left_at = centre_l if k else pos_l
                     if left_at == left_at and p[a + k] < left_at:
                         c += CROSS_PENALTY * (left_at - p[a + k])
@@ -202,9 +205,9 @@ def split_hands(pitches, starts, ends, tolerance=CHORD_TOLERANCE, hints=None) ->
                 last_l, last_r, _, octave_l, octave_r = current[back][5:]
                 run = k if quick and last_l + last_r == 1 and last_l == k else -1
                 if k:
-                    octave_l = k == 2 and p[a + 1] - p[a] == OCTAVE
+                    octave_l = octave_k_l
                 if k < m:
-                    octave_r = m - k == 2 and p[b - 1] - p[b - 2] == OCTAVE
+                    octave_r = octave_k_r
                 layer.append((cost, pos_l, pos_r, kept_l, kept_r, k, m - k, run, octave_l, octave_r))
                 steps.append((back, k))
         trace.append(steps)
