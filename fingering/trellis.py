@@ -686,33 +686,10 @@ def _again(p_pitch, n_pitch, shape) -> np.ndarray:
     return again
 
 
-def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans, hand: str) -> dict:
-    """Eq. 2 between every node pair of consecutive layers, by component.
-
-    ``prev`` and ``nxt`` hold _finger_state arrays of shape (T, m, 5) and (T, k, 5);
-    ``gap`` (T,) is the time between the onsets; ``hand`` "R" or "L". Returns (T, m, k) arrays.
-    """
-    return timed_costs(shape_costs(prev, nxt, spans, hand), gap)
-
-
-def timed_costs(shape: dict, gap: np.ndarray) -> dict:
-    """transition_costs from shape_costs' components and the times between the onsets:
-    a finger reused faster than it can move is as unplayable as a span beyond reach, and
-    C_f grows with the haste (REUSE_HASTE)."""
-    too_fast = (gap < FINGER_REPOSITION_S)[:, None, None]
-    haste = REUSE_HASTE * np.clip(1 - gap / LIFT_AND_MOVE_S, 0, 1)[:, None, None]
-    reuse = np.where(too_fast, UNPLAYABLE * shape["moved"], REUSE_COST * shape["lifts"])
-    hurry = np.where(too_fast, 0.0, REUSE_COST * haste * shape["hurried"])
-    return {"reuse": reuse, "hurry": hurry, **{k: v for k, v in shape.items() if k not in ("lifts", "hurried")}}
-
-
-def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str, rolls: np.ndarray | None = None) -> dict:
-    """The components of transition_costs that the keys alone decide (all but the time
-    between the onsets), and the fingers lifted (``lifts``) and hurried (``hurried``)
-    that timed_costs weighs by it: the same two chords cost the same at any tempo.
-    ``rolls`` (T,): the rows that may go into a roll's upper part, where _breaks_roll
-    reads ``inverted``; in the others' hand shifts, which take no move of a finger to
-    another, ``inverted`` is left False (None: all rows)."""
+def _keys_struck(prev: dict, nxt: dict, tables: "_MoveTables") -> tuple:
+    """shape_costs' terms of the keys struck, per node pair (T, m, k): fingers moved
+    (``reused``), lifted (``lifts``), C_keep, fingers hurried, substitutions and the hand
+    shifts (``shift``), from the fingers' state ``prev`` (T, m, 5) and ``nxt`` (T, k, 5)."""
     # (T, m, k, 5): per (prev, next) node pair and finger. numpy broadcasts over so short
     # a last axis (5 fingers) many times slower than it works on whole arrays: arrays
     # used more than once are made whole.
@@ -741,12 +718,71 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str, rolls: np.
     keep = np.where(shift & same_chord & (keep > 0), KEEP_FINGER_COST * n_struck, keep)
     lifts = np.where(shift, ~same_chord, reused)
     # Each move of a finger depends on the two keys alone: looked up (_move_tables).
-    tables = _move_tables(hand, spans)
     row, col = (prev["pitch"] + 1) * len(_GRID), nxt["pitch"] + 1
     hurried = _count(moved & ~np.take(tables.hurry_exempt, row[:, :, None, :] + col[:, None, :, :], mode="clip"))
     hurried = np.where(shift, np.minimum(hurried, 1), hurried)
 
     substitution = SUBSTITUTION_COST * _any(n_held & other_key)
+    return reused, lifts, keep, hurried, substitution, shift
+
+
+def _single_notes(p_pitch: np.ndarray, n_pitch: np.ndarray) -> bool:
+    """Whether every row of both is a single note (five nodes, one finger each): node 0
+    plays the thumb alone (a chord of four notes, five nodes too, plays 1 2 3 4 there)."""
+    return p_pitch.shape[1] == n_pitch.shape[1] == 5 and bool(
+        (p_pitch[:, 0, 1:] < 0).all() & (n_pitch[:, 0, 1:] < 0).all()
+    )
+
+
+_SAME_NODE = np.eye(5, dtype=bool)  # of two single notes' nodes: the same finger
+
+
+def _one_note_keys(prev: dict, nxt: dict, tables: "_MoveTables") -> tuple:
+    """_keys_struck of single notes to single notes (_single_notes), on (T, 5, 5) arrays
+    rather than (T, 5, 5, 5): node c plays finger c. The finger moves only if it is the
+    same and the key another; the key struck again by another finger costs C_keep;
+    nothing is held and no hand shifts. The same values and types as _keys_struck (a
+    test compares them on every pair of single notes)."""
+    p, q = prev["pitch"][:, 0, 0], nxt["pitch"][:, 0, 0]  # node 0: the thumb on the note
+    same_key = (p == q)[:, None, None]
+    reused = (_SAME_NODE & ~same_key).astype(int)
+    keep = KEEP_FINGER_COST * (~_SAME_NODE & same_key).astype(int)
+    exempt = np.take(tables.hurry_exempt, (p + 1) * len(_GRID) + q + 1, mode="clip")[:, None, None]
+    hurried = (_SAME_NODE & ~same_key & ~exempt).astype(int)
+    shape = reused.shape
+    return reused, reused, keep, hurried, np.zeros(shape), np.zeros(shape, bool)
+
+
+def transition_costs(prev: dict, nxt: dict, gap: np.ndarray, spans: FingerSpans, hand: str) -> dict:
+    """Eq. 2 between every node pair of consecutive layers, by component.
+
+    ``prev`` and ``nxt`` hold _finger_state arrays of shape (T, m, 5) and (T, k, 5);
+    ``gap`` (T,) is the time between the onsets; ``hand`` "R" or "L". Returns (T, m, k) arrays.
+    """
+    return timed_costs(shape_costs(prev, nxt, spans, hand), gap)
+
+
+def timed_costs(shape: dict, gap: np.ndarray) -> dict:
+    """transition_costs from shape_costs' components and the times between the onsets:
+    a finger reused faster than it can move is as unplayable as a span beyond reach, and
+    C_f grows with the haste (REUSE_HASTE)."""
+    too_fast = (gap < FINGER_REPOSITION_S)[:, None, None]
+    haste = REUSE_HASTE * np.clip(1 - gap / LIFT_AND_MOVE_S, 0, 1)[:, None, None]
+    reuse = np.where(too_fast, UNPLAYABLE * shape["moved"], REUSE_COST * shape["lifts"])
+    hurry = np.where(too_fast, 0.0, REUSE_COST * haste * shape["hurried"])
+    return {"reuse": reuse, "hurry": hurry, **{k: v for k, v in shape.items() if k not in ("lifts", "hurried")}}
+
+
+def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str, rolls: np.ndarray | None = None) -> dict:
+    """The components of transition_costs that the keys alone decide (all but the time
+    between the onsets), and the fingers lifted (``lifts``) and hurried (``hurried``)
+    that timed_costs weighs by it: the same two chords cost the same at any tempo.
+    ``rolls`` (T,): the rows that may go into a roll's upper part, where _breaks_roll
+    reads ``inverted``; in the others' hand shifts, which take no move of a finger to
+    another, ``inverted`` is left False (None: all rows)."""
+    tables = _move_tables(hand, spans)
+    single = _single_notes(prev["pitch"], nxt["pitch"])
+    reused, lifts, keep, hurried, substitution, shift = (_one_note_keys if single else _keys_struck)(prev, nxt, tables)
 
     # (finger by finger, added in _total's order: whole (T, m, k) arrays)
     p_tips, n_tips = prev["tips"][:, :, None, :], nxt["tips"][:, None, :, :]

@@ -282,6 +282,37 @@ def test_hand_shifts_into_no_roll_leave_only_their_inversions_out():
     assert full["inverted"][~kept].any()  # the piece has inverted hand shifts into no roll
 
 
+def test_single_notes_keys_struck_are_the_general_ones():
+    """shape_costs takes the keys struck of two single notes (five nodes of one finger
+    each) by _one_note_keys, on (T, 5, 5) arrays: for every two keys of the piano, both
+    hands and three hand sizes, the same values and types as the general _keys_struck on
+    (T, 5, 5, 5); four-note chords (five nodes too) are not single notes."""
+    keys = np.arange(keyboard.LOWEST_PITCH, keyboard.HIGHEST_PITCH + 1)
+    first, second = (k.ravel() for k in np.meshgrid(keys, keys, indexing="ij"))
+
+    def state(pitches, hand):
+        slots = np.full((len(pitches), 5), -1)
+        slots[:, 0] = pitches
+        held = np.zeros((len(pitches), 5), bool)
+        return trellis_module._finger_state(np.ones(len(pitches), int), slots, held, (len(pitches), 5), hand)
+
+    for hand in ("R", "L"):
+        prev, nxt = state(first, hand), state(second, hand)
+        assert trellis_module._single_notes(prev["pitch"], nxt["pitch"])
+        for size in ("S", "M", "L"):
+            tables = trellis_module._move_tables(hand, finger_spans(size))
+            general = trellis_module._keys_struck(prev, nxt, tables)
+            single = trellis_module._one_note_keys(prev, nxt, tables)
+            for a, b in zip(general, single, strict=True):
+                assert a.dtype == b.dtype and np.array_equal(a, b)
+            assert general[0].any() and general[2].any() and general[3].any()  # moved, C_keep, hurried
+    four = np.full((1, 4), 60) + np.arange(4)
+    chord = trellis_module._finger_state(
+        np.array([4]), np.pad(four, ((0, 0), (0, 1)), constant_values=-1), np.zeros((1, 5), bool), (1, 5), "R"
+    )
+    assert not trellis_module._single_notes(chord["pitch"], prev["pitch"][:1])
+
+
 # --- piano rules ----------------------------------------------------------------
 
 
