@@ -29,7 +29,7 @@ from .trellis import (
     MOVE_THUMB_UNDER,
     MOVE_UNPLAYABLE,
     Trellis,
-    build_trellis,
+    build_trellises,
     chord_times,
     one_hand_shape,
     playable,
@@ -236,7 +236,7 @@ def plan_hands(
     then the idle fingers; and a Notice per written finger dropped (written.constrain,
     written.unreachable), the right hand's first."""
     played = [h for h in HANDS if chords[h]]
-    bases = {h: build_trellis(chords[h], h, spans) for h in played}
+    bases = dict(zip(played, build_trellises([(chords[h], h) for h in played], spans)))
     dropped = {h: set(free) for h in played}
     told: dict[str, tuple[Notice, ...]] = {}
     constrained = []

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from functools import partial
 from itertools import chain, combinations, repeat
 from operator import attrgetter
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -541,7 +541,7 @@ _KEY_PAIRS = len(_GRID) ** 2
 # next chord's thumb, and with the previous chord's
 _THUMB_NEXT, _THUMB_BEFORE = 32, 64
 _TABLES: dict[tuple, _MoveTables] = {}
-_KEPT_TABLES = 6  # both hands of three hand sizes (some 14 MB each): the oldest go first
+_KEPT_TABLES = 3  # three hand sizes (some 28 MB each, both hands): the oldest go first
 # The moves with a second stretch term (ring and little fingers) and a passage's shape
 _RING_MOVES = {(2, 4), (4, 2), (3, 4), (4, 3)}
 _PASSAGE_MOVES = {(0, 3), (3, 0)}
@@ -554,48 +554,57 @@ def _move_index(a, b, first, second):
     return (5 * np.asarray(a) + b) * _KEY_PAIRS + (np.asarray(first) + 1) * len(_GRID) + np.asarray(second) + 1
 
 
-def _move_tables(hand: str, spans: FingerSpans) -> _MoveTables:
+def _move_tables(hand: str | None, spans: FingerSpans) -> _MoveTables:
     """_finger_moves and _passage_terms of every two fingers and every two keys (see
     _MoveTables), computed by the same arithmetic as on the trellis's arrays, so the
-    same floats; made once a hand and hand size."""
-    key = (hand, *(np.asarray(v).tobytes() for v in vars(spans).values()))
+    same floats; made once a hand size, for both hands: ``hand`` None gives both, the
+    right hand's then the left's (each array the two one after another; views of them
+    for "R" and "L")."""
+    key = tuple(np.asarray(v).tobytes() for v in vars(spans).values())
     if key not in _TABLES:
-        n = len(_GRID)
-        p_pitch = np.broadcast_to(_GRID[:, None, None], (n, n, 5))
-        n_pitch = np.broadcast_to(_GRID[None, :, None], (n, n, 5))
-        black = _BLACK[_GRID] & (_GRID >= 0)
-        pos = np.where(_GRID >= 0, hand_units(np.maximum(_GRID, 0), hand), np.nan)
-        p_black, n_black = (
-            np.broadcast_to(black[i], (n, n, 5)) for i in ((slice(None), None, None), (None, slice(None), None))
-        )
-        p_pos, n_pos = (
-            np.broadcast_to(pos[i], (n, n, 5)) for i in ((slice(None), None, None), (None, slice(None), None))
-        )
-        args = (p_pitch, n_pitch, p_black, n_black, p_pos, n_pos)
-        terms, ring = np.zeros((25, n * n), complex), np.zeros((25, n * n))
-        passage, bits = np.zeros((25, n * n)), np.zeros((25, n * n), np.uint8)
-        for a, b, t in _passage_terms(*args):
-            passage[5 * a + b] = np.ravel(t)
-        p_pitch, n_pitch, p_black, n_black, p_pos, n_pos = (x[..., 0] for x in args)  # one finger
-        # the thumb's test of each finger's key (the same for all five columns of args)
-        thumb_next = _thumb_black_by_white_step(n_black, n_pitch, args[0], args[2]).ravel() > 0
-        thumb_before = _thumb_black_by_white_step(p_black, p_pitch, args[1], args[3]).ravel() > 0
-
-        def thumb_bits(a, b):
-            return _THUMB_NEXT * (thumb_next & (b == 0)) | _THUMB_BEFORE * (thumb_before & (a == 0))
-
-        bits[0] = thumb_bits(0, 0)  # the thumb on both
-        for a, b, stretch, cross, bit in _finger_moves(*args, spans):
-            terms[5 * a + b].real = np.ravel(stretch[0])
-            terms[5 * a + b].imag = np.ravel(cross)
-            if len(stretch) > 1:
-                ring[5 * a + b] = np.ravel(stretch[1])
-            bits[5 * a + b] = np.ravel(bit) | thumb_bits(a, b)
-        exempt = _hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans).ravel()
+        both = [_hand_tables(h, spans) for h in ("R", "L")]
         if len(_TABLES) >= _KEPT_TABLES:
             del _TABLES[next(iter(_TABLES))]
-        _TABLES[key] = _MoveTables(terms.ravel(), ring.ravel(), passage.ravel(), bits.ravel(), exempt)
-    return _TABLES[key]
+        _TABLES[key] = _MoveTables(*(np.concatenate(arrays) for arrays in zip(*both)))
+    tables = _TABLES[key]
+    if hand is None:
+        return tables
+    return _MoveTables(*(a[: len(a) // 2] if hand == "R" else a[len(a) // 2 :] for a in tables))
+
+
+def _hand_tables(hand: str, spans: FingerSpans) -> _MoveTables:
+    """_move_tables of one hand."""
+    n = len(_GRID)
+    p_pitch = np.broadcast_to(_GRID[:, None, None], (n, n, 5))
+    n_pitch = np.broadcast_to(_GRID[None, :, None], (n, n, 5))
+    black = _BLACK[_GRID] & (_GRID >= 0)
+    pos = np.where(_GRID >= 0, hand_units(np.maximum(_GRID, 0), hand), np.nan)
+    p_black, n_black = (
+        np.broadcast_to(black[i], (n, n, 5)) for i in ((slice(None), None, None), (None, slice(None), None))
+    )
+    p_pos, n_pos = (np.broadcast_to(pos[i], (n, n, 5)) for i in ((slice(None), None, None), (None, slice(None), None)))
+    args = (p_pitch, n_pitch, p_black, n_black, p_pos, n_pos)
+    terms, ring = np.zeros((25, n * n), complex), np.zeros((25, n * n))
+    passage, bits = np.zeros((25, n * n)), np.zeros((25, n * n), np.uint8)
+    for a, b, t in _passage_terms(*args):
+        passage[5 * a + b] = np.ravel(t)
+    p_pitch, n_pitch, p_black, n_black, p_pos, n_pos = (x[..., 0] for x in args)  # one finger
+    # the thumb's test of each finger's key (the same for all five columns of args)
+    thumb_next = _thumb_black_by_white_step(n_black, n_pitch, args[0], args[2]).ravel() > 0
+    thumb_before = _thumb_black_by_white_step(p_black, p_pitch, args[1], args[3]).ravel() > 0
+
+    def thumb_bits(a, b):
+        return _THUMB_NEXT * (thumb_next & (b == 0)) | _THUMB_BEFORE * (thumb_before & (a == 0))
+
+    bits[0] = thumb_bits(0, 0)  # the thumb on both
+    for a, b, stretch, cross, bit in _finger_moves(*args, spans):
+        terms[5 * a + b].real = np.ravel(stretch[0])
+        terms[5 * a + b].imag = np.ravel(cross)
+        if len(stretch) > 1:
+            ring[5 * a + b] = np.ravel(stretch[1])
+        bits[5 * a + b] = np.ravel(bit) | thumb_bits(a, b)
+    exempt = _hurry_exempt(p_pitch, n_pitch, p_black, n_black, p_pos, n_pos, spans).ravel()
+    return _MoveTables(terms.ravel(), ring.ravel(), passage.ravel(), bits.ravel(), exempt)
 
 
 # Per set of fingers that play (bit f for finger f, 0-based), those fingers in order,
@@ -613,7 +622,7 @@ def _playing_slots(playing: np.ndarray, offset: np.ndarray) -> tuple[np.ndarray,
     return _count(playing), padded.reshape(-1).take(node + _SLOT_FINGERS[code])
 
 
-def _moves_added(p_pitch, n_pitch, tables: _MoveTables, bits_only: np.ndarray, none: np.ndarray):
+def _moves_added(p_pitch, n_pitch, tables: _MoveTables, bits_only: np.ndarray, none: np.ndarray, moves=0):
     """The looked-up moves of every finger that plays in the previous node (``p_pitch``,
     (T, m, 5)) to every one that plays in the next (``n_pitch``, (T, k, 5)), added per
     node pair in the order of _finger_moves (the finger before, then the finger after,
@@ -623,10 +632,11 @@ def _moves_added(p_pitch, n_pitch, tables: _MoveTables, bits_only: np.ndarray, n
     only the fingers that play are looked up: the rows are taken by how many play. Rows
     in ``bits_only`` (T,) get only their bits (the sums 0): every node pair of them is a
     hand shift, which takes no stretch nor crossing cost (shape_costs); rows in ``none``
-    nothing (all 0)."""
+    nothing (all 0). ``moves``: per row (T, 1, 1), or 0, where its hand's moves begin in
+    ``tables`` (shape_costs)."""
     T, m, k = p_pitch.shape[0], p_pitch.shape[1], n_pitch.shape[1]
     both, passage, bits = np.zeros((T, m, k), complex), np.zeros((T, m, k)), np.zeros((T, m, k), np.uint8)
-    p_at = _move_index(np.arange(5), 0, p_pitch, -1)  # the first finger's and key's part of the index
+    p_at = _move_index(np.arange(5), 0, p_pitch, -1) + moves  # the first finger's and key's part of the index
     n_at = _move_index(0, np.arange(5), -1, n_pitch)  # ... the second's (in the same block)
     (p_count, p_slots), (n_count, n_slots) = _playing_slots(p_pitch >= 0, p_at), _playing_slots(n_pitch >= 0, n_at)
     # (the fewest fingers a node plays, if it plays any: where the s-th can be)
@@ -686,10 +696,11 @@ def _again(p_pitch, n_pitch, shape) -> np.ndarray:
     return again
 
 
-def _keys_struck(prev: dict, nxt: dict, tables: "_MoveTables") -> tuple:
+def _keys_struck(prev: dict, nxt: dict, tables: _MoveTables, keys) -> tuple:
     """shape_costs' terms of the keys struck, per node pair (T, m, k): fingers moved
     (``reused``), lifted (``lifts``), C_keep, fingers hurried, substitutions and the hand
-    shifts (``shift``), from the fingers' state ``prev`` (T, m, 5) and ``nxt`` (T, k, 5)."""
+    shifts (``shift``), from the fingers' state ``prev`` (T, m, 5) and ``nxt`` (T, k, 5);
+    ``keys``: per row (T, 1, 1), or 0, where its hand's hurry_exempt begins in ``tables``."""
     # (T, m, k, 5): per (prev, next) node pair and finger. numpy broadcasts over so short
     # a last axis (5 fingers) many times slower than it works on whole arrays: arrays
     # used more than once are made whole.
@@ -718,7 +729,7 @@ def _keys_struck(prev: dict, nxt: dict, tables: "_MoveTables") -> tuple:
     keep = np.where(shift & same_chord & (keep > 0), KEEP_FINGER_COST * n_struck, keep)
     lifts = np.where(shift, ~same_chord, reused)
     # Each move of a finger depends on the two keys alone: looked up (_move_tables).
-    row, col = (prev["pitch"] + 1) * len(_GRID), nxt["pitch"] + 1
+    row, col = (prev["pitch"] + 1) * len(_GRID) + keys, nxt["pitch"] + 1
     hurried = _count(moved & ~np.take(tables.hurry_exempt, row[:, :, None, :] + col[:, None, :, :], mode="clip"))
     hurried = np.where(shift, np.minimum(hurried, 1), hurried)
 
@@ -737,7 +748,7 @@ def _single_notes(p_pitch: np.ndarray, n_pitch: np.ndarray) -> bool:
 _SAME_NODE = np.eye(5, dtype=bool)  # of two single notes' nodes: the same finger
 
 
-def _one_note_keys(prev: dict, nxt: dict, tables: "_MoveTables") -> tuple:
+def _one_note_keys(prev: dict, nxt: dict, tables: _MoveTables, keys) -> tuple:
     """_keys_struck of single notes to single notes (_single_notes), on (T, 5, 5) arrays
     rather than (T, 5, 5, 5): node c plays finger c. The finger moves only if it is the
     same and the key another; the key struck again by another finger costs C_keep;
@@ -747,7 +758,7 @@ def _one_note_keys(prev: dict, nxt: dict, tables: "_MoveTables") -> tuple:
     same_key = (p == q)[:, None, None]
     reused = (_SAME_NODE & ~same_key).astype(int)
     keep = KEEP_FINGER_COST * (~_SAME_NODE & same_key).astype(int)
-    exempt = np.take(tables.hurry_exempt, (p + 1) * len(_GRID) + q + 1, mode="clip")[:, None, None]
+    exempt = np.take(tables.hurry_exempt, ((p + 1) * len(_GRID) + q + 1)[:, None, None] + keys, mode="clip")
     hurried = (_SAME_NODE & ~same_key & ~exempt).astype(int)
     shape = reused.shape
     return reused, reused, keep, hurried, np.zeros(shape), np.zeros(shape, bool)
@@ -773,16 +784,27 @@ def timed_costs(shape: dict, gap: np.ndarray) -> dict:
     return {"reuse": reuse, "hurry": hurry, **{k: v for k, v in shape.items() if k not in ("lifts", "hurried")}}
 
 
-def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str, rolls: np.ndarray | None = None) -> dict:
+def shape_costs(
+    prev: dict, nxt: dict, spans: FingerSpans, hand: str | np.ndarray, rolls: np.ndarray | None = None
+) -> dict:
     """The components of transition_costs that the keys alone decide (all but the time
     between the onsets), and the fingers lifted (``lifts``) and hurried (``hurried``)
     that timed_costs weighs by it: the same two chords cost the same at any tempo.
     ``rolls`` (T,): the rows that may go into a roll's upper part, where _breaks_roll
     reads ``inverted``; in the others' hand shifts, which take no move of a finger to
-    another, ``inverted`` is left False (None: all rows)."""
-    tables = _move_tables(hand, spans)
+    another, ``inverted`` is left False (None: all rows). ``hand``: "R", "L", or per row
+    (T,) True for the left hand (build_trellises costs both hands together)."""
+    keys: int | np.ndarray = 0
+    moves: int | np.ndarray = 0
+    if isinstance(hand, str):
+        tables = _move_tables(hand, spans)
+    else:  # the left hand's rows look up the second half of both hands' tables
+        tables = _move_tables(None, spans)
+        keys = np.where(hand, _KEY_PAIRS, 0)[:, None, None]
+        moves = 25 * keys
     single = _single_notes(prev["pitch"], nxt["pitch"])
-    reused, lifts, keep, hurried, substitution, shift = (_one_note_keys if single else _keys_struck)(prev, nxt, tables)
+    parts = (_one_note_keys if single else _keys_struck)(prev, nxt, tables, keys)
+    reused, lifts, keep, hurried, substitution, shift = parts
 
     # (finger by finger, added in _total's order: whole (T, m, k) arrays)
     p_tips, n_tips = prev["tips"][:, :, None, :], nxt["tips"][:, None, :, :]
@@ -794,7 +816,7 @@ def shape_costs(prev: dict, nxt: dict, spans: FingerSpans, hand: str, rolls: np.
 
     shifts = shift.all(axis=(1, 2))
     unread = np.zeros_like(shifts) if rolls is None else shifts & ~rolls  # hand shifts into no roll
-    both, passage, bits = _moves_added(prev["pitch"], nxt["pitch"], tables, shifts, unread)
+    both, passage, bits = _moves_added(prev["pitch"], nxt["pitch"], tables, shifts, unread, moves)
     stretch, cross = both.real, both.imag
     # _thumb_black_by_white_step: any finger's key against the thumb's, either way
     thumb_black = THUMB_ON_BLACK_BESIDE_WHITE * (
@@ -877,6 +899,22 @@ def _first_of_each(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> Trellis:
+    """The trellis of one hand's ``chords``."""
+    return build_trellises([(chords, hand)], spans)[0]
+
+
+def build_trellises(hands: list[tuple[tuple[Chord, ...], str]], spans: FingerSpans) -> list[Trellis]:
+    """The trellises of several hands' chords ((chords, hand) each), their transitions
+    costed together: one round of shape_costs and the costs after it per pair of layer
+    widths for all hands (numpy's per-call overhead is much of a small group's cost)."""
+    built = [_layers_and_nodes(chords, hand, spans) for chords, hand in hands]
+    _transitions(built, spans)
+    return [_trellis(b, spans) for b in built]
+
+
+def _layers_and_nodes(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> dict:
+    """build_trellises' work on one hand before the transitions' costs: its layers, their
+    notes, node costs and finger state, and its distinct transitions (a dict of them)."""
     notes = _chord_notes(chords)
     layers, holding = build_layers(chords, hand, spans, notes)
     L = len(layers)
@@ -899,35 +937,65 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
         node[idx, :m] = node_costs(hand_units(pitches, hand), _BLACK[pitches], spans, pitches)
         valid[idx, :m] = True
         fingers[idx, :m, :n] = COMBOS[n]
+    width = valid.sum(axis=1)[kind]
     fingers, valid, node = (np.take(v, kind, axis=0) for v in (fingers, valid, node))
     state = _finger_state(sizes[one], layer_pitches[one], layer_held[one], (len(one), MAX_CHOICES), hand)
     continues = np.fromiter(map(_CONTINUES, chords), bool, len(chords))
     onsets = chord_times(chords, notes)[0]  # the layers' onsets
-    edge = np.full((0, MAX_CHOICES, MAX_CHOICES), np.inf)
-    moves = np.zeros((0, MAX_CHOICES, MAX_CHOICES), np.uint8)
-    inverse = np.zeros(max(L - 1, 0), int)
+    b: dict[str, Any] = dict(hand=hand, layers=layers, sizes=sizes, pitches=layer_pitches, held=layer_held)
+    b.update(written=written)
+    b.update(ends=ends, kind=kind, fingers=fingers, valid=valid, node=node, state=state, onsets=onsets)
+    b.update(continues=continues, width=width, inverse=np.zeros(max(L - 1, 0), int))
+    b.update(first=np.zeros(0, int), one_pair=np.zeros(0, int), pair_of=np.zeros(0, int), rolls=np.zeros(0, bool))
+    b.update(gap=np.diff(onsets), ease=breath_ease(onsets))
     if L > 1:
-        # Transitions grouped by the number of choices on each side, so that single
-        # notes (5 choices) do not pay for the padding of the widest layers.
-        gap = np.diff(onsets)
-        ease = breath_ease(onsets)
-        width = valid.sum(axis=1)
-        signature = np.column_stack([keys[:-1], keys[1:], gap, ease, continues[1:]])
-        first, inverse = _first_of_each(signature)
+        signature = np.column_stack([keys[:-1], keys[1:], b["gap"], b["ease"], continues[1:]])
+        first, b["inverse"] = _first_of_each(signature)
         # ... and the shape of each distinct pair of layers once, whatever the time between
         one_pair, pair_of = _first_of_each(np.column_stack([keys[:-1], keys[1:]])[first])
         rolls = np.zeros(len(one_pair), bool)  # the pairs of layers that go into a roll's upper part
         rolls[pair_of[continues[first + 1]]] = True
-        moves = np.zeros((len(first), MAX_CHOICES, MAX_CHOICES), np.uint8)
-        costs = np.full((len(first), MAX_CHOICES, MAX_CHOICES), np.inf)  # of each distinct transition
-        for m in np.unique(width[:-1]):
-            for k in np.unique(width[1:]):
-                pairs = np.flatnonzero((width[first[one_pair]] == m) & (width[first[one_pair] + 1] == k))
+        b.update(first=first, one_pair=one_pair, pair_of=pair_of, rolls=rolls)
+    return b
+
+
+def _transitions(built: list[dict], spans: FingerSpans) -> None:
+    """The costs and MOVE_* bits (``costs``, ``moves``: (T, M, M)) of each distinct
+    transition of every hand of ``built`` (_layers_and_nodes), the hands' transitions
+    one after another: grouped by the number of choices on each side, so that single
+    notes (5 choices) do not pay for the padding of the widest layers."""
+    # The hands' layers, distinct layers, transitions and pairs of layers one after another
+    at_layer = np.cumsum([0] + [len(b["layers"]) for b in built])
+    at_kind = np.cumsum([0] + [len(b["state"]["pos"]) for b in built])
+    at_first = np.cumsum([0] + [len(b["first"]) for b in built])
+    at_pair = np.cumsum([0] + [len(b["one_pair"]) for b in built])
+
+    def joined(key, shift=None):
+        return np.concatenate([b[key] if shift is None else b[key] + shift[h] for h, b in enumerate(built)])
+
+    def per_layer(key, pad):  # (per transition: one fewer than the layers)
+        return np.concatenate([np.append(b[key], pad)[: len(b["layers"])] for b in built])
+
+    kind, first = joined("kind", at_kind), joined("first", at_layer)
+    one_pair, pair_of = joined("one_pair", at_first), joined("pair_of", at_pair)
+    width, continues, rolls = joined("width"), joined("continues"), joined("rolls")
+    gap, ease = per_layer("gap", np.inf), per_layer("ease", 1.0)
+    state = {key: np.concatenate([b["state"][key] for b in built]) for key in built[0]["state"]}
+    hands = {b["hand"] for b in built}
+    left = np.concatenate([np.full(len(b["layers"]), b["hand"] == "L") for b in built])
+    moves = np.zeros((len(first), MAX_CHOICES, MAX_CHOICES), np.uint8)
+    costs = np.full((len(first), MAX_CHOICES, MAX_CHOICES), np.inf)  # of each distinct transition
+    if len(first):
+        begins, ends = width[first[one_pair]], width[first[one_pair] + 1]
+        for m in np.unique(begins).tolist():
+            for k in np.unique(ends).tolist():
+                pairs = np.flatnonzero((begins == m) & (ends == k))
                 if not len(pairs):
                     continue
                 at = first[one_pair[pairs]]
                 prev = {key: v[kind[at], :m] for key, v in state.items()}
                 nxt = {key: v[kind[at + 1], :k] for key, v in state.items()}
+                hand = next(iter(hands)) if len(hands) == 1 else left[at]
                 shape = shape_costs(prev, nxt, spans, hand, rolls[pairs])
                 slot = np.full(len(one_pair), -1)
                 slot[pairs] = np.arange(len(pairs))
@@ -938,24 +1006,33 @@ def build_trellis(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) -> T
                 total += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
                 costs[rows, :m, :k] = total
                 moves[rows, :m, :k] = _move_bits(parts)
-        edge = np.take(costs, inverse, axis=0)
-        add_cut_short_costs(edge, layer_pitches, layer_held, ends, onsets, hand, spans)
+    for h, b in enumerate(built):
+        b["costs"], b["moves"] = costs[at_first[h] : at_first[h + 1]], moves[at_first[h] : at_first[h + 1]]
+
+
+def _trellis(b: dict, spans: FingerSpans) -> Trellis:
+    """The Trellis of one hand of build_trellises (``b``: _layers_and_nodes, costed by
+    _transitions), with C_cut added into its edges."""
+    edge = np.full((0, MAX_CHOICES, MAX_CHOICES), np.inf)
+    if len(b["layers"]) > 1:
+        edge = np.take(b["costs"], b["inverse"], axis=0)
+        add_cut_short_costs(edge, b["pitches"], b["held"], b["ends"], b["onsets"], b["hand"], spans)
     return Trellis(
-        hand,
-        layers,
-        fingers,
-        valid,
-        node,
+        b["hand"],
+        b["layers"],
+        b["fingers"],
+        b["valid"],
+        b["node"],
         edge,
-        state,
-        kind,
-        onsets,
-        sizes,
-        written,
-        moves,
-        inverse,
-        layer_pitches,
-        layer_held,
+        b["state"],
+        b["kind"],
+        b["onsets"],
+        b["sizes"],
+        b["written"],
+        b["moves"],
+        b["inverse"],
+        b["pitches"],
+        b["held"],
     )
 
 

@@ -301,8 +301,8 @@ def test_single_notes_keys_struck_are_the_general_ones():
         assert trellis_module._single_notes(prev["pitch"], nxt["pitch"])
         for size in ("S", "M", "L"):
             tables = trellis_module._move_tables(hand, finger_spans(size))
-            general = trellis_module._keys_struck(prev, nxt, tables)
-            single = trellis_module._one_note_keys(prev, nxt, tables)
+            general = trellis_module._keys_struck(prev, nxt, tables, 0)
+            single = trellis_module._one_note_keys(prev, nxt, tables, 0)
             for a, b in zip(general, single, strict=True):
                 assert a.dtype == b.dtype and np.array_equal(a, b)
             assert general[0].any() and general[2].any() and general[3].any()  # moved, C_keep, hurried
@@ -311,6 +311,30 @@ def test_single_notes_keys_struck_are_the_general_ones():
         np.array([4]), np.pad(four, ((0, 0), (0, 1)), constant_values=-1), np.zeros((1, 5), bool), (1, 5), "R"
     )
     assert not trellis_module._single_notes(chord["pitch"], prev["pitch"][:1])
+
+
+def test_hands_built_together_are_each_built_alone():
+    """build_trellises costs the hands' transitions together (the left hand's rows look
+    up the second half of both hands' tables): each trellis equal, array for array, to
+    the hand's built alone, on a piece of chords, held notes and lines in both hands,
+    and with one hand that has a single chord."""
+    rng = np.random.default_rng(5)
+    spans = finger_spans()
+    right = tuple(_random_piece(rng, 90))
+    left = tuple(
+        dataclasses.replace(
+            c, hand="L", notes=tuple(dataclasses.replace(n, pitch=n.pitch - 24, hand="L") for n in c.notes)
+        )
+        for c in _random_piece(rng, 70)
+    )
+    for hands in ([(right, "R"), (left, "L")], [(left[:1], "L"), (right, "R")]):
+        together = trellis_module.build_trellises(hands, spans)
+        for (chords, hand), joint in zip(hands, together, strict=True):
+            alone = build_trellis(chords, hand, spans)
+            assert joint.hand == hand and joint.layers == alone.layers
+            for name in ("fingers", "valid", "node", "edge", "kind", "moves", "move_of", "pitches", "held"):
+                assert np.array_equal(getattr(joint, name), getattr(alone, name)), name
+    assert np.isfinite(together[1].edge).any() and together[1].moves.any()
 
 
 # --- piano rules ----------------------------------------------------------------
