@@ -163,15 +163,15 @@ def node_costs(u: np.ndarray, black: np.ndarray, spans: FingerSpans, pitches=Non
 
 def playable_each(note_sets, hand, spans: FingerSpans) -> np.ndarray:
     """Per set of notes: can one hand hold them at once (at most 5, within reach)?"""
-    sizes = [len(s) for s in note_sets]
-    ok = np.array(sizes, int) <= 1
-    by_size: dict[int, list[int]] = {}
-    for i, n in enumerate(sizes):
-        if 1 < n < 6:
-            by_size.setdefault(n, []).append(i)
-    for n, idx in by_size.items():
+    sizes = np.fromiter(map(len, note_sets), int, len(note_sets))
+    ok = sizes <= 1
+    for n in range(2, 6):
+        idx = np.flatnonzero(sizes == n)
+        if not len(idx):
+            continue
         # in_hand_order's pitches: sorted, from the thumb's side
-        pitches = np.sort(np.reshape(list(map(_PITCH, chain.from_iterable(note_sets[i] for i in idx))), (-1, n)))
+        chords = map(note_sets.__getitem__, idx.tolist())
+        pitches = np.sort(np.reshape(list(map(_PITCH, chain.from_iterable(chords))), (-1, n)))
         if hand == "L":
             pitches = pitches[:, ::-1]
         one, kind = _first_of_each(pitches)  # each distinct chord once
