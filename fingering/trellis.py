@@ -885,7 +885,10 @@ def _first_of_each(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if len(rows) < 2:  # (the sets playable() asks of one at a time)
         return np.arange(len(rows)), np.zeros(len(rows), int)
     bits = np.ascontiguousarray(rows, np.float64).view(np.uint64)
-    _, at, number = np.unique(bits @ _MIX[: bits.shape[1]], return_index=True, return_inverse=True)
+    # (the high half folded onto the low one first: the bits of small whole numbers, as
+    # floats, are all in the high half, which the products would mostly carry out)
+    mixed = bits ^ (bits >> np.uint64(32))
+    _, at, number = np.unique(mixed @ _MIX[: bits.shape[1]], return_index=True, return_inverse=True)
     order = np.argsort(at)  # the hashes in the order they first come
     rank = np.empty_like(order)
     rank[order] = np.arange(len(order))
@@ -949,10 +952,11 @@ def _layers_and_nodes(chords: tuple[Chord, ...], hand: str, spans: FingerSpans) 
     b.update(first=np.zeros(0, int), one_pair=np.zeros(0, int), pair_of=np.zeros(0, int), rolls=np.zeros(0, bool))
     b.update(gap=np.diff(onsets), ease=breath_ease(onsets))
     if L > 1:
-        signature = np.column_stack([keys[:-1], keys[1:], b["gap"], b["ease"], continues[1:]])
+        # (two layers' keys by their distinct layers' numbers: the same rows alike)
+        signature = np.column_stack([kind[:-1], kind[1:], b["gap"], b["ease"], continues[1:]])
         first, b["inverse"] = _first_of_each(signature)
         # ... and the shape of each distinct pair of layers once, whatever the time between
-        one_pair, pair_of = _first_of_each(np.column_stack([keys[:-1], keys[1:]])[first])
+        one_pair, pair_of = _first_of_each((kind[first] * len(one) + kind[first + 1])[:, None])
         rolls = np.zeros(len(one_pair), bool)  # the pairs of layers that go into a roll's upper part
         rolls[pair_of[continues[first + 1]]] = True
         b.update(first=first, one_pair=one_pair, pair_of=pair_of, rolls=rolls)
