@@ -982,7 +982,7 @@ def _transitions(built: list[dict], spans: FingerSpans) -> None:
 
     kind, first = joined("kind", at_kind), joined("first", at_layer)
     one_pair, pair_of = joined("one_pair", at_first), joined("pair_of", at_pair)
-    width, continues, rolls = joined("width"), joined("continues"), joined("rolls")
+    width, sizes, continues, rolls = joined("width"), joined("sizes"), joined("continues"), joined("rolls")
     gap, ease = per_layer("gap", np.inf), per_layer("ease", 1.0)
     state = {key: np.concatenate([b["state"][key] for b in built]) for key in built[0]["state"]}
     hands = {b["hand"] for b in built}
@@ -991,25 +991,27 @@ def _transitions(built: list[dict], spans: FingerSpans) -> None:
     costs = np.full((len(first), MAX_CHOICES, MAX_CHOICES), np.inf)  # of each distinct transition
     if len(first):
         begins, ends = width[first[one_pair]], width[first[one_pair] + 1]
-        for m in np.unique(begins).tolist():
-            for k in np.unique(ends).tolist():
-                pairs = np.flatnonzero((begins == m) & (ends == k))
-                if not len(pairs):
-                    continue
-                at = first[one_pair[pairs]]
-                prev = {key: v[kind[at], :m] for key, v in state.items()}
-                nxt = {key: v[kind[at + 1], :k] for key, v in state.items()}
-                hand = next(iter(hands)) if len(hands) == 1 else left[at]
-                shape = shape_costs(prev, nxt, spans, hand, rolls[pairs])
-                slot = np.full(len(one_pair), -1)
-                slot[pairs] = np.arange(len(pairs))
-                rows = np.flatnonzero(slot[pair_of] >= 0)  # the distinct transitions of these pairs
-                idx = first[rows]
-                parts = timed_costs({key: v[slot[pair_of[rows]]] for key, v in shape.items()}, gap[idx])
-                total = edge_total(parts, ease[idx][:, None, None])
-                total += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
-                costs[rows, :m, :k] = total
-                moves[rows, :m, :k] = _move_bits(parts)
+        # (single notes on both sides apart from chords of four, five choices too:
+        # shape_costs takes them by _one_note_keys)
+        single = (sizes[first[one_pair]] == 1) & (sizes[first[one_pair] + 1] == 1)
+        group = 16 * begins + ends + 256 * single
+        for code in np.unique(group).tolist():
+            pairs = np.flatnonzero(group == code)
+            m, k = code // 16 % 16, code % 16
+            at = first[one_pair[pairs]]
+            prev = {key: v[kind[at], :m] for key, v in state.items()}
+            nxt = {key: v[kind[at + 1], :k] for key, v in state.items()}
+            hand = next(iter(hands)) if len(hands) == 1 else left[at]
+            shape = shape_costs(prev, nxt, spans, hand, rolls[pairs])
+            slot = np.full(len(one_pair), -1)
+            slot[pairs] = np.arange(len(pairs))
+            rows = np.flatnonzero(slot[pair_of] >= 0)  # the distinct transitions of these pairs
+            idx = first[rows]
+            parts = timed_costs({key: v[slot[pair_of[rows]]] for key, v in shape.items()}, gap[idx])
+            total = edge_total(parts, ease[idx][:, None, None])
+            total += UNPLAYABLE * (continues[idx + 1][:, None, None] & _breaks_roll(parts))
+            costs[rows, :m, :k] = total
+            moves[rows, :m, :k] = _move_bits(parts)
     for h, b in enumerate(built):
         b["costs"], b["moves"] = costs[at_first[h] : at_first[h + 1]], moves[at_first[h] : at_first[h + 1]]
 
