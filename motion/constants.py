@@ -20,7 +20,7 @@ STRIKE_EASE_POWER = 3.0
 STRIKE_EASE_AT = (0.5, 0.8)
 RELEASE_TIME = 0.060  # key rising back after release, under its own weight (estimate)
 # A re-struck key must be seen up: at least this long at rest between two strikes (and
-# at least one frame, see timing.key_timing); shortened only if the notes are closer.
+# at least one frame, see timing.key_timing) where the notes leave the time for it.
 MIN_UP_TIME = 0.030
 MIN_HOLD_TIME = 0.010  # the shortest time a key stays on the key bed
 # A key its finger must let go of at once (its next key is struck too soon for the key
@@ -31,17 +31,23 @@ MIN_RISE_TIME = 0.016
 # may begin this early, issue 17's measure): the note is reported with the reason
 # (motion.build, PerformanceMotion.unheld).
 UNHELD_ALLOWANCE = 0.050
-# A grand's double escapement re-strikes a key that has risen only part of the way (the
-# repetition lever resets the jack under the hammer as the key is partly released: "The
-# Piano Deconstructed", repetition lever and spring; a piano maker's action timeline puts
-# it at half way back): a key struck again too soon to rise fully rises this share of its
-# travel (our estimate: a little past the half way the action needs, so a frame sees it
-# more than half up) and is struck from there.
+# A grand's double escapement re-strikes a key that has risen only part of the way: the
+# repetition lever resets the jack under the hammer as the key is partly released ("The
+# Piano Deconstructed", piano.christophersmit.com, repetition lever and spring), at half
+# way back, which lets a grand repeat a note about 14 times a second, 71 ms a stroke
+# (craftpiano.com's action timeline, 2026); how fast is set by the key's return speed and
+# how far it must return (Ed Foote, RPT, Piano Technicians Guild list, January 2006). A key
+# struck again sooner than a full rise, a rest at the top and a strike allow once its note
+# is held (to UNHELD_ALLOWANCE before its end) rises this share of its travel (our
+# estimate: a little past the half way the action needs) and is struck from there, at its
+# own speeds (51-63 ms for both; with MIN_HOLD_TIME the action's 14 a second), the rest at
+# the top cut to the time left (the lever needs none: none where the notes abut), rise and
+# strike faster where even that does not fit, down to MIN_RISE_TIME and MIN_STRIKE_TIME.
 REPEAT_RISE = 0.6
-# Fraction of the onset-to-onset interval of a repeated key left to release, rest up
-# and strike again when the notes are too close for the times above.
+# Notes of one key closer still (struck again before their end): the hold may be shorter
+# than MIN_HOLD_TIME, down to the rest of the onset-to-onset interval after this share of
+# it, which the rise, the rest and the strike share.
 REPEAT_SQUEEZE = 0.75
-REPEAT_REST_SHARE = 0.4  # of that, the share kept for the key at rest
 # Two notes of one key closer than this are one keystroke (the importer's duplicates).
 SAME_STROKE_INTERVAL = 0.005
 

@@ -2,10 +2,12 @@
 
 A key is fully down at its note's onset (the strike ends there) and starts rising half its
 release time before the note's end, so it is half way up (where the damper falls back on
-the string) as the note ends. A key struck again too soon to rise fully first rises part of
-the way (REPEAT_RISE) and is struck again from there; the times of repeated notes are
-squeezed so the key is always seen risen between two strikes, for at least one frame
-when there is room for it. Where a finger must leave sooner, or its hand moves on as
+the string) as the note ends. A key struck again is held to UNHELD_ALLOWANCE before its
+note's end at least; where the time from there to the next onset is too short to rise
+fully, rest at the top (for at least one frame) and go down again, it rises part of the
+way (REPEAT_RISE, a grand's repetition) and is struck again from there, the rest cut to
+the time left and rise and strike faster where needed (to MIN_RISE_TIME and
+MIN_STRIKE_TIME): the key is always risen between two strikes. Where a finger must leave sooner, or its hand moves on as
 the key rises, the key rises sooner or faster (``release_by``, ``rise_by``); where the
 finger reaches its key only after the strike would start, the key starts down later,
 faster (``strike_by``).
@@ -90,25 +92,42 @@ def key_timing(notes, fps=30.0) -> KeyStrokes:
     rest = np.full(m, max(C.MIN_UP_TIME, 1.0 / fps))
     min_hold = np.full(m, C.MIN_HOLD_TIME)
     latest_hold_end = np.full(m, np.inf)
-    # Pairs (k, k + 1) on the same key: release k, rest, strike k + 1 within the interval.
-    pair = np.flatnonzero(p[1:] == p[:-1]) if m else np.array([], np.int64)
-    gap = s[pair + 1] - s[pair]
-    budget = C.REPEAT_SQUEEZE * gap
-    # Where the key cannot rise fully, rest and go down again in that, it rises
-    # REPEAT_RISE of its travel (at its own speeds) and is struck again from there.
     rise = np.ones(m)
-    part = pair[release[pair] + rest[pair] + strike[pair + 1] > budget]
+    # Pairs (k, k + 1) on the same key: k rises and k + 1 is struck in the time from the
+    # latest hold end at which k still counts as held (UNHELD_ALLOWANCE before its end)
+    # to k + 1's onset.
+    pair = np.flatnonzero(p[1:] == p[:-1]) if m else np.array([], np.int64)
+    nxt = pair + 1
+    held_from = np.maximum(e[pair] - C.UNHELD_ALLOWANCE, s[pair] + C.MIN_HOLD_TIME)
+    room = s[nxt] - held_from
+    # Where the key cannot rise fully, rest and go down again in that, it rises REPEAT_RISE
+    # of its travel (the repetition lever resets there) and is struck again from there,
+    # the rest at the top shortened to what is left (none where the notes abut) ...
+    part = pair[release[pair] + rest[pair] + strike[nxt] > room]
     rise[part] = C.REPEAT_RISE
     release[part] *= C.REPEAT_RISE
     strike[part + 1] *= C.REPEAT_RISE
-    # The rest keeps up to REPEAT_REST_SHARE of a short interval; release and strike
-    # share what is left, so the key is seen rising, at rest and falling.
-    rest[pair] = np.minimum(rest[pair], C.REPEAT_REST_SHARE * budget)
-    f = np.minimum(1.0, (budget - rest[pair]) / (release[pair] + strike[pair + 1]))
-    release[pair] *= f
-    strike[pair + 1] *= f
+    rest[pair] = np.clip(room - release[pair] - strike[nxt], C.MIN_KEY_STEP, rest[pair])
+    # ... and where even that does not fit, rise and strike faster, the share of each above
+    # its floor (MIN_RISE_TIME, MIN_STRIKE_TIME) cut alike.
+    floor_r = np.minimum(release[pair], C.MIN_RISE_TIME)
+    floor_s = np.minimum(strike[nxt], C.MIN_STRIKE_TIME)
+    over = release[pair] + strike[nxt] - floor_r - floor_s
+    g = np.clip((room - rest[pair] - floor_r - floor_s) / np.maximum(over, 1e-12), 0.0, 1.0)
+    release[pair] = floor_r + g * (release[pair] - floor_r)
+    strike[nxt] = floor_s + g * (strike[nxt] - floor_s)
+    # Notes closer than that (the key cannot be held to its end): the key keeps at least
+    # a short hold, and rises, rests and goes down in REPEAT_SQUEEZE of the interval.
+    gap = s[nxt] - s[pair]
     min_hold[pair] = np.minimum(min_hold[pair], (1.0 - C.REPEAT_SQUEEZE) * gap)
-    latest_hold_end[pair] = s[pair + 1] - strike[pair + 1] - rest[pair] - release[pair]
+    f = np.minimum(1.0, (gap - min_hold[pair]) / (release[pair] + rest[pair] + strike[nxt]))
+    release[pair] *= f
+    rest[pair] *= f
+    strike[nxt] *= f
+    fits = g > 0.0
+    latest_hold_end[pair] = s[nxt] - strike[nxt] - rest[pair] - release[pair]
+    # (exactly the latest held end where the times were made to fit it)
+    latest_hold_end[pair[fits]] = np.maximum(latest_hold_end[pair[fits]], held_from[fits])
     # half way up at the note's end
     hold_end = np.minimum(np.maximum(e - 0.5 / rise * release, s + min_hold), latest_hold_end)
     return KeyStrokes(p, v, s - strike, s, hold_end, hold_end + release, stroke_of, rise)
@@ -126,7 +145,29 @@ def release_by(strokes: KeyStrokes, rows, latest_up) -> KeyStrokes:
         hold = np.minimum(hold, np.maximum(latest - rising, onset + C.MIN_HOLD_TIME))
         return hold, np.minimum(hold + rising, _up_in_time(hold, latest))
 
-    return _up_by(strokes, rows, latest_up, sooner)
+    late = latest_up < strokes.up[rows]
+    return _rise_fully(_up_by(strokes, rows, latest_up, sooner), rows[late], latest_up[late])
+
+
+def _rise_fully(strokes: KeyStrokes, rows, latest_up) -> KeyStrokes:
+    """The strokes with rows ``rows`` (up by ``latest_up``) that rise part-way to be
+    struck again (REPEAT_RISE) but now start rising soon enough to rise fully, rest
+    MIN_UP_TIME at the top and be struck from there at its own speed before the next
+    onset: they do, rather than wait part-way down with no finger on them. Each rises at
+    its own speed where ``latest_up`` leaves the time, else as fast as it rose part-way."""
+    sel = (rows < len(strokes) - 1) & (strokes.rise[rows] < 1.0)
+    sel[sel] = strokes.pitch[rows[sel] + 1] == strokes.pitch[rows[sel]]
+    rows, latest_up = rows[sel], latest_up[sel]
+    hold, nxt = strokes.hold_end[rows], rows + 1
+    full = np.clip(latest_up - hold, strokes.up[rows] - hold, C.RELEASE_TIME)
+    strike = strike_time(strokes.velocity[nxt])
+    room = hold + full + C.MIN_UP_TIME + strike <= strokes.onset[nxt]
+    rows, full, strike = rows[room], full[room], strike[room]
+    rise, up, start = strokes.rise.copy(), strokes.up.copy(), strokes.strike.copy()
+    rise[rows] = 1.0
+    up[rows] = strokes.hold_end[rows] + full
+    start[rows + 1] = strokes.onset[rows + 1] - strike
+    return replace(strokes, rise=rise, up=up, strike=start)
 
 
 def rise_by(strokes: KeyStrokes, rows, latest_up) -> KeyStrokes:

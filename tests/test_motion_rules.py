@@ -58,11 +58,15 @@ def test_repeated_notes_are_down_at_each_onset_and_seen_up_between(fps, rate):
     for i in range(11):
         a, b = i * step, (i + 1) * step
         assert at(key, a) == pytest.approx(A, abs=1e-12)
+        # held to the note's end less UNHELD_ALLOWANCE, then risen (part-way, struck again)
+        assert key.times[np.searchsorted(key.times, a) + 1] == pytest.approx(b - C.UNHELD_ALLOWANCE)
         between = (key.times > a) & (key.times < b)
-        assert np.any(key.values[between] <= (1.0 - C.REPEAT_RISE) * A + 1e-12)  # risen (part-way, struck again)
-        if step >= 2.0 / fps:  # (faster than two frames a note no frame rate can show it)
-            seen = frames[(frames > a) & (frames < b)]
-            assert at(key, seen).min() < 0.5 * A  # a rendered frame shows the key well up
+        assert np.any(key.values[between] <= (1.0 - C.REPEAT_RISE) * A + 1e-12)
+        # All that is in the last UNHELD_ALLOWANCE of the note, so a rendered frame shows
+        # the key risen well up at 60 fps, by a quarter of its travel at 30, less at 24
+        # (the sub-frames, which the evaluation samples, have it all).
+        seen = frames[(frames > a) & (frames < b)]
+        assert at(key, seen).min() < (1.0 - {24.0: 0.1, 30.0: 0.2, 60.0: 0.45}[fps]) * A
 
 
 def test_key_timing_is_exact_seconds_at_any_frame_rate():
@@ -586,17 +590,25 @@ def test_a_detached_chord_is_held_to_its_end_and_the_hand_leaps_late():
     assert far.unheld and all(u.reason == motion_build.UNHELD_REASONS[1] for u in far.unheld.values())
 
 
-def test_a_key_struck_again_at_once_is_unheld_as_struck_again():
-    """Abutting repeated notes of one key (a tremolo, a rag's repeated chord) cannot be held
-    to their end: the key must rise to be struck again. They are told so, not as a finger
-    needed elsewhere."""
+def test_a_key_struck_again_at_once_is_held_to_its_end_less_the_allowance():
+    """Abutting repeated notes of one key (a tremolo, a polonaise's or a rag's repeated
+    chord, slow or fast) are held to their end less UNHELD_ALLOWANCE: the key rises
+    part-way, with its finger, and is struck again from there in the time left (faster
+    where needed, down to MIN_RISE_TIME and MIN_STRIKE_TIME). Notes struck again before
+    their end cannot be held, and are told so, not as a finger needed elsewhere."""
     from piano_anim.motion import build as motion_build
 
-    for length in (0.125, 0.25, 0.4):  # ridden from part-way up; let go and struck again
+    for length in (0.05, 0.125, 0.25, 1.0):
         repeated = [(60, length * k, length * (k + 1), 80, "R") for k in range(6)]
         _, plan, motion = build(repeated)
-        reasons = {u.reason for u in motion.unheld.values()}
-        assert len(motion.unheld) == 5 and reasons == {motion_build.UNHELD_REASONS[0]}, (length, reasons)
+        assert not motion.unheld and not holds_off(motion, plan), length
+        start = length * np.arange(5)
+        held_to = np.maximum(start + length - C.UNHELD_ALLOWANCE, start + C.MIN_HOLD_TIME)
+        np.testing.assert_allclose(motion.keys[60].times[HOLD :: HOLD + 2][:5], held_to)
+    overlapping = [(60, 0.25 * k, 0.25 * k + 0.3, 80, "R") for k in range(6)]
+    _, plan, motion = build(overlapping)
+    reasons = {u.reason for u in motion.unheld.values()}
+    assert len(motion.unheld) == 5 and reasons == {motion_build.UNHELD_REASONS[0]}
 
 
 def test_the_wrist_compensation_does_not_lift_an_extended_finger_off_its_held_key(monkeypatch):

@@ -31,15 +31,14 @@ def test_key_down_and_planned_finger_on_its_key_at_every_onset(played):
         assert not onsets_off(motion, plan), name
 
 
-def early_releases(motion, perf, plan, fps=FPS):
+def early_releases(motion, perf, plan):
     """Keystrokes (pitch, key index) of fingered notes whose key starts rising more than
     UNHELD_ALLOWANCE before the note's end (issue 17: a release may begin that early),
-    leaving out keys struck again so soon after it that the key timing itself must
-    squeeze the hold (release, rest and strike before the next onset)."""
+    leaving out keys struck again before their note's end (a key struck again at or
+    after it is held, and rises in the allowance: motion.timing)."""
     starts = {}
     for n in perf.notes:
         starts.setdefault(n.pitch, []).append(n.start)
-    squeeze = C.RELEASE_TIME + max(C.MIN_UP_TIME, 1.0 / fps) + C.STRIKE_TIME_SOFT
     out = set()
     for _side, note, _finger in fingered_notes(plan):
         key = motion.keys[note.pitch]
@@ -47,7 +46,7 @@ def early_releases(motion, perf, plan, fps=FPS):
         if key.times[i + 1] >= note.end - C.UNHELD_ALLOWANCE:
             continue
         later = [s for s in starts[note.pitch] if s > note.start + C.SAME_STROKE_INTERVAL]
-        if later and min(later) < note.end + squeeze:
+        if later and min(later) < note.end:
             continue
         out.add((note.pitch, i))
     return out
