@@ -466,7 +466,9 @@ def _held_in_reach(t, pos, kind, f, wrist: WristPath, side, size):
     off or rises while a key is still down, the pad slides on its key instead of IK
     leaving it short of the target, above the key or in it. The stroke's other CONTACT
     keys (the strike, the rise) take the nearest hold key's place on the key, so the
-    target does not slide while the key moves."""
+    target does not slide while the key moves; a finger riding its key into its next
+    stroke (struck again from part-way up) slides between its two holds' places as it
+    rises and strikes again."""
 
     def still(pos, kind):  # spans on a key held down (not resting part of the way up)
         down = np.isclose(pos[:, 2], kb.key_top_z(key_under(pos[:, 0], pos[:, 1]), pos[:, 1], kb.KEY_PRESS_ANGLE))
@@ -483,11 +485,6 @@ def _held_in_reach(t, pos, kind, f, wrist: WristPath, side, size):
     inside = still(pos, kind)
     contact = kind == CONTACT
     run = np.cumsum(~contact)
-    # (a finger riding its key into the next stroke holds twice in one run: left as it is)
-    starts = np.flatnonzero(inside & ~np.insert(inside[:-1], 0, False))
-    runs, holds = np.unique(run[starts], return_counts=True)
-    rides = runs[holds > 1]
-    inside &= ~np.isin(run[:-1], rides)
     hold = np.zeros(len(t), bool)
     hold[:-1] |= inside
     hold[1:] |= inside
@@ -496,15 +493,17 @@ def _held_in_reach(t, pos, kind, f, wrist: WristPath, side, size):
     h = np.flatnonzero(hold)
     moved = pos.copy()
     moved[h] = reachable_on_key(pos[h], f, *_wrist_at(wrist, t[h]), side, size)
-    # the other keys of a stroke (one run of CONTACT keys): the nearest hold key's shift
+    # the other keys of a stroke (one run of CONTACT keys): the shift of the hold keys
+    # of their run before and after them, in time between two (a ride's), else the one
     other = np.flatnonzero(contact & ~hold)
-    k = np.clip(np.searchsorted(h, other), 1, len(h) - 1) if len(h) > 1 else np.zeros(len(other), int)
-    lo, hi = h[np.maximum(k - 1, 0)], h[k]
-    near = np.where(np.abs(t[other] - t[lo]) <= np.abs(t[hi] - t[other]), lo, hi)
-    near = np.where(run[near] == run[other], near, np.where(run[lo] == run[other], lo, hi))
-    same = run[near] == run[other]  # (a ride's run has no hold keys)
-    other, near = other[same], near[same]
-    shift = moved[near, :2] - pos[near, :2]
+    k = np.searchsorted(h, other)
+    lo, hi = h[np.maximum(k - 1, 0)], h[np.minimum(k, len(h) - 1)]
+    lo_in, hi_in = run[lo] == run[other], run[hi] == run[other]
+    lo, hi = np.where(lo_in, lo, hi), np.where(hi_in, hi, lo)
+    same = lo_in | hi_in
+    other, lo, hi = other[same], lo[same], hi[same]
+    w = np.clip((t[other] - t[lo]) / np.maximum(t[hi] - t[lo], 1e-12), 0.0, 1.0)[:, None]
+    shift = (1.0 - w) * (moved[lo, :2] - pos[lo, :2]) + w * (moved[hi, :2] - pos[hi, :2])
     moving = np.abs(shift).max(axis=1) > 0.0
     moved[other[moving]] = on_key_at(pos[other[moving]], pos[other[moving], :2] + shift[moving])
     return t, moved, kind
