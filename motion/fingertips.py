@@ -467,8 +467,8 @@ def _held_in_reach(t, pos, kind, f, wrist: WristPath, side, size):
     leaving it short of the target, above the key or in it. The stroke's other CONTACT
     keys (the strike, the rise) take the nearest hold key's place on the key, so the
     target does not slide while the key moves; a finger riding its key into its next
-    stroke (struck again from part-way up) slides between its two holds' places as it
-    rises and strikes again."""
+    stroke (struck again from part-way up) takes the first hold's place up to the top of
+    the rise, the second's from there."""
 
     def still(pos, kind):  # spans on a key held down (not resting part of the way up)
         down = np.isclose(pos[:, 2], kb.key_top_z(key_under(pos[:, 0], pos[:, 1]), pos[:, 1], kb.KEY_PRESS_ANGLE))
@@ -493,8 +493,9 @@ def _held_in_reach(t, pos, kind, f, wrist: WristPath, side, size):
     h = np.flatnonzero(hold)
     moved = pos.copy()
     moved[h] = reachable_on_key(pos[h], f, *_wrist_at(wrist, t[h]), side, size)
-    # the other keys of a stroke (one run of CONTACT keys): the shift of the hold keys
-    # of their run before and after them, in time between two (a ride's), else the one
+    # the other keys of a stroke (one run of CONTACT keys): the shift of the hold key of
+    # their run before or after them; between two holds (a ride's), the one before up to
+    # the top of the rise, the one after from there (the target moves at the top)
     other = np.flatnonzero(contact & ~hold)
     k = np.searchsorted(h, other)
     lo, hi = h[np.maximum(k - 1, 0)], h[np.minimum(k, len(h) - 1)]
@@ -502,8 +503,12 @@ def _held_in_reach(t, pos, kind, f, wrist: WristPath, side, size):
     lo, hi = np.where(lo_in, lo, hi), np.where(hi_in, hi, lo)
     same = lo_in | hi_in
     other, lo, hi = other[same], lo[same], hi[same]
-    w = np.clip((t[other] - t[lo]) / np.maximum(t[hi] - t[lo], 1e-12), 0.0, 1.0)[:, None]
-    shift = (1.0 - w) * (moved[lo, :2] - pos[lo, :2]) + w * (moved[hi, :2] - pos[hi, :2])
+    after = ~lo_in[same]
+    for gap in np.unique(lo[lo != hi]):  # (each ride: its keys between the holds)
+        keys = np.flatnonzero(lo == gap)
+        after[keys] = keys > keys[np.argmax(pos[other[keys], 2])]
+    near = np.where(after, hi, lo)
+    shift = moved[near, :2] - pos[near, :2]
     moving = np.abs(shift).max(axis=1) > 0.0
     moved[other[moving]] = on_key_at(pos[other[moving]], pos[other[moving], :2] + shift[moving])
     return t, moved, kind

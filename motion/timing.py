@@ -100,14 +100,17 @@ def key_timing(notes, fps=30.0) -> KeyStrokes:
     nxt = pair + 1
     held_from = np.maximum(e[pair] - C.UNHELD_ALLOWANCE, s[pair] + C.MIN_HOLD_TIME)
     room = s[nxt] - held_from
-    # Where the key cannot rise fully, rest and go down again in that, it rises REPEAT_RISE
-    # of its travel (the repetition lever resets there) and is struck again from there,
-    # the rest at the top shortened to what is left (none where the notes abut) ...
-    part = pair[release[pair] + rest[pair] + strike[nxt] > room]
+    # Where the key cannot rise fully, rest and go down again after its own hold end (half
+    # way up at the note's end), it rises REPEAT_RISE of its travel (the repetition lever
+    # resets there) and is struck again from there, the rest at the top shortened to what
+    # is left (to the shortest Blender keeps apart where the notes abut) ...
+    own = s[nxt] - np.maximum(e[pair] - 0.5 * C.RELEASE_TIME, s[pair] + C.MIN_HOLD_TIME)
+    part = pair[release[pair] + rest[pair] + strike[nxt] > own]
     rise[part] = C.REPEAT_RISE
     release[part] *= C.REPEAT_RISE
     strike[part + 1] *= C.REPEAT_RISE
-    rest[pair] = np.clip(room - release[pair] - strike[nxt], C.MIN_KEY_STEP, rest[pair])
+    shortest = max(2 * C.MIN_KEY_STEP, C.KEY_FRAME_GAP / fps)
+    rest[pair] = np.clip(room - release[pair] - strike[nxt], shortest, rest[pair])
     # ... and where even that does not fit, rise and strike faster, the share of each above
     # its floor (MIN_RISE_TIME, MIN_STRIKE_TIME) cut alike.
     floor_r = np.minimum(release[pair], C.MIN_RISE_TIME)
