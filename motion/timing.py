@@ -154,23 +154,22 @@ def release_by(strokes: KeyStrokes, rows, latest_up) -> KeyStrokes:
 
 def _rise_fully(strokes: KeyStrokes, rows, latest_up) -> KeyStrokes:
     """The strokes with rows ``rows`` (up by ``latest_up``) that rise part-way to be
-    struck again (REPEAT_RISE) but now start rising soon enough to rise fully, rest
-    MIN_UP_TIME at the top and be struck from there at its own speed before the next
-    onset: they do, rather than wait part-way down with no finger on them. Each rises at
-    its own speed where ``latest_up`` leaves the time, else as fast as it rose part-way."""
+    struck again (REPEAT_RISE) but now start rising soon enough to rise fully and rest
+    MIN_UP_TIME at the top before the next strike starts: they do, rather than wait
+    part-way down with no finger on them, and the next strike goes down from the top
+    in its own time (a finger's next stroke is not moved). Each rises at its own speed
+    where ``latest_up`` leaves the time, else as fast as it rose part-way."""
     sel = (rows < len(strokes) - 1) & (strokes.rise[rows] < 1.0)
     sel[sel] = strokes.pitch[rows[sel] + 1] == strokes.pitch[rows[sel]]
     rows, latest_up = rows[sel], latest_up[sel]
-    hold, nxt = strokes.hold_end[rows], rows + 1
+    hold = strokes.hold_end[rows]
     full = np.clip(latest_up - hold, strokes.up[rows] - hold, C.RELEASE_TIME)
-    strike = strike_time(strokes.velocity[nxt])
-    room = hold + full + C.MIN_UP_TIME + strike <= strokes.onset[nxt]
-    rows, full, strike = rows[room], full[room], strike[room]
-    rise, up, start = strokes.rise.copy(), strokes.up.copy(), strokes.strike.copy()
+    room = hold + full + C.MIN_UP_TIME <= strokes.strike[rows + 1]
+    rows, full = rows[room], full[room]
+    rise, up = strokes.rise.copy(), strokes.up.copy()
     rise[rows] = 1.0
     up[rows] = strokes.hold_end[rows] + full
-    start[rows + 1] = strokes.onset[rows + 1] - strike
-    return replace(strokes, rise=rise, up=up, strike=start)
+    return replace(strokes, rise=rise, up=up)
 
 
 def rise_by(strokes: KeyStrokes, rows, latest_up) -> KeyStrokes:

@@ -10,7 +10,7 @@ from test_motion_rules import HOLD, at, reaches
 
 from piano_anim.motion import constants as C
 from piano_anim.motion.build import build_motion
-from piano_anim.motion.timing import key_timing, release_by, rise_by, strike_by, strike_from, strike_time
+from piano_anim.motion.timing import key_timing, release_by, rise_by, strike_by, strike_from
 from piano_anim.score.model import Note
 
 C_MAJOR = [60, 62, 64, 65, 67, 69, 71, 72, 74, 76, 77, 79]
@@ -126,14 +126,15 @@ def test_a_key_the_other_hand_strikes_again_is_unheld_as_struck_again():
 def test_a_key_struck_again_but_let_go_early_rises_fully_rather_than_wait_part_way_down():
     """Abutting notes of one key: the first rises part-way (REPEAT_RISE) after its hold to
     be struck again. Where its finger must leave long before (up by 0.2 s), it rises all
-    the way, rests and is struck from the top at its own speed, rather than wait part-way
-    down with no finger on it; let go only a little early (0.47 s), it still rises part-way."""
+    the way, rests and is struck from the top (no sooner: the striking finger's times
+    stay), rather than wait part-way down with no finger on it; let go only a little
+    early (0.47 s), it still rises part-way."""
     notes = [Note(60, 0.0, 0.5, 90, "R", 0, 0), Note(60, 0.5, 1.0, 90, "R", 0, 0)]
     strokes = key_timing(notes)
     assert strokes.rise[0] == C.REPEAT_RISE and strokes.hold_end[0] == pytest.approx(0.5 - C.UNHELD_ALLOWANCE)
     cut = release_by(strokes, np.array([0]), np.array([0.2]))
     assert cut.rise[0] == 1.0 and cut.up[0] == pytest.approx(0.2) and cut.hold_end[0] < 0.2 - C.MIN_RISE_TIME
-    assert strike_from(cut)[1] == 0.0 and cut.onset[1] - cut.strike[1] == pytest.approx(strike_time(90))
+    assert strike_from(cut)[1] == 0.0 and cut.strike[1] == strokes.strike[1]  # from the top, as soon
     little = release_by(strokes, np.array([0]), np.array([0.47]))
     assert little.rise[0] == C.REPEAT_RISE and little.up[0] == pytest.approx(0.47)
     assert little.strike[1] == strokes.strike[1]
