@@ -80,15 +80,25 @@ def _rides(strokes: KeyStrokes, rows):
 
 def legato_limits(poses: PoseArrays, strokes: KeyStrokes):
     """(rows, latest key-up time): a finger must be off its key MIN_FREE_TIME before it
-    starts its next stroke (unless it strikes the same key again from part-way up), so a
-    key it would still hold rises early, with the finger."""
+    starts its next stroke (unless it strikes the same key again from part-way up), and
+    before another finger (or hand) strikes its key again, so a key it would still hold
+    rises early, with the finger."""
     rows, latest = [], []
     for f in range(1, 6):
         r = _finger_strokes(poses, f, strokes)[0]
         lets_go = ~_rides(strokes, r)
         rows.append(r[:-1][lets_go])
         latest.append(strokes.strike[r[1:]][lets_go] - C.MIN_FREE_TIME)
-    return np.concatenate(rows), np.concatenate(latest)
+        # the key's next stroke is not this finger's next one
+        again = r[r < len(strokes) - 1]
+        again = again[(strokes.pitch[again + 1] == strokes.pitch[again]) & ~np.isin(again + 1, r)]
+        rows.append(again)
+        latest.append(strokes.strike[again + 1] - C.MIN_FREE_TIME)
+    rows_, latest_ = np.concatenate(rows), np.concatenate(latest)
+    out = np.full(len(strokes), np.inf)
+    np.minimum.at(out, rows_, latest_)
+    keep = np.unique(rows_)
+    return keep, out[keep]
 
 
 def _out_of_reach_along(poses: PoseArrays, start, end, samples, wrist: WristPath, model, tol):
