@@ -149,8 +149,6 @@ def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps
     # key, or its next stroke comes sooner than the shortest hold and rise), it lets go alone.
     avail = strike[1:] - onset[:-1]
     rides = _rides(strokes, rows)
-    for k in np.flatnonzero(rides):  # a finger riding its key strikes it again where it is
-        xy[k + 1] = xy[k]
     late = (up[:-1] > strike[1:] - C.MIN_FREE_TIME) & ~rides
     hold[:-1] = np.where(late, np.minimum(hold[:-1], onset[:-1] + 0.5 * avail), hold[:-1])
     up[:-1] = np.where(late, np.minimum(up[:-1], onset[:-1] + 0.75 * avail), up[:-1])
