@@ -80,15 +80,25 @@ def _rides(strokes: KeyStrokes, rows):
 
 def legato_limits(poses: PoseArrays, strokes: KeyStrokes):
     """(rows, latest key-up time): a finger must be off its key MIN_FREE_TIME before it
-    starts its next stroke (unless it strikes the same key again from part-way up), so a
-    key it would still hold rises early, with the finger."""
+    starts its next stroke (unless it strikes the same key again from part-way up), and
+    before another finger (or hand) strikes its key again, so a key it would still hold
+    rises early, with the finger."""
     rows, latest = [], []
     for f in range(1, 6):
         r = _finger_strokes(poses, f, strokes)[0]
         lets_go = ~_rides(strokes, r)
         rows.append(r[:-1][lets_go])
         latest.append(strokes.strike[r[1:]][lets_go] - C.MIN_FREE_TIME)
-    return np.concatenate(rows), np.concatenate(latest)
+        # the key's next stroke is not this finger's next one
+        again = r[r < len(strokes) - 1]
+        again = again[(strokes.pitch[again + 1] == strokes.pitch[again]) & ~np.isin(again + 1, r)]
+        rows.append(again)
+        latest.append(strokes.strike[again + 1] - C.MIN_FREE_TIME)
+    rows_, latest_ = np.concatenate(rows), np.concatenate(latest)
+    out = np.full(len(strokes), np.inf)
+    np.minimum.at(out, rows_, latest_)
+    keep = np.unique(rows_)
+    return keep, out[keep]
 
 
 def _out_of_reach_along(poses: PoseArrays, start, end, samples, wrist: WristPath, model, tol):
@@ -466,7 +476,9 @@ def _held_in_reach(t, pos, kind, f, wrist: WristPath, side, size):
     off or rises while a key is still down, the pad slides on its key instead of IK
     leaving it short of the target, above the key or in it. The stroke's other CONTACT
     keys (the strike, the rise) take the nearest hold key's place on the key, so the
-    target does not slide while the key moves."""
+    target does not slide while the key moves; a finger riding its key into its next
+    stroke (struck again from part-way up) takes the first hold's place up to the top of
+    the rise, the second's from there."""
 
     def still(pos, kind):  # spans on a key held down (not resting part of the way up)
         down = np.isclose(pos[:, 2], kb.key_top_z(key_under(pos[:, 0], pos[:, 1]), pos[:, 1], kb.KEY_PRESS_ANGLE))
@@ -483,11 +495,6 @@ def _held_in_reach(t, pos, kind, f, wrist: WristPath, side, size):
     inside = still(pos, kind)
     contact = kind == CONTACT
     run = np.cumsum(~contact)
-    # (a finger riding its key into the next stroke holds twice in one run: left as it is)
-    starts = np.flatnonzero(inside & ~np.insert(inside[:-1], 0, False))
-    runs, holds = np.unique(run[starts], return_counts=True)
-    rides = runs[holds > 1]
-    inside &= ~np.isin(run[:-1], rides)
     hold = np.zeros(len(t), bool)
     hold[:-1] |= inside
     hold[1:] |= inside
@@ -496,14 +503,21 @@ def _held_in_reach(t, pos, kind, f, wrist: WristPath, side, size):
     h = np.flatnonzero(hold)
     moved = pos.copy()
     moved[h] = reachable_on_key(pos[h], f, *_wrist_at(wrist, t[h]), side, size)
-    # the other keys of a stroke (one run of CONTACT keys): the nearest hold key's shift
+    # the other keys of a stroke (one run of CONTACT keys): the shift of the hold key of
+    # their run before or after them; between two holds (a ride's), the one before up to
+    # the top of the rise, the one after from there (the target moves at the top)
     other = np.flatnonzero(contact & ~hold)
-    k = np.clip(np.searchsorted(h, other), 1, len(h) - 1) if len(h) > 1 else np.zeros(len(other), int)
-    lo, hi = h[np.maximum(k - 1, 0)], h[k]
-    near = np.where(np.abs(t[other] - t[lo]) <= np.abs(t[hi] - t[other]), lo, hi)
-    near = np.where(run[near] == run[other], near, np.where(run[lo] == run[other], lo, hi))
-    same = run[near] == run[other]  # (a ride's run has no hold keys)
-    other, near = other[same], near[same]
+    k = np.searchsorted(h, other)
+    lo, hi = h[np.maximum(k - 1, 0)], h[np.minimum(k, len(h) - 1)]
+    lo_in, hi_in = run[lo] == run[other], run[hi] == run[other]
+    lo, hi = np.where(lo_in, lo, hi), np.where(hi_in, hi, lo)
+    same = lo_in | hi_in
+    other, lo, hi = other[same], lo[same], hi[same]
+    after = ~lo_in[same]
+    for gap in np.unique(lo[lo != hi]):  # (each ride: its keys between the holds)
+        keys = np.flatnonzero(lo == gap)
+        after[keys] = keys > keys[np.argmax(pos[other[keys], 2])]
+    near = np.where(after, hi, lo)
     shift = moved[near, :2] - pos[near, :2]
     moving = np.abs(shift).max(axis=1) > 0.0
     moved[other[moving]] = on_key_at(pos[other[moving]], pos[other[moving], :2] + shift[moving])
