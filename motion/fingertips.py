@@ -28,7 +28,15 @@ from ..fingering.free_fingers import in_finger_order
 from ..posing.kinematics import hand_model, to_hand, to_world, wrist_frames
 from . import constants as C
 from .finger_dependence import Y_MAX, dependence, sympathy_offsets
-from .finger_reach import fk_angles, into_workspace, key_under, on_key_at, reachable_above_keys, reachable_on_key
+from .finger_reach import (
+    fk_angles,
+    into_workspace,
+    key_under,
+    on_key_at,
+    reachable_above_keys,
+    reachable_on_key,
+    relaxed_slack,
+)
 from .hands_apart import clear_of, near_times, over
 from .keys import pad_floor
 from .legato import in_reach
@@ -159,6 +167,9 @@ def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps
     # how far (x, y) the wrist moves from each hold end to the lift-off
     w_hold, w_lift = (interp_rows(tt, wrist.times, wrist.location[:, :2]) for tt in (hold, up + C.LIFTOFF_TIME))
     sh_lift = w_lift - w_hold
+    # ... and from the top of its rise to the first key off it of a quick re-strike
+    w_up, w_off = (interp_rows(tt, wrist.times, wrist.location[:, :2]) for tt in (up[:-1], up[:-1] + gap / 3))
+    sh_off = w_off - w_up
     wi = 0
     for k in range(len(rows)):
         x, y = xy[k]
@@ -181,7 +192,8 @@ def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps
             full = C.APPROACH_TIME + C.LIFTOFF_TIME + C.MIN_FREE_TIME
             h = max(top[k], top[k + 1]) + gap[k] / full * C.APPROACH_LIFT
             nx, ny = xy[k + 1]
-            keys += [(up[k] + gap[k] / 3, x, y, h, HOVER, False), (up[k] + 2 * gap[k] / 3, nx, ny, h, HOVER, False)]
+            ox, oy = (x, y) + sh_off[k]
+            keys += [(up[k] + gap[k] / 3, ox, oy, h, HOVER, False), (up[k] + 2 * gap[k] / 3, nx, ny, h, HOVER, False)]
     keys += waits[wi:]
     if not keys:
         keys = [(0.0, *poses.tips[0, f - 1], WAIT, False)]
@@ -456,6 +468,40 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size, other=()):
     up = raised[:, 2] > pos[free, 2]
     if up.any():
         pos[free[up]] = reachable_above_keys(raised[up], f, *_wrist_at(wrist, t[free[up]]), side, size)
+    return _stretch_eased(t, pos, kind, free, f, wrist, side, size)
+
+
+def _stretch_eased(t, pos, kind, free, f, wrist: WristPath, side, size):
+    """The free targets (indices ``free``, pulled into reach) next to a key left as it is
+    (a stroke's, its approach and lift-off keys) that is out of the relaxed workspace (a
+    finger stretched on a held key, a lift-off or approach the wrist has left or not
+    reached yet) blended, in the hand's frame, from that key's place: fully at it,
+    the pulled place LIFTOFF_TIME after it and APPROACH_TIME before it (less where the
+    free span is shorter). The target goes from the stretch into reach smoothly rather
+    than within a key (a fast leap off a held key)."""
+    fixed = np.flatnonzero(~np.isin(np.arange(len(t)), free))
+    if not len(fixed) or not len(free):
+        return t, pos, kind
+    model = hand_model(size)
+    loc, r = wrist_frames(*_wrist_at(wrist, t), side)
+    h = to_hand(pos, loc, r, side)
+    out = np.linalg.norm(h[fixed] - into_workspace(model, f - 1, h[fixed], relaxed_slack(size, f)), axis=1) > 0.0
+    j = np.searchsorted(fixed, free)  # the fixed keys either side of each free one
+    before, after = np.maximum(j - 1, 0), np.minimum(j, len(fixed) - 1)
+    span = np.where((j > 0) & (j < len(fixed)), t[fixed[after]] - t[fixed[before]], np.inf)
+    blend = np.zeros((len(free), 1))
+    to = np.zeros((len(free), 3))
+    for end, ramp, has in ((before, C.LIFTOFF_TIME, j > 0), (after, C.APPROACH_TIME, j < len(fixed))):
+        w = 1.0 - minimum_jerk(np.abs(t[free] - t[fixed[end]]) / np.minimum(ramp, span))
+        w = np.where(has & out[end], w, 0.0)[:, None]
+        to += w * h[fixed[end]]
+        blend += w
+    moved = np.flatnonzero(blend[:, 0] > 0.0)
+    if not len(moved):
+        return t, pos, kind
+    i = free[moved]
+    pos = pos.copy()
+    pos[i] = to_world((1.0 - blend[moved]) * h[i] + to[moved], loc[i], r[i], side)
     return t, pos, kind
 
 

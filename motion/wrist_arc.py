@@ -197,8 +197,8 @@ def wrist_path(
     ease = leave.copy()
     latest = nxt - C.FAST_TRANSITION_TIME - dist / C.FAST_LEAP_SPEED
     wait = np.where(release[:-1] < nxt - C.LEGATO_OVERLAP, release[:-1], -np.inf)
-    if hold_until is not None:  # (only where that holds them: no leap past them for nothing)
-        wait = np.maximum(wait, np.where(hold_until <= latest + C.UNHELD_ALLOWANCE, hold_until, -np.inf))
+    if hold_until is not None:
+        wait = np.maximum(wait, hold_until)
     late = np.minimum(wait, latest)
     leave = np.maximum(leave, late)
     leave = np.minimum(leave, nxt - C.MIN_KEY_STEP)
