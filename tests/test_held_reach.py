@@ -140,3 +140,46 @@ def test_the_slide_fades_out_as_the_hand_leaves_without_a_jump(side):
     assert (after[slid] > C.HELD_SLIDE_GAP[0] + 1e-6).any()  # in part
     assert (slide[slid[-1] + 1 :] == 0.0).all() and slid[-1] < len(lifts) - 1  # then none
     assert np.abs(np.diff(slide)).max() < 0.3 * slide.max()  # no jump
+
+
+@pytest.mark.parametrize("side", ["R", "L"])
+@pytest.mark.parametrize("finger", [1, 3])
+def test_a_stretched_finger_comes_back_into_reach_over_its_lift_off_without_a_jump(side, finger):
+    """A finger lifting off a key its hand has left behind (the key held to the last
+    moment of a fast leap): its lift-off key, kept as it is, 25 mm beyond the relaxed
+    workspace, and free keys after it that ``_within_reach`` pulls into reach. The
+    target goes from the lift-off's place (in the hand's frame) into reach over
+    LIFTOFF_TIME: no move of more than the evaluator's JUMP_DISTANCE within its
+    JUMP_TIME (pulled at once, it moved the whole 25 mm within a millisecond), inside the
+    relaxed workspace from then on; the lift-off key stays."""
+    from piano_anim.blender.evaluate import JUMP_DISTANCE, JUMP_TIME
+    from piano_anim.motion import fingertips as ft
+    from piano_anim.motion.wrist_arc import WristPath
+
+    sign = 1.0 if side == "R" else -1.0
+    times = np.array([0.0, 0.4, 0.8])
+    loc = np.array([[0.0, -0.085, 0.05], [sign * 0.04, -0.085, 0.05], [sign * 0.08, -0.085, 0.05]])
+    wrist = WristPath(times, loc, np.zeros((3, 3)), np.array([0.8]), np.array([0.8]))
+    far = np.array([[-sign * 0.09, 0.12, 0.03]])  # left behind, beyond reach
+    lift_t = 0.2
+    inside = fr.reachable_above_keys(far, finger, loc[:1] + [[sign * 0.02, 0.0, 0.0]], np.zeros((1, 3)), side, SIZE)
+    out = (far - inside) / np.linalg.norm(far - inside)
+    lift = inside + 0.025 * out  # 25 mm beyond the relaxed workspace
+    pitch = 60
+    y = 0.03
+    key = [float(kb.key_centre_x(pitch)), y, float(kb.key_top_z(pitch, y, kb.KEY_PRESS_ANGLE))]
+    # (a free key 1 ms after the lift-off's: the wrist's keys are dense in a fast leap)
+    t = np.array([0.0, 0.1, lift_t - 0.001, lift_t, lift_t + 0.001, 0.3, 0.5, 0.7])
+    pos = np.array([key, key, lift[0], lift[0], lift[0], far[0], far[0], far[0]])
+    kind = np.array([ft.WAIT, ft.CONTACT, ft.CONTACT, ft.HOVER, ft.WAIT, ft.WAIT, ft.WAIT, ft.WAIT])
+    t2, pos2, kind2 = ft._within_reach(t, pos, kind, finger, wrist, side, SIZE)
+    assert np.allclose(pos2[t2 == lift_t], lift)  # the lift-off key as it was
+    grid = np.arange(lift_t, 0.7, 0.0005)
+    p = np.column_stack([np.interp(grid, t2, pos2[:, d]) for d in range(3)])
+    ahead = np.column_stack([np.interp(grid + JUMP_TIME, t2, pos2[:, d]) for d in range(3)])
+    assert np.linalg.norm(ahead - p, axis=1).max() < JUMP_DISTANCE / 4
+    later = t2 >= lift_t + C.LIFTOFF_TIME
+    wl, wr = wrist_frames(*ft._wrist_at(wrist, t2[later]), side)
+    h = to_hand(pos2[later], wl, wr, side)
+    slack = fr.relaxed_slack(SIZE, finger)
+    assert fr.in_workspace(MODEL, finger - 1, h, 1e-4, slack).all()

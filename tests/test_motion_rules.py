@@ -650,13 +650,13 @@ def test_a_waiting_finger_is_carried_by_the_hand_through_a_late_fast_leap():
         assert against.max() < 1.0, (f, against.max())
 
 
-def test_a_legato_chord_waits_for_the_keys_it_would_leave_where_a_late_move_still_holds_them():
+def test_a_legato_chord_waits_for_the_keys_it_would_leave_as_long_as_a_late_move_allows():
     """A legato chord (a key held into the next onset) leaves at ease; where it would
     leave keys its fingers cannot reach from the next pose (``hold_until``,
     legato.keys_to_wait_for), the wrist waits for them and moves late and fast
-    (FAST_TRANSITION_TIME, FAST_LEAP_SPEED), as after a detached chord; but not where the
-    wait would end more than UNHELD_ALLOWANCE past the latest such move (a leap that
-    lets the key go anyway, only faster: the Maple Leaf Rag's stride bass)."""
+    (FAST_TRANSITION_TIME, FAST_LEAP_SPEED), as after a detached chord; where the keys
+    are down past the latest such move (the Maple Leaf Rag's stride bass), it waits to
+    that move and leaves then: the keys are held as long as the leap allows."""
     from piano_anim.motion.wrist_arc import wrist_path
 
     onset = np.array([0.0, 0.5])
@@ -667,7 +667,8 @@ def test_a_legato_chord_waits_for_the_keys_it_would_leave_where_a_late_move_stil
     assert at_ease < 0.32 < latest
     assert wrist_path(*args, hold_until=np.array([0.32])).leave[0] == pytest.approx(0.32)
     assert wrist_path(*args, hold_until=np.array([latest + 0.04])).leave[0] == pytest.approx(latest)
-    assert wrist_path(*args, hold_until=np.array([latest + 0.06])).leave[0] == pytest.approx(at_ease)
+    assert wrist_path(*args, hold_until=np.array([latest + 0.06])).leave[0] == pytest.approx(latest)
+    assert wrist_path(*args, hold_until=np.array([0.5])).leave[0] == pytest.approx(latest)
 
 
 def test_keys_to_wait_for_are_those_out_of_reach_from_the_arrival():
@@ -823,3 +824,25 @@ def test_the_wrist_drawn_back_off_the_keys_keeps_the_palm_above_them():
     assert np.abs(rise[:, :2]).max() < 1e-9 and rise[:, 2].min() >= -1e-9  # up only
     assert np.abs(np.diff(rise[:, 2])).max() <= C.PALM_RISE_SPEED * (grid[1] - grid[0]) + 1e-6  # gradually
     assert rise[grid <= 0.1, 2].max() == 0.0 and rise[grid >= 0.3, 2].max() == 0.0  # (the poses as they were)
+
+
+def test_a_stride_bass_is_held_until_the_latest_leap_to_its_chord():
+    """Left hand: a bass octave (C2 C3) held into a chord an octave and a half up (G3 C4
+    E4): no pose reaches both, so the keys rise early, reported as the hand leaving for
+    a chord too far; but only as the wrist sets off as late as a fast leap allows
+    (FAST_TRANSITION_TIME and the way at FAST_LEAP_SPEED before the chord), not when it
+    would leave at ease (LEAP_SPEED)."""
+    from motion_fixtures import key_poses, performance_from, pose_plan
+
+    from piano_anim.motion.build import UNHELD_REASONS, build_motion
+
+    perf = performance_from(
+        [(36, 0.0, 0.3, 80, "L"), (48, 0.0, 0.3, 80, "L")] + [(p, 0.3, 0.6, 80, "L") for p in (55, 60, 64)]
+    )
+    poses = key_poses(perf, "L")
+    step = np.linalg.norm(np.subtract(poses[1].wrist.position, poses[0].wrist.position))
+    latest = 0.3 - C.FAST_TRANSITION_TIME - step / C.FAST_LEAP_SPEED
+    motion = build_motion(pose_plan(perf, {"L": poses}))
+    bass = [n for n in perf.notes if n.pitch in (36, 48)]
+    assert all(motion.unheld[n].reason == UNHELD_REASONS[1] for n in bass)
+    assert all(motion.unheld[n].release_s >= latest for n in bass), (latest, [motion.unheld[n] for n in bass])
