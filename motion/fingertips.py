@@ -14,9 +14,11 @@ hand crosses over or under; _spaced_free_moves), and free targets are kept insid
 finger's reach from the wrist as it is at each moment, above the keys and clear of the
 other hand's fingertips (_within_reach, finger_reach, hands_apart), so IK seldom
 stretches a pad into the keys (approach and lift-off keys beside a stroke are left as
-they are). Last, the fingertips of a hand are kept PAD_GAP apart in 3D, where the fingers
-reach their targets, wherever the pull into reach brought two together (_pads_apart);
-the FK pose blended in between strokes reaches the same targets.
+they are; where those are out of reach, the free targets next to them are eased from
+their places into reach, _stretch_eased). Last, the fingertips of a hand are kept
+PAD_GAP apart in 3D, where the fingers reach their targets, wherever the pull into reach
+brought two together (_pads_apart); the FK pose blended in between strokes reaches the
+same targets.
 """
 
 from dataclasses import dataclass
@@ -450,7 +452,8 @@ def _within_reach(t, pos, kind, f, wrist: WristPath, side, size, other=()):
     moves), and an idle hand's move aside (``WristPath.away``) is added to them. First
     they are moved clear of the ``other`` hand's fingertips (hands_apart), with keys
     added where those come near; where reach brings one back near them, it goes over
-    them (hands_apart.over)."""
+    them (hands_apart.over). Last, next to a key left as it is out of reach, the pull
+    comes and goes smoothly (``_stretch_eased``)."""
     wt = wrist.times[(wrist.times > t[0] - 1.0) & (wrist.times < t[-1] + 1.0)]
     wt = dedupe(np.union1d(wt, near_times(t, pos, other)))[0]
     t, pos, kind = _insert_free_keys(t, pos, kind, wt, min_step=C.MIN_KEY_STEP)
