@@ -211,6 +211,13 @@ PALM_STEP = 0.002
 PALM_RISE_SPEED = 0.25
 PALM_KEYS = 4
 
+# Where a key kept as it is beside a stroke (an approach, a lift-off) is out of the
+# finger's relaxed reach, the free targets next to it come from its place over
+# LIFTOFF_TIME / APPROACH_TIME (fingertips._stretch_eased) rather than being pulled in at
+# once: not at all where it is out by the first of these (m: a smaller pull is no jump,
+# and a target kept out of reach longer lets IK stretch the pad into the keys), wholly
+# from the second (the evaluator's jumps are 20 mm), in between in part. Estimates.
+STRETCH_EASED = (0.005, 0.015)
 # Free (moving or waiting) fingertips keep at least this x distance from their
 # neighbours at every moment (fingertips._spaced_free_moves; estimate); a free thumb from
 # the index too, but not where the hand crosses over or under, and held off by no more

@@ -480,15 +480,18 @@ def _stretch_eased(t, pos, kind, free, f, wrist: WristPath, side, size):
     finger stretched on a held key, a lift-off or approach the wrist has left or not
     reached yet) blended, in the hand's frame, from that key's place: fully at it,
     the pulled place LIFTOFF_TIME after it and APPROACH_TIME before it (less where the
-    free span is shorter). The target goes from the stretch into reach smoothly rather
-    than within a key (a fast leap off a held key)."""
+    free span is shorter), the more the farther out it is (STRETCH_EASED). The target
+    goes from the stretch into reach smoothly rather than within a key (a fast leap off
+    a held key)."""
     fixed = np.flatnonzero(~np.isin(np.arange(len(t)), free))
     if not len(fixed) or not len(free):
         return t, pos, kind
     model = hand_model(size)
     loc, r = wrist_frames(*_wrist_at(wrist, t), side)
     h = to_hand(pos, loc, r, side)
-    out = np.linalg.norm(h[fixed] - into_workspace(model, f - 1, h[fixed], relaxed_slack(size, f)), axis=1) > 0.0
+    stretch = np.linalg.norm(h[fixed] - into_workspace(model, f - 1, h[fixed], relaxed_slack(size, f)), axis=1)
+    lo, hi = C.STRETCH_EASED
+    share = np.clip((stretch - lo) / (hi - lo), 0.0, 1.0)  # of the blend: a small pull is no jump
     j = np.searchsorted(fixed, free)  # the fixed keys either side of each free one
     before, after = np.maximum(j - 1, 0), np.minimum(j, len(fixed) - 1)
     span = np.where((j > 0) & (j < len(fixed)), t[fixed[after]] - t[fixed[before]], np.inf)
@@ -496,7 +499,7 @@ def _stretch_eased(t, pos, kind, free, f, wrist: WristPath, side, size):
     to = np.zeros((len(free), 3))
     for end, ramp, has in ((before, C.LIFTOFF_TIME, j > 0), (after, C.APPROACH_TIME, j < len(fixed))):
         w = 1.0 - minimum_jerk(np.abs(t[free] - t[fixed[end]]) / np.minimum(ramp, span))
-        w = np.where(has & out[end], w, 0.0)[:, None]
+        w = np.where(has, w * share[end], 0.0)[:, None]
         to += w * h[fixed[end]]
         blend += w
     moved = np.flatnonzero(blend[:, 0] > 0.0)
