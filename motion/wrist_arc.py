@@ -195,7 +195,10 @@ def wrist_path(
     lead = approach[1:] + C.MIN_TRANSITION_TIME + dist / C.LEAP_SPEED
     leave = np.maximum(last_onset[:-1], np.minimum(release[:-1], nxt - lead))
     ease = leave.copy()
-    latest = nxt - C.FAST_TRANSITION_TIME - dist / C.FAST_LEAP_SPEED
+    # (the way with the swing of the pads by the turn: a late leap that turns the hand
+    # far turned it faster than a hand turns)
+    swing = pose_distance(location[:-1], rotation[:-1], location[1:], rotation[1:])
+    latest = nxt - C.FAST_TRANSITION_TIME - swing / C.FAST_LEAP_SPEED
     wait = np.where(release[:-1] < nxt - C.LEGATO_OVERLAP, release[:-1], -np.inf)
     if hold_until is not None:
         wait = np.maximum(wait, hold_until)
