@@ -195,14 +195,16 @@ def wrist_path(
     lead = approach[1:] + C.MIN_TRANSITION_TIME + dist / C.LEAP_SPEED
     leave = np.maximum(last_onset[:-1], np.minimum(release[:-1], nxt - lead))
     ease = leave.copy()
-    # (the way with the swing of the pads by the turn: a late leap that turns the hand
-    # far turned it faster than a hand turns)
-    swing = pose_distance(location[:-1], rotation[:-1], location[1:], rotation[1:])
-    latest = nxt - C.FAST_TRANSITION_TIME - swing / C.FAST_LEAP_SPEED
+    latest = nxt - C.FAST_TRANSITION_TIME - dist / C.FAST_LEAP_SPEED
     wait = np.where(release[:-1] < nxt - C.LEGATO_OVERLAP, release[:-1], -np.inf)
-    if hold_until is not None:
-        wait = np.maximum(wait, hold_until)
+    if hold_until is not None:  # (where that holds them to their end)
+        wait = np.maximum(wait, np.where(hold_until <= latest + C.UNHELD_ALLOWANCE, hold_until, -np.inf))
     late = np.minimum(wait, latest)
+    if hold_until is not None:
+        # elsewhere as long as such a leap allows, with the swing of the pads by the turn
+        # in its way (waiting to the last moment turned the hand too fast)
+        swing = pose_distance(location[:-1], rotation[:-1], location[1:], rotation[1:])
+        late = np.maximum(late, np.minimum(hold_until, nxt - C.FAST_TRANSITION_TIME - swing / C.FAST_LEAP_SPEED))
     leave = np.maximum(leave, late)
     leave = np.minimum(leave, nxt - C.MIN_KEY_STEP)
     # An idle hand sets off from aside for its next chord, as late as it can.
