@@ -16,9 +16,9 @@ other hand's fingertips (_within_reach, finger_reach, hands_apart), so IK seldom
 stretches a pad into the keys (approach and lift-off keys beside a stroke are left as
 they are; where those are out of reach, the free targets next to them are eased from
 their places into reach, _stretch_eased). Last, the fingertips of a hand are kept
-PAD_GAP apart in 3D, where the fingers reach their targets, wherever the pull into reach
-brought two together (_pads_apart); the FK pose blended in between strokes reaches the
-same targets.
+PAD_GAP apart in 3D, as targets and then where the fingers reach them, wherever the pull
+into reach or the easing brought two together (_pads_apart); the FK pose blended in
+between strokes reaches the same targets.
 """
 
 from dataclasses import dataclass
@@ -222,7 +222,9 @@ def hand_fingertips(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, fp
         t, pos, kind = _held_in_reach(t, pos, kind, f, wrist, poses.side, size)
         t, pos, kind = _within_reach(t, pos, kind, f, wrist, poses.side, size, other)
         reached[f] = (t, _above_keys(pos, kind), kind)  # (where the straight pieces between keys pass over black keys)
-    reached = _pads_apart(reached, lambda t, tips: _as_reached(tips, wrist, t, poses.side, size))
+    # apart as targets first: where IK reaches further than posing's model (a target eased
+    # from a stretch on its key, out of that model's reach) the pads are at the targets
+    reached = _pads_apart(_pads_apart(reached), lambda t, tips: _as_reached(tips, wrist, t, poses.side, size))
     out = {}
     for f, p in paths.items():
         t, pos, kind = reached[f]
