@@ -93,6 +93,9 @@ LEAP_SPEED = 1.0
 # Practice", on jumps); tuned on our studies (docs/tuning-log.md).
 FAST_TRANSITION_TIME = 0.06
 FAST_LEAP_SPEED = 2.0
+# ... and a wait past the keys' end leaves the leap's turn time enough to peak at no more
+# than this (rad/s: a hand's fast turn, the evaluator's FAST_TURN_SPEED of 300 deg/s).
+LEAP_TURN_SPEED = 5.24  # (300 deg/s)
 # A held finger follows its hand's move on by about this far (estimate: about two white
 # keys): a key let go early on a longer move that the hand could not make after the
 # note's end is reported as the hand leaving (build._leaps), not as out of reach.

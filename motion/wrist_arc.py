@@ -202,9 +202,12 @@ def wrist_path(
     late = np.minimum(wait, latest)
     if hold_until is not None:
         # elsewhere as long as such a leap allows, with the swing of the pads by the turn
-        # in its way (waiting to the last moment turned the hand too fast)
+        # in its way (waiting to the last moment turned the hand too fast), and no later
+        # than leaves the turn's minimum-jerk peak within LEAP_TURN_SPEED
         swing = pose_distance(location[:-1], rotation[:-1], location[1:], rotation[1:])
-        late = np.maximum(late, np.minimum(hold_until, nxt - C.FAST_TRANSITION_TIME - swing / C.FAST_LEAP_SPEED))
+        turn_time = 1.875 * np.linalg.norm(rotation[1:] - rotation[:-1], axis=1) / C.LEAP_TURN_SPEED
+        by = np.minimum(nxt - C.FAST_TRANSITION_TIME - swing / C.FAST_LEAP_SPEED, nxt - turn_time)
+        late = np.maximum(late, np.minimum(hold_until, by))
     leave = np.maximum(leave, late)
     leave = np.minimum(leave, nxt - C.MIN_KEY_STEP)
     # An idle hand sets off from aside for its next chord, as late as it can.
