@@ -91,13 +91,17 @@ LEAP_SPEED = 1.0
 # ... but where that would take the hand off keys still down (a detached chord: its keys
 # up before the next onset; or keys, legato too, that their fingers could not reach from
 # where the wrist arrives, legato.keys_to_wait_for), it waits for them to rise and moves
-# late and fast: in
+# late and fast (keys down past that, until it: the way then with the turn's swing,
+# wrist_arc.pose_distance): in
 # FAST_TRANSITION_TIME plus the way at FAST_LEAP_SPEED (m/s, mean over the minimum-jerk
 # move, peak 1.875 times that). Estimates: a pianist's jump is a horizontal move "greatly
 # accelerated" to leave time to find the keys (C. C. Chang, "Fundamentals of Piano
 # Practice", on jumps); tuned on our studies (docs/tuning-log.md).
 FAST_TRANSITION_TIME = 0.06
 FAST_LEAP_SPEED = 2.0
+# ... and a wait past the keys' end leaves the leap's turn time enough to peak at no more
+# than this (rad/s: a hand's fast turn, the evaluator's FAST_TURN_SPEED of 300 deg/s).
+LEAP_TURN_SPEED = 5.24  # (300 deg/s)
 # A held finger follows its hand's move on by about this far (estimate: about two white
 # keys): a key let go early on a longer move that the hand could not make after the
 # note's end is reported as the hand leaving (build._leaps), not as out of reach.
@@ -217,6 +221,13 @@ PALM_STEP = 0.002
 PALM_RISE_SPEED = 0.25
 PALM_KEYS = 4
 
+# Where a key kept as it is beside a stroke (an approach, a lift-off) is out of the
+# finger's relaxed reach, the free targets next to it come from its place over
+# LIFTOFF_TIME / APPROACH_TIME (fingertips._stretch_eased) rather than being pulled in at
+# once: not at all where it is out by the first of these (m: a smaller pull is no jump,
+# and a target kept out of reach longer lets IK stretch the pad into the keys), wholly
+# from the second (the evaluator's jumps are 20 mm), in between in part. Estimates.
+STRETCH_EASED = (0.005, 0.015)
 # Free (moving or waiting) fingertips keep at least this x distance from their
 # neighbours at every moment (fingertips._spaced_free_moves; estimate); a free thumb from
 # the index too, but not where the hand crosses over or under, and held off by no more

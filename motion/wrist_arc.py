@@ -197,9 +197,17 @@ def wrist_path(
     ease = leave.copy()
     latest = nxt - C.FAST_TRANSITION_TIME - dist / C.FAST_LEAP_SPEED
     wait = np.where(release[:-1] < nxt - C.LEGATO_OVERLAP, release[:-1], -np.inf)
-    if hold_until is not None:  # (only where that holds them: no leap past them for nothing)
+    if hold_until is not None:  # (where that holds them to their end)
         wait = np.maximum(wait, np.where(hold_until <= latest + C.UNHELD_ALLOWANCE, hold_until, -np.inf))
     late = np.minimum(wait, latest)
+    if hold_until is not None:
+        # elsewhere as long as such a leap allows, with the swing of the pads by the turn
+        # in its way (waiting to the last moment turned the hand too fast), and no later
+        # than leaves the turn's minimum-jerk peak within LEAP_TURN_SPEED
+        swing = pose_distance(location[:-1], rotation[:-1], location[1:], rotation[1:])
+        turn_time = 1.875 * np.linalg.norm(rotation[1:] - rotation[:-1], axis=1) / C.LEAP_TURN_SPEED
+        by = np.minimum(nxt - C.FAST_TRANSITION_TIME - swing / C.FAST_LEAP_SPEED, nxt - turn_time)
+        late = np.maximum(late, np.minimum(hold_until, by))
     leave = np.maximum(leave, late)
     leave = np.minimum(leave, nxt - C.MIN_KEY_STEP)
     # An idle hand sets off from aside for its next chord, as late as it can.
