@@ -104,11 +104,12 @@ def legato_limits(poses: PoseArrays, strokes: KeyStrokes):
         again = again[(strokes.pitch[again + 1] == strokes.pitch[again]) & ~np.isin(again + 1, r)]
         rows.append(again)
         latest.append(strokes.strike[again + 1] - C.MIN_FREE_TIME)
-    rows_, latest_ = np.concatenate(rows), np.concatenate(latest)
-    out = np.full(len(strokes), np.inf)
-    np.minimum.at(out, rows_, latest_)
-    keep = np.unique(rows_)
-    return keep, out[keep]
+    # one limit a key, the soonest
+    rows_all = np.concatenate(rows)
+    soonest = np.full(len(strokes), np.inf)
+    np.minimum.at(soonest, rows_all, np.concatenate(latest))
+    keep = np.unique(rows_all)
+    return keep, soonest[keep]
 
 
 def _out_of_reach_along(poses: PoseArrays, start, end, samples, wrist: WristPath, model, tol):
@@ -568,8 +569,8 @@ def _held_in_reach(t, pos, kind, f, wrist: WristPath, side, size):
     same = lo_in | hi_in
     other, lo, hi = other[same], lo[same], hi[same]
     after = ~lo_in[same]
-    for gap in np.unique(lo[lo != hi]):  # (each ride: its keys between the holds)
-        keys = np.flatnonzero(lo == gap)
+    for first_hold in np.unique(lo[lo != hi]):  # (each ride: its keys between the holds)
+        keys = np.flatnonzero(lo == first_hold)
         after[keys] = keys > keys[np.argmax(pos[other[keys], 2])]
     near = np.where(after, hi, lo)
     shift = moved[near, :2] - pos[near, :2]

@@ -9,6 +9,10 @@ velocity and acceleration at both ends, bell-shaped speed as measured on human r
 
 import numpy as np
 
+# The peak speed of a minimum-jerk move, in units of its mean speed (the profile's
+# derivative 30 tau^2 (1 - tau)^2 at tau = 1/2).
+MINIMUM_JERK_PEAK = 1.875
+
 
 def minimum_jerk(tau):
     """Fraction of the way covered at normalised time ``tau`` in [0, 1]."""

@@ -26,7 +26,7 @@ from ..posing.constants import PALM_CLEARANCE
 from . import constants as C
 from .compensation import compensation_keys
 from .model import gradual, interp_rows
-from .reaching import lift_profile, minimum_jerk, window_samples
+from .reaching import MINIMUM_JERK_PEAK, lift_profile, minimum_jerk, window_samples
 
 
 @dataclass(frozen=True)
@@ -205,7 +205,7 @@ def wrist_path(
         # in its way (waiting to the last moment turned the hand too fast), and no later
         # than leaves the turn's minimum-jerk peak within LEAP_TURN_SPEED
         swing = pose_distance(location[:-1], rotation[:-1], location[1:], rotation[1:])
-        turn_time = 1.875 * np.linalg.norm(rotation[1:] - rotation[:-1], axis=1) / C.LEAP_TURN_SPEED
+        turn_time = MINIMUM_JERK_PEAK * np.linalg.norm(rotation[1:] - rotation[:-1], axis=1) / C.LEAP_TURN_SPEED
         by = np.minimum(nxt - C.FAST_TRANSITION_TIME - swing / C.FAST_LEAP_SPEED, nxt - turn_time)
         late = np.maximum(late, np.minimum(hold_until, by))
     leave = np.maximum(leave, late)
