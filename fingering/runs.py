@@ -9,6 +9,7 @@ import numpy as np
 
 from ..assets import keyboard
 from ..assets.finger_spans import WHITE_KEYS_PER_SEMITONE
+from ..assets.keyboard import OCTAVE
 from .constants import (
     ANCHOR,
     BLACK_KEY_CORNER,
@@ -22,7 +23,7 @@ from .constants import (
     THUMB_ON_BLACK,
     WEAK_FINGER,
 )
-from .trellis import OCTAVE, Trellis, hand_units
+from .trellis import Trellis, hand_units
 
 MAJOR_SCALE = np.array([0, 2, 4, 5, 7, 9, 11])
 _MAJOR_KEYS = [frozenset(((MAJOR_SCALE + t) % OCTAVE).tolist()) for t in range(OCTAVE)]  # pitch classes per tonic

@@ -31,6 +31,7 @@ from ..assets.finger_spans import (
     WHITE_KEYS_PER_SEMITONE,
     FingerSpans,
 )
+from ..assets.keyboard import OCTAVE
 from ..score.model import Chord, Note
 from .constants import (
     BREATH_RATIO,
@@ -62,7 +63,6 @@ from .constants import (
 from .free_fingers import finger_set
 from .pair_cost import beyond_reach, pair_cost
 
-OCTAVE = 12  # semitones
 MAX_CHOICES = 10  # C(5, 2) = C(5, 3): the widest layer
 COMBOS = {n: np.array(list(combinations(range(1, 6), n))) for n in range(1, 6)}
 # Per finger and chord size n, the note each combination gives that finger (n: none)

@@ -47,7 +47,6 @@ RUN_GAP = 0.14
 # every note of the onset group lasts at least OCTAVE_HOLD seconds: quicker octaves
 # (Beringer's scales and arpeggios in octaves, 0.125 s) are the two hands' parallel lines.
 # Tried over 0.15 to 0.5 s (docs/tuning-log.md, split21c).
-OCTAVE = 12
 OCTAVE_HOLD = 0.2
 BEAM = 2  # paths kept into each split of an onset group (1: plain Viterbi)
 

@@ -36,6 +36,7 @@ once with prefix sums.
 
 import numpy as np
 
+from ..assets.keyboard import OCTAVE
 from .constants import (
     BEAM,
     BUSY_COST,
@@ -49,7 +50,6 @@ from .constants import (
     HOME_PULL,
     MAX_NOTES_PER_HAND,
     MAX_SPAN,
-    OCTAVE,
     OCTAVE_HOLD,
     REACH,
     RUN_COST,
