@@ -668,7 +668,8 @@ def test_a_legato_chord_waits_for_the_keys_it_would_leave_as_long_as_a_late_move
     legato.keys_to_wait_for), the wrist waits for them and moves late and fast
     (FAST_TRANSITION_TIME, FAST_LEAP_SPEED), as after a detached chord; where the keys
     are down past the latest such move (the Maple Leaf Rag's stride bass), it waits to
-    that move and leaves then: the keys are held as long as the leap allows."""
+    that move and leaves then: the keys are held as long as the leap allows, and its
+    turn."""
     from piano_anim.motion.wrist_arc import wrist_path
 
     onset = np.array([0.0, 0.5])
@@ -681,6 +682,13 @@ def test_a_legato_chord_waits_for_the_keys_it_would_leave_as_long_as_a_late_move
     assert wrist_path(*args, hold_until=np.array([latest + 0.04])).leave[0] == pytest.approx(latest)
     assert wrist_path(*args, hold_until=np.array([latest + 0.06])).leave[0] == pytest.approx(latest)
     assert wrist_path(*args, hold_until=np.array([0.5])).leave[0] == pytest.approx(latest)
+    # a leap that also turns the hand waits only as long as leaves the turn's peak within
+    # LEAP_TURN_SPEED (a hand turned 0.6 rad in less than that turns faster than a hand does)
+    from piano_anim.motion.reaching import MINIMUM_JERK_PEAK
+
+    turned = (*args[:6], np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.6]]), 30.0)
+    by_turn = 0.5 - MINIMUM_JERK_PEAK * 0.6 / C.LEAP_TURN_SPEED
+    assert wrist_path(*turned, hold_until=np.array([0.5])).leave[0] == pytest.approx(by_turn)
 
 
 def test_keys_to_wait_for_are_those_out_of_reach_from_the_arrival():
