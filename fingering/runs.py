@@ -145,33 +145,36 @@ def _scale_fingers(groups, pitches, outer, hand) -> np.ndarray:
     to its neighbour's, without a thumb passage (the left hand starts C major upwards
     with the little finger, B major with the ring finger, the right hand ends it on top
     with the little finger), unless no finger is left on that side."""
-    want = groups[pitches % OCTAVE]
-    towards_little = np.sign(np.diff(hand_units(pitches, hand)))  # +1 away from the thumb
+    # (the rules below read and set single notes: on lists, numpy's scalars are slow)
+    want = groups[pitches % OCTAVE].tolist()
+    towards = np.sign(np.diff(hand_units(pitches, hand)))  # +1 away from the thumb
+    towards_little, keys = towards.tolist(), pitches.tolist()
     # No thumb passage for the last note before a turn or the end if the fingers can go
     # on, the little finger staying off black keys (E-flat major at the top, right hand:
     # D 2 E-flat 3 F 4 G 5, not F 1 G 2; F-sharp major at the bottom, left hand: C# 3 B 1
     # A# 2).
-    for i in np.flatnonzero(outer[2:]) + 2:
+    for i in (np.flatnonzero(outer[2:]) + 2).tolist():
         if towards_little[i - 2] > 0 and towards_little[i - 1] > 0 and want[i - 1] == 1:
             last = want[i - 2] + 2
-            if last < 5 or (last == 5 and not _black(pitches[i])):
+            if last < 5 or (last == 5 and not _black(keys[i])):
                 want[i - 1] = want[i - 2] + 1
     # A turn just after a finger crossed over the thumb: the fingers count down to the
     # index at the turn and back (left hand, F major at the top: F 1 G 3 A 2 G 3 F 1).
-    for i in np.flatnonzero(outer[1:-1]) + 1:
+    for i in (np.flatnonzero(outer[1:-1]) + 1).tolist():
         j = i - 1
         while j > 0 and want[j] != 1 and towards_little[j - 1] < 0:
             j -= 1
         k = i - j
-        if want[i] != 1 and want[j] == 1 and 1 <= k <= 3 and (towards_little[j:i] < 0).all():
-            want[j + 1 : i + 1] = np.arange(k + 1, 1, -1)
+        if want[i] != 1 and want[j] == 1 and 1 <= k <= 3 and all(t < 0 for t in towards_little[j:i]):
+            want[j + 1 : i + 1] = range(k + 1, 1, -1)
             for m in range(1, k):
-                if i + m < len(pitches) and pitches[i + m] == pitches[i - m]:
+                if i + m < len(keys) and keys[i + m] == keys[i - m]:
                     want[i + m] = want[i - m]
+    want = np.array(want)
     # The first note leads into the second; a turn or the last note follows the one before.
     lead = np.zeros(len(pitches), int)
-    lead[0] = want[1] - towards_little[0]
-    lead[1:] = want[:-1] + towards_little
+    lead[0] = want[1] - towards[0]
+    lead[1:] = want[:-1] + towards
     lead = np.where((lead >= 1) & (lead <= 5), lead, 0)
     fingers = np.where(outer, lead, want)
     if hand == "R":
@@ -337,10 +340,11 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     at, run, begin, count, pitches, outer = _one_after_another(trellis, lines)
     pcs = pitches % OCTAVE
     inner = ~outer
-    counts = np.zeros((len(lines), OCTAVE, 6), int)
-    np.add.at(counts, (run[inner], pcs[inner], first[at][inner]), len(at))  # the inner notes outweigh
-    np.add.at(counts, (run, pcs, first[at]), 1)
-    usual = counts.argmax(axis=2)[run, pcs]  # ties: the lowest finger, as np.bincount's argmax
+    # Per note, how often its run gives each finger to its pitch class (the inner notes
+    # outweigh), counted by one bincount (whole numbers as floats: exact).
+    cell = (run * OCTAVE + pcs) * 6 + first[at]
+    counts = np.bincount(cell, np.where(inner, len(at) + 1, 1), len(lines) * OCTAVE * 6).reshape(-1, 6)[cell // 6]
+    usual = counts.argmax(axis=1)  # ties: the lowest finger, as np.bincount's argmax
     back, on = _ways(run, pitches, outer)
     lead = _black_lead_in(trellis.hand, begin, count, pitches, back, on, first[at] == 1)
     usual = np.where(lead > 0, lead, usual)
@@ -352,7 +356,7 @@ def keep_fingers_in_runs(trellis: Trellis, lines: list[np.ndarray], path) -> Tre
     same_before = np.append(False, run[1:] == run[:-1])
     same_after = np.append(run[:-1] == run[1:], False)
     turn = _far_corners(same_before, same_after, pitches, outer, units, back, on) & _BLACK[pitches]
-    turn &= counts.sum(axis=2)[run, pcs] >= len(at)  # the inner notes have the key
+    turn &= counts.sum(axis=1) >= len(at)  # the inner notes have the key
     inside = same_before & same_after
     thumb_turn = _far_corners(same_before, same_after, pitches, outer, -units, back, on) & _BLACK[pitches]
     thumb_turn &= inside & (lead == 0)
