@@ -290,7 +290,8 @@ def _black_lead_in(hand, begin, count, pitches, far_from, far_to, thumb) -> np.n
     if hand != "R":
         return lead
     black = _BLACK[pitches]
-    for i, n in zip(begin.tolist(), count.tolist()):
+    ends_black = black[begin] | black[begin + count - 1]  # only those runs have such notes
+    for i, n in zip(begin[ends_black].tolist(), count[ends_black].tolist()):
         j = i
         while j < i + n and black[j]:
             j += 1
