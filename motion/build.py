@@ -3,13 +3,15 @@
 import numpy as np
 
 from ..assets.hand_size import HandSize
+from ..posing.arrival import last_chord, legato_arrivals
 from ..posing.kinematics import hand_model, mirror_points
 from ..posing.model import PosePlan
+from ..posing.reach import in_reach, reach_gap
 from ..score.model import Note
 from . import constants as C
 from .fingertips import hand_fingertips, legato_limits, ride_limits, strike_limits
 from .keys import key_curves, pedal_curves
-from .legato import compensation_room, in_reach, keys_to_wait_for, last_chord, legato_arrivals, palm_height, reach_gap
+from .legato import compensation_room, keys_to_wait_for, palm_height
 from .model import LINEAR, Curve, HandMotion, PerformanceMotion, Unheld, interp_rows
 from .posing_input import PoseArrays, hand_poses
 from .reaching import minimum_jerk
@@ -22,7 +24,7 @@ def _wrist(hp: PoseArrays, strokes, fps, size):
     away = np.array(C.IDLE_AWAY)
     if hp.side == "L":
         away = mirror_points(away)
-    arrive = legato_arrivals(hp, strokes, size)
+    arrive = legato_arrivals(hp, size)
     return wrist_path(
         hp.onset,
         hp.last_onset,
@@ -45,7 +47,7 @@ def _leap_releases(hp: PoseArrays, wrist, strokes, size: HandSize):
     its finger's reach already at its own pose (a chord posing could not meet), is back
     up (its finger off the key) once the wrist is HOLD_REACH (as far as a held finger can
     follow) along its way to the next chord."""
-    rows, chord = hp.note_stroke, last_chord(hp, strokes)
+    rows, chord = hp.note_stroke, last_chord(hp)
     # as far as the wrist goes before the next onset (a legato arrival stops short)
     step = np.append(np.linalg.norm(wrist.arrive_location - hp.location[:-1], axis=1), 0.0)
     # only keys out of reach from their own pose, where _reach_releases cannot judge
@@ -66,7 +68,7 @@ def _leaps(hp: PoseArrays, strokes, rows):
     whose hand moves on by more than HOLD_REACH (farther than a held finger follows) and
     could not hold them to their end (less UNHELD_ALLOWANCE) and still travel to the next
     chord in time, as fast as it leaps (FAST_TRANSITION_TIME, FAST_LEAP_SPEED)."""
-    chord = last_chord(hp, strokes)
+    chord = last_chord(hp)
     nxt = np.minimum(chord + 1, len(hp.onset) - 1)
     dist = np.linalg.norm(hp.location[nxt] - hp.location[chord], axis=1)
     need = np.minimum(strokes.hold_end[hp.note_stroke], hp.note_end - C.UNHELD_ALLOWANCE)
@@ -85,7 +87,7 @@ def _reach_releases(hp: PoseArrays, wrist, strokes, size: HandSize):
     model = hand_model(size)
     rows, onset, hold = hp.note_stroke, strokes.onset[hp.note_stroke], strokes.hold_end[hp.note_stroke]
     # the wrist leaves the last chord the key sounds in (it is instructed in that pose)
-    start = np.maximum(onset, wrist.leave[last_chord(hp, strokes)])
+    start = np.maximum(onset, wrist.leave[last_chord(hp)])
     moving = np.flatnonzero(start < hold)
     rows, onset, hold, start = rows[moving], onset[moving], hold[moving], start[moving]
     # samples per key: its onset (is it in reach at all), when the wrist sets off, the

@@ -5,6 +5,9 @@ its own motion capture (which we do not have), the number is a published figure 
 stated estimate, and the comment says which.
 """
 
+# Shared with the posing stage, which defines them (its legato arrivals keep to them).
+from ..posing.constants import HELD_REACH_TOL, LEGATO_OVERLAP, NEW_REACH_TOL  # noqa: F401
+
 # --- Key stroke phases (section 4: press, hold, release) ------------------------------
 # Key travel (touch to key bed) gets much shorter as loudness grows (Goebl, Bresin and
 # Galembo, "Touch and temporal behavior of grand piano actions", JASA 118(2), 2005:
@@ -107,11 +110,9 @@ LEAP_TURN_SPEED = 5.24  # (300 deg/s)
 # note's end is reported as the hand leaving (build._leaps), not as out of reach.
 HOLD_REACH = 0.05
 # ... and wherever the wrist, on its way, takes a held fingertip's place on its key more
-# than this out of the finger's workspace (posing's model, which keeps ANGLE_MARGIN
-# inside the rig's limits), the key is up before (build._reach_releases): IK would drag
-# the pad along the key, across it into a neighbour or up off it, whichever way the
-# joint limits let the chain go. Tuned on the shared files (docs/tuning-log.md).
-HELD_REACH_TOL = 0.008
+# than HELD_REACH_TOL out of the finger's workspace, the key is up before
+# (build._reach_releases; posing.constants, where the legato arrivals keep held keys
+# within it).
 # ... and until then the held pad's target slides along its key's top to where the
 # finger reaches it from the wrist as it is (fingertips._held_in_reach: the pad stays on
 # the key rather than IK leaving it above or in it), HELD_EDGE inside the key's outline,
@@ -123,45 +124,10 @@ HELD_PROJECTIONS = 20
 # second on (the hand is leaving: the pad is dragged off the key anyway, and a slide
 # would only take it further), in between in part. Estimates.
 HELD_SLIDE_GAP = (0.001, 0.003)
-# A key held into the next chord's onset (its note ends within LEGATO_OVERLAP of it) that
-# the next pose cannot reach: the wrist arrives only part of the way there, the farthest
-# of LEGATO_SHARES from which the held key stays in reach and the next chord's keys are
-# within NEW_REACH_TOL of theirs (legato.legato_arrivals); it covers the rest after the
-# onset, in the next chord's hold (up to CATCH_UP_MAX), as the paper's crossover moves on
-# after the thumb is down (4.2).
-LEGATO_OVERLAP = 0.05
-LEGATO_SHARES = tuple(i / 20 for i in range(21))
-# ... and where no place on that way will do, the same way with the hand shifted across
-# the keys away from the other hand (m; towards it the two thumbs meet), raised or
-# lowered (m), turned about the vertical and rolled onto the little finger's or the
-# thumb's side (degrees), every combination (estimates: the paper's crossover turns the
-# hand to keep the crossed finger on its key, 4.2, eq. 10, and posing rolls it for a
-# stretch; wider turns swing the hands too fast, docs/tuning-log.md).
-LEGATO_TURNS = {
-    "shift": (0.0, 0.015),
-    "raise": (-0.01, 0.0, 0.01),
-    "yaw": (-10.0, 0.0, 10.0),
-    "roll": (-10.0, 0.0, 10.0),
-}
-# Looked for only where the way misses the keys by less than this (m): a turn keeps no key
-# the way misses by more (docs/tuning-log.md).
-LEGATO_TURN_REACH = 0.02
-# ... and where the grid misses too, a place near the next pose within these bounds
-# (shift outwards, along the keys, raise (m); pitch, roll, yaw (degrees)), found
-# continuously in LEGATO_REFINE_STEPS steps: the grid's magnitudes, and along the keys,
-# which the grid leaves out. No pitch: a pitched hand aims at its tolerances' edge and
-# brings a thumb it keeps down too near the other hand's (docs/tuning-log.md).
-LEGATO_REFINE = ((0.0, 0.02), (-0.015, 0.015), (-0.015, 0.015), (0.0, 0.0), (-10.0, 10.0), (-10.0, 10.0))
-# ... and where no such place will do, one near the pose the hand leaves, within these
-# bounds (either way across the keys: the hand stays while the new finger reaches, then
-# follows). Bounds and steps tuned on the shared files (docs/tuning-log.md).
-LEGATO_REFINE_LEAVING = ((-0.03, 0.03), (-0.02, 0.02), (-0.015, 0.015), (0.0, 0.0), (-10.0, 10.0), (-10.0, 10.0))
-LEGATO_REFINE_STEPS = 20
-NEW_REACH_TOL = 0.001
+# A legato arrival short of its pose (posing.arrival, posing.constants.LEGATO_*): the
+# wrist covers the rest after the onset, in the next chord's hold (up to CATCH_UP_MAX),
+# as the paper's crossover moves on after the thumb is down (4.2).
 CATCH_UP_MAX = 0.25
-# How far the pads are from the wrist, for how far a turn of the hand swings them
-# (m per radian; the medium hand's middle finger is about 0.1 m long from the wrist).
-HAND_REACH = 0.1
 MIN_TRANSITION_TIME = 0.10
 TRANSITION_FRAMES_PER_KEY = 1.0  # one transition sample per frame (reaching profile)
 TRANSITION_KEYS = (2, 16)  # at least / at most this many segments per transition

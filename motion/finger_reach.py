@@ -1,6 +1,7 @@
-"""What a finger can reach from the wrist as it is at each moment, by the posing stage's
-model of the rig's hand (``posing.kinematics``): free fingertip targets kept inside the
-finger's workspace and above the keys, and the FK pose that puts a pad on its target
+"""Fingertip targets a finger reaches from the wrist as it is at each moment, by the
+posing stage's model of the rig's hand and its workspaces (``posing.kinematics``,
+``posing.reach``): free targets kept inside the finger's workspace and above the keys,
+held ones slid along their key into reach, and the FK pose that puts a pad on its target
 (blended in by the rig where IK influence is below 1).
 
 A target out of reach makes Blender's IK stretch the chain towards it: the pad ends up
@@ -17,6 +18,7 @@ from ..assets import hand_geometry as hg
 from ..assets import keyboard as kb
 from ..assets.hand_size import HandSize
 from ..posing.kinematics import hand_model, mirror_rotation, to_hand, to_world, wrist_frames
+from ..posing.reach import finger_gap, in_workspace, into_workspace
 from . import constants as C
 from .keys import pad_floor
 
@@ -24,31 +26,6 @@ from .keys import pad_floor
 # over the finger's workspace (side-to-side x base flexion x tip-base distance) that is
 # above it is taken.
 _GRID = (7, 9, 5)
-
-
-def into_workspace(model, i, hand_p, slack=C.REACH_SLACK):
-    """Hand-frame pad targets of finger index i (n, 3) moved into the finger's workspace:
-    side-to-side and base-flexion angles into their limits, tip-base distance into its
-    range with ``slack`` from full extension; points already inside stay where they are."""
-    fi = np.full(len(hand_p), i)
-    gamma, phi, d, alpha = model.base_angles(model.to_local(hand_p, fi), fi)
-    gl, pl, (dlo, dhi) = model.gamma_lim[i], model.phi_lim[i], model.d_lim[i]
-    g2, d2 = np.clip(gamma, *gl), np.clip(d, dlo, max(dlo, dhi - slack))
-    # keep the direction from the base where only the distance is clipped (pulled
-    # straight towards the base), then the base flexion into its limits
-    alpha2 = model.alpha(d2, fi)
-    p2 = np.clip(phi + alpha - alpha2, *pl)
-    moved = (g2 != gamma) | (p2 + alpha2 != phi + alpha) | (d2 != d)
-    if not moved.any():
-        return hand_p
-    back = model.from_local(model.local_point(g2, p2, d2, fi, alpha2), i)
-    return np.where(moved[:, None], back, hand_p)
-
-
-def in_workspace(model, i, hand_p, tol, slack=C.REACH_SLACK):
-    """(n,) bool: hand-frame pad targets of finger index i (n, 3) that ``into_workspace``
-    moves by less than ``tol`` (metres)."""
-    return np.linalg.norm(into_workspace(model, i, hand_p, slack) - hand_p, axis=1) < tol
 
 
 @lru_cache(maxsize=16)
@@ -65,7 +42,7 @@ def workspace_grid(size, i):
         indexing="ij",
     )
     pts = model.from_local(model.local_point(g.ravel(), p.ravel(), d.ravel(), np.full(g.size, i)), i)
-    return pts[in_workspace(model, i, pts, 1e-6)]
+    return pts[in_workspace(model, i, pts, 1e-6, C.REACH_SLACK)]
 
 
 @lru_cache(maxsize=16)
@@ -175,21 +152,6 @@ def on_key_at(pos, xy):
     moved to ``xy`` (n, 2) on the same key's top at the same angle."""
     pitch = key_under(pos[:, 0], pos[:, 1])
     return _on_top(pitch, key_angle(pitch, pos[:, 1], pos[:, 2]), xy)
-
-
-def finger_gap(model, i, h):
-    """(n,): how far (m) hand-frame pad targets ``h`` (n, 3) of finger index ``i`` are out
-    of its workspace (posing's model, no REACH_SLACK)."""
-    return np.linalg.norm(into_workspace(model, i, h, slack=0.0) - h, axis=1)
-
-
-def workspace_gap(model, finger, h):
-    """finger_gap of targets of fingers ``finger`` (n,), 1-5."""
-    out = np.zeros(len(h))
-    for f in range(1, 6):
-        sel = finger == f
-        out[sel] = finger_gap(model, f - 1, h[sel])
-    return out
 
 
 def reachable_on_key(pos, f, wrist_loc, wrist_rot, side, size: HandSize):

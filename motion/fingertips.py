@@ -28,11 +28,11 @@ import numpy as np
 from ..assets import keyboard as kb
 from ..fingering.free_fingers import in_finger_order
 from ..posing.kinematics import hand_model, to_hand, to_world, wrist_frames
+from ..posing.reach import in_reach, into_workspace
 from . import constants as C
 from .finger_dependence import Y_MAX, dependence, sympathy_offsets
 from .finger_reach import (
     fk_angles,
-    into_workspace,
     key_under,
     on_key_at,
     reachable_above_keys,
@@ -41,7 +41,6 @@ from .finger_reach import (
 )
 from .hands_apart import clear_of, near_times, over
 from .keys import pad_floor
-from .legato import in_reach
 from .model import LINEAR, Curve, gradual, interp_rows
 from .posing_input import PoseArrays
 from .reaching import minimum_jerk, window_samples

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..posing.arrival import pose_distance
 from ..posing.constants import PALM_CLEARANCE
 from . import constants as C
 from .compensation import compensation_keys
@@ -68,12 +69,6 @@ def dedupe(times, *arrays):
     # kept keys are then at least MIN_KEY_STEP apart).
     keep[1:] = np.diff(t) >= C.MIN_KEY_STEP
     return (t[keep],) + tuple(a[order][keep] for a in arrays)
-
-
-def pose_distance(loc, rot, to_loc, to_rot):
-    """How far (m) a wrist is from a pose: its way there plus the swing of the pads by
-    the turn (HAND_REACH per radian)."""
-    return np.linalg.norm(to_loc - loc, axis=-1) + C.HAND_REACH * np.abs(to_rot - rot).sum(-1)
 
 
 def _arrivals(onset, location, rotation, arrive_loc, arrive_rot, free_until, latest, fps, aside):

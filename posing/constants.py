@@ -143,3 +143,49 @@ NEAR_FEASIBLE = 0.02
 # Window of chords optimised together and the overlap with the next window.
 WINDOW = 16
 OVERLAP = 3
+
+# --- legato arrivals (``arrival``: where the wrist is at an onset a key is held into) ---
+# A held key more than this out of its finger's workspace (this model's, which keeps
+# ANGLE_MARGIN inside the rig's limits) is not held: IK would drag the pad along the key,
+# across it into a neighbour or up off it, whichever way the joint limits let the chain
+# go. The motion stage lets such a key up before the wrist takes it that far
+# (motion.build._reach_releases). Tuned on the shared files (docs/tuning-log.md).
+HELD_REACH_TOL = 0.008
+# A key held into the next chord's onset (its key still down LEGATO_OVERLAP before it)
+# that the next pose cannot reach: the wrist arrives only part of the way there, the
+# farthest of LEGATO_SHARES from which the held key stays in reach and the next chord's
+# keys are within NEW_REACH_TOL of theirs; the motion stage covers the rest after the
+# onset, as the paper's crossover moves on after the thumb is down (4.2).
+LEGATO_OVERLAP = 0.05
+LEGATO_SHARES = tuple(i / 20 for i in range(21))
+NEW_REACH_TOL = 0.001
+# ... and where no place on that way will do, the same way with the hand shifted across
+# the keys away from the other hand (m; towards it the two thumbs meet), raised or
+# lowered (m), turned about the vertical and rolled onto the little finger's or the
+# thumb's side (degrees), every combination (estimates: the paper's crossover turns the
+# hand to keep the crossed finger on its key, 4.2, eq. 10, and posing rolls it for a
+# stretch; wider turns swing the hands too fast, docs/tuning-log.md).
+LEGATO_TURNS = {
+    "shift": (0.0, 0.015),
+    "raise": (-0.01, 0.0, 0.01),
+    "yaw": (-10.0, 0.0, 10.0),
+    "roll": (-10.0, 0.0, 10.0),
+}
+# Looked for only where the way misses the keys by less than this (m): a turn keeps no key
+# the way misses by more (docs/tuning-log.md).
+LEGATO_TURN_REACH = 0.02
+# ... and where the grid misses too, a place near the next pose within these bounds
+# (shift outwards, along the keys, raise (m); pitch, roll, yaw (degrees)), found
+# continuously in LEGATO_REFINE_STEPS steps: the grid's magnitudes, and along the keys,
+# which the grid leaves out. No pitch: a pitched hand aims at its tolerances' edge and
+# brings a thumb it keeps down too near the other hand's (docs/tuning-log.md).
+LEGATO_REFINE = ((0.0, 0.02), (-0.015, 0.015), (-0.015, 0.015), (0.0, 0.0), (-10.0, 10.0), (-10.0, 10.0))
+# ... and where no such place will do, one near the pose the hand leaves, within these
+# bounds (either way across the keys: the hand stays while the new finger reaches, then
+# follows). Bounds and steps tuned on the shared files (docs/tuning-log.md).
+LEGATO_REFINE_LEAVING = ((-0.03, 0.03), (-0.02, 0.02), (-0.015, 0.015), (0.0, 0.0), (-10.0, 10.0), (-10.0, 10.0))
+LEGATO_REFINE_STEPS = 20
+# How far the pads are from the wrist, for how far a turn of the hand swings them
+# (m per radian; the medium hand's middle finger is about 0.1 m long from the wrist):
+# a wrist's distance from a pose (arrival.pose_distance) and the search's units.
+HAND_REACH = 0.1

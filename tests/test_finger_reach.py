@@ -10,8 +10,10 @@ from piano_anim.assets import keyboard as kb
 from piano_anim.assets.hand_geometry import euler_matrices
 from piano_anim.assets.hand_size import hand_size
 from piano_anim.motion import finger_reach as fr
+from piano_anim.motion.constants import REACH_SLACK
 from piano_anim.motion.keys import hover_floor, pad_floor
 from piano_anim.posing.kinematics import hand_model, mirror_points, mirror_rotation, to_hand, to_world, wrist_frames
+from piano_anim.posing.reach import in_workspace
 
 
 def _wrists(n, rng, low=False):
@@ -57,7 +59,7 @@ def _room(finger, loc, rot, side):
 
 def _in_workspace(out, finger, loc, rot, side):
     h = to_hand(out, *wrist_frames(loc, rot, side), side)
-    return fr.in_workspace(hand_model(hand_size("M")), finger - 1, h, 1e-4)
+    return in_workspace(hand_model(hand_size("M")), finger - 1, h, 1e-4, REACH_SLACK)
 
 
 @pytest.mark.parametrize("side", ["R", "L"])

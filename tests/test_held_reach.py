@@ -2,7 +2,7 @@
 as it is (motion.finger_reach.reachable_on_key, fingertips._held_in_reach): checked on
 targets a wrist raised or moved along leaves just out of reach, against a search of the
 whole key top; and a key the next pose does not hold rising once out of its finger's
-reach (motion.legato.last_chord) in the motion built for a hand-made plan."""
+reach (posing.arrival.last_chord) in the motion built for a hand-made plan."""
 
 import numpy as np
 import pytest
@@ -12,6 +12,7 @@ from piano_anim.assets.hand_size import hand_size
 from piano_anim.motion import constants as C
 from piano_anim.motion import finger_reach as fr
 from piano_anim.posing.kinematics import hand_model, to_hand, wrist_frames
+from piano_anim.posing.reach import finger_gap, in_workspace
 
 SIZE = hand_size("M")
 MODEL = hand_model(SIZE)
@@ -19,7 +20,7 @@ MODEL = hand_model(SIZE)
 
 def _gap(p, f, loc, rot, side):
     h = to_hand(p, *wrist_frames(loc, rot, side), side)
-    return fr.finger_gap(MODEL, f - 1, h)
+    return finger_gap(MODEL, f - 1, h)
 
 
 def _best_on_key(pitch, f, loc, rot, side, step=0.001):
@@ -182,4 +183,4 @@ def test_a_stretched_finger_comes_back_into_reach_over_its_lift_off_without_a_ju
     wl, wr = wrist_frames(*ft._wrist_at(wrist, t2[later]), side)
     h = to_hand(pos2[later], wl, wr, side)
     slack = fr.relaxed_slack(SIZE, finger)
-    assert fr.in_workspace(MODEL, finger - 1, h, 1e-4, slack).all()
+    assert in_workspace(MODEL, finger - 1, h, 1e-4, slack).all()

@@ -34,8 +34,8 @@ def reaches(motion, finger, tip, t, tol, side="R"):
     ``finger``'s workspace (posing's model of the medium hand, no REACH_SLACK) from the
     wrist of ``motion`` at times ``t``?"""
     from piano_anim.assets.hand_size import hand_size
-    from piano_anim.motion.finger_reach import in_workspace
     from piano_anim.posing.kinematics import hand_model, to_hand, wrist_frames
+    from piano_anim.posing.reach import in_workspace
 
     t = np.atleast_1d(t)
     hand = motion.hands[side]
@@ -229,7 +229,7 @@ def test_legato_keys_are_held_to_their_end_unless_the_hand_must_leap():
     assert unheld.reason == motion_build.UNHELD_REASONS[1] and unheld.release_s == pytest.approx(rise)
 
 
-def _arrive_at_poses(hp, strokes, size):  # in place of motion.legato.legato_arrivals
+def _arrive_at_poses(hp, size):  # in place of posing.arrival.legato_arrivals
     return hp.location[1:], hp.rotation[1:]
 
 
@@ -238,7 +238,7 @@ def test_a_held_key_is_let_go_before_the_moving_wrist_takes_its_finger_out_of_re
     of D4 shifted towards the thumb by less than HOLD_REACH but far enough that the ring
     finger cannot stay on F4 on the way there, F4 rises before the wrist would drag its
     fingertip off; C4, in reach all along, and F4 without the shift are held to their end.
-    (Where the wrist arrives short of D4's pose, motion.legato, F4 stays down: that is
+    (Where the wrist arrives short of D4's pose, posing.arrival, F4 stays down: that is
     left out here, as for a chord F4 is not part of.)"""
     from dataclasses import replace
 
@@ -436,7 +436,7 @@ def test_where_no_wrist_on_the_way_keeps_a_held_key_a_shifted_or_turned_one_does
     thumb's C4 into the index's E4, with the wrist lower): fewer keys rise early than
     with the way alone, and at every onset a held key reaches, both it and the new key
     are in reach of their fingers from the wrist as it is then."""
-    from piano_anim.motion import legato
+    from piano_anim.posing import arrival
 
     step = 0.25
     pitches = [60, 64, 67, 72, 76, 79, 84, 79, 76, 72, 67, 64, 60]
@@ -445,8 +445,8 @@ def test_where_no_wrist_on_the_way_keeps_a_held_key_a_shifted_or_turned_one_does
     poses = plan.hands["R"].optimised
     assert [kp.source.fingers[0] for kp in poses] == [1, 2, 3, 1, 2, 3, 5, 3, 2, 1, 3, 2, 1]
     motion = build_motion(plan, fps=30.0)
-    monkeypatch.setattr(legato, "_LEGATO_TURNS", np.zeros((1, 6)))
-    monkeypatch.setattr(legato, "_refined", _found_nowhere)
+    monkeypatch.setattr(arrival, "_LEGATO_TURNS", np.zeros((1, 6)))
+    monkeypatch.setattr(arrival, "_refined", _found_nowhere)
     on_the_way = build_motion(plan, fps=30.0)
     assert motion.report["notes_released_early"] < on_the_way.report["notes_released_early"]
 
@@ -460,10 +460,10 @@ def _found_nowhere(model, hp, moves, chord, held, start, bounds):
 def test_where_no_turn_of_the_grid_keeps_a_held_key_a_place_near_the_next_pose_does(monkeypatch):
     """C dominant seventh arpeggio, left hand, two octaves up and down, legato: where
     neither the way nor the grid of turns keeps a held key and reaches the next chord's,
-    a place near the next pose in all six coordinates (legato._refined, within
+    a place near the next pose in all six coordinates (arrival._refined, within
     LEGATO_REFINE) does: fewer keys rise early than without it. At every onset a held key
     reaches, both it and the new key are in reach of their fingers from the wrist."""
-    from piano_anim.motion import legato
+    from piano_anim.posing import arrival
 
     step = 0.25
     pitches = [48, 52, 55, 58, 60, 64, 67, 70, 72, 70, 67, 64, 60, 58, 55, 52, 48]
@@ -471,7 +471,7 @@ def test_where_no_turn_of_the_grid_keeps_a_held_key_a_place_near_the_next_pose_d
     plan = posed(perf)
     poses = plan.hands["L"].optimised
     motion = build_motion(plan, fps=30.0)
-    monkeypatch.setattr(legato, "_refined", _found_nowhere)
+    monkeypatch.setattr(arrival, "_refined", _found_nowhere)
     without = build_motion(plan, fps=30.0)
     assert motion.report["notes_released_early"] < without.report["notes_released_early"]
 
@@ -489,6 +489,7 @@ def test_where_nothing_near_the_next_pose_keeps_a_held_key_a_place_near_the_pose
     reaches, then it follows) keeps the key down: fewer keys rise early than without it.
     At every onset a held key reaches, both it and
     the new key are in reach of their fingers from the wrist."""
+    from piano_anim.posing import constants as posing_constants
     from piano_anim.score import load_performance
 
     full = load_performance(shared_data / "beringer" / "midi" / f"{name}.mid")
@@ -502,7 +503,7 @@ def test_where_nothing_near_the_next_pose_keeps_a_held_key_a_place_near_the_pose
         motion = build_motion(plan, fps=30.0)
         _assert_kept_keys_in_reach(motion, plan.hands[side].optimised, side)
         with monkeypatch.context() as m:
-            m.setattr(C, "LEGATO_REFINE_LEAVING", ((0.0, 0.0),) * 6)
+            m.setattr(posing_constants, "LEGATO_REFINE_LEAVING", ((0.0, 0.0),) * 6)
             without = build_motion(plan, fps=30.0)
         early[side] = (motion.report["notes_released_early"], without.report["notes_released_early"])
     assert sum(a for a, _ in early.values()) < sum(b for _, b in early.values()) - 2, early
@@ -697,9 +698,10 @@ def test_keys_to_wait_for_are_those_out_of_reach_from_the_arrival():
     into the onset, but no legato arrival keeps it with the new keys), so the hand would
     wait for both, to the later end less UNHELD_ALLOWANCE; with G4 ending with C4, for
     C4 alone."""
-    from piano_anim.motion.legato import keys_to_wait_for, legato_arrivals
+    from piano_anim.motion.legato import keys_to_wait_for
     from piano_anim.motion.posing_input import hand_poses
     from piano_anim.motion.timing import key_timing
+    from piano_anim.posing.arrival import legato_arrivals
 
     perf = performance_from(
         [(60, 0.0, 0.4, 80, "R"), (67, 0.0, 0.5, 80, "R"), (72, 0.5, 1.0, 80, "R"), (76, 0.5, 1.0, 80, "R")]
@@ -709,7 +711,7 @@ def test_keys_to_wait_for_are_those_out_of_reach_from_the_arrival():
     strokes = key_timing(perf.notes, 30.0)
     row_of = {n: int(r) for n, r in zip(perf.notes, strokes.stroke_of)}
     hp = hand_poses("R", plan.hands["R"].optimised, row_of, strokes)
-    wait = keys_to_wait_for(hp, strokes, plan.hand_size, legato_arrivals(hp, strokes, plan.hand_size))
+    wait = keys_to_wait_for(hp, strokes, plan.hand_size, legato_arrivals(hp, plan.hand_size))
     np.testing.assert_allclose(wait, [0.5 - C.UNHELD_ALLOWANCE])
     perf = performance_from(
         [(60, 0.0, 0.4, 80, "R"), (67, 0.0, 0.4, 80, "R"), (72, 0.5, 1.0, 80, "R"), (76, 0.5, 1.0, 80, "R")]
@@ -717,7 +719,7 @@ def test_keys_to_wait_for_are_those_out_of_reach_from_the_arrival():
     strokes = key_timing(perf.notes, 30.0)
     row_of = {n: int(r) for n, r in zip(perf.notes, strokes.stroke_of)}
     hp = hand_poses("R", posed(perf).hands["R"].optimised, row_of, strokes)
-    wait = keys_to_wait_for(hp, strokes, plan.hand_size, legato_arrivals(hp, strokes, plan.hand_size))
+    wait = keys_to_wait_for(hp, strokes, plan.hand_size, legato_arrivals(hp, plan.hand_size))
     np.testing.assert_allclose(wait, [0.4 - C.UNHELD_ALLOWANCE])
 
 

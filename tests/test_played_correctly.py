@@ -189,7 +189,7 @@ def test_a_tenth_beyond_the_hand_is_rolled_and_every_note_played(ev, tenth):
 def test_the_rolled_tenth_keeps_its_pads_out_of_the_keys(ev, tenth):
     """No pad in a key on sub-frames either: the left fifth finger on D2 dipped 4.5 mm into
     E2 between frames (1.033-1.067 s) while motion held D2 into the rolled F#3's chord,
-    whose pose does not hold it (motion.legato.last_chord)."""
+    whose pose does not hold it (posing.arrival.last_chord)."""
     report = ev.evaluate_loaded(*tenth)
     assert report.sink_samples == 0, report.sinks
 
