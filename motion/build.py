@@ -3,7 +3,7 @@
 import numpy as np
 
 from ..assets.hand_size import HandSize
-from ..posing.arrival import last_chord, legato_arrivals
+from ..posing.arrival import last_chord
 from ..posing.kinematics import hand_model, mirror_points
 from ..posing.model import PosePlan
 from ..posing.reach import in_reach, reach_gap
@@ -24,7 +24,7 @@ def _wrist(hp: PoseArrays, strokes, fps, size):
     away = np.array(C.IDLE_AWAY)
     if hp.side == "L":
         away = mirror_points(away)
-    arrive = legato_arrivals(hp, size)
+    arrive = hp.arrive_location[1:], hp.arrive_rotation[1:]  # posing's legato arrivals
     return wrist_path(
         hp.onset,
         hp.last_onset,

@@ -5,8 +5,15 @@ its own motion capture (which we do not have), the number is a published figure 
 stated estimate, and the comment says which.
 """
 
-# Shared with the posing stage, which defines them (its legato arrivals keep to them).
-from ..posing.constants import HELD_REACH_TOL, LEGATO_OVERLAP, NEW_REACH_TOL  # noqa: F401
+# Shared with the posing stage, which defines them: its legato arrivals keep to the reach
+# tolerances and time the keys held into an onset as the key strokes here do.
+from ..posing.constants import (  # noqa: F401
+    HELD_REACH_TOL,
+    LEGATO_OVERLAP,
+    MIN_HOLD_TIME,
+    NEW_REACH_TOL,
+    RELEASE_TIME,
+)
 
 # --- Key stroke phases (section 4: press, hold, release) ------------------------------
 # Key travel (touch to key bed) gets much shorter as loudness grows (Goebl, Bresin and
@@ -21,11 +28,9 @@ STRIKE_TIME_LOUD = 0.025  # at velocity 127
 # the travel time (the key passes half its travel 21% of the travel time before the onset).
 STRIKE_EASE_POWER = 3.0
 STRIKE_EASE_AT = (0.5, 0.8)
-RELEASE_TIME = 0.060  # key rising back after release, under its own weight (estimate)
 # A re-struck key must be seen up: at least this long at rest between two strikes (and
 # at least one frame, see timing.key_timing) where the notes leave the time for it.
 MIN_UP_TIME = 0.030
-MIN_HOLD_TIME = 0.010  # the shortest time a key stays on the key bed
 # A key its finger must let go of at once (its next key is struck too soon for the key
 # to rise at its own speed first) rises faster, with the finger, but in no less than this
 # (estimate: a frame at 60 fps; timing.release_by).

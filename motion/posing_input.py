@@ -25,6 +25,9 @@ class PoseArrays(HandKeys):
     striking: np.ndarray  # (n, 5) striking a key of this chord
     crossing: np.ndarray  # (n,) thumb-under / finger-over poses
     note_stroke: np.ndarray  # row in KeyStrokes
+    # (n, 3) each: the wrist at each chord's onset (KeyPose.arrival, else its pose)
+    arrive_location: np.ndarray
+    arrive_rotation: np.ndarray
 
 
 def hand_poses(side, poses, row_of, strokes: KeyStrokes) -> PoseArrays:
@@ -55,4 +58,6 @@ def hand_poses(side, poses, row_of, strokes: KeyStrokes) -> PoseArrays:
         striking=striking,
         crossing=np.array([kp.technique in _CROSSING for kp in poses], bool),
         note_stroke=rows,
+        arrive_location=np.array([(kp.arrival or kp.wrist).position for kp in poses], float).reshape(n, 3),
+        arrive_rotation=np.array([(kp.arrival or kp.wrist).rotation for kp in poses], float).reshape(n, 3),
     )

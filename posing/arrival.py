@@ -6,7 +6,7 @@ the two poses, then with the hand shifted and turned (a grid), then continuously
 a PosePlan its ``arrival``; the motion stage moves the wrist through the poses and their
 arrivals and solves no wrist place of its own."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -14,6 +14,7 @@ from ..assets import keyboard as kb
 from ..assets.hand_size import HandSize
 from . import constants as C
 from .kinematics import hand_model, to_hand, wrist_frames
+from .model import PosePlan, WristPose
 from .reach import in_reach, key_targets, workspace_gap
 
 _EDGE = 0.002  # contact points are kept this far inside a key's top
@@ -94,6 +95,34 @@ def hand_keys(side, poses, hold) -> HandKeys:
         note_hold=np.array([hold[note] for note in notes], float),
         note_xy=_on_key(pitch, xy[:, 0], xy[:, 1]),
     )
+
+
+def key_rises(notes) -> dict:
+    """Per note (score.model.Note): when its key starts rising, as the score times it:
+    half its release before the note's end (half way up as the note ends), no sooner than
+    MIN_HOLD_TIME after its onset (the motion stage's key timing before any finger must
+    leave; a key struck again there rises up to 20 ms sooner)."""
+    return {n: max(n.end - C.RELEASE_TIME / 2, n.start + C.MIN_HOLD_TIME) for n in notes}
+
+
+def with_arrivals(plan: PosePlan) -> PosePlan:
+    """``plan`` with every optimised KeyPose's ``arrival`` (legato_arrivals, from the
+    notes' key_rises); None where the wrist is at its pose at the onset."""
+    rises = key_rises(plan.performance.notes)
+    hands = {}
+    for side, hp in plan.hands.items():
+        order = sorted(range(len(hp.optimised)), key=lambda i: hp.optimised[i].time)
+        keys = hand_keys(side, [hp.optimised[i] for i in order], rises)
+        arrival: list[WristPose | None] = [None] * len(order)
+        if len(order) > 1:
+            loc, rot = legato_arrivals(keys, plan.hand_size)
+            moved = np.any(loc != keys.location[1:], axis=1) | np.any(rot != keys.rotation[1:], axis=1)
+            for k in np.flatnonzero(moved):
+                (x, y, z), (rx, ry, rz) = loc[k].tolist(), rot[k].tolist()
+                arrival[order[k + 1]] = WristPose((x, y, z), (rx, ry, rz))
+        poses = tuple(replace(kp, arrival=a) for kp, a in zip(hp.optimised, arrival))
+        hands[side] = replace(hp, optimised=poses)
+    return replace(plan, hands=hands)
 
 
 def last_chord(hp: HandKeys):

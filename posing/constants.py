@@ -145,6 +145,12 @@ WINDOW = 16
 OVERLAP = 3
 
 # --- legato arrivals (``arrival``: where the wrist is at an onset a key is held into) ---
+# Which keys are down at an onset, as the motion stage's key strokes time them
+# (motion.timing): a key rises in RELEASE_TIME, starting half of it before its note's end
+# (half way up, the damper back on the string, as the note ends), and stays down at
+# least MIN_HOLD_TIME.
+RELEASE_TIME = 0.060  # key rising back after release, under its own weight (estimate)
+MIN_HOLD_TIME = 0.010  # the shortest time a key stays on the key bed
 # A held key more than this out of its finger's workspace (this model's, which keeps
 # ANGLE_MARGIN inside the rig's limits) is not held: IK would drag the pad along the key,
 # across it into a neighbour or up off it, whichever way the joint limits let the chain

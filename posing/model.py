@@ -32,7 +32,10 @@ class KeyPose:
 
     ``fingertips`` are the five pad targets (thumb first) in the keyboard frame: on the
     pressed key's surface (key down) for instructed fingers, resting above their waiting
-    place for the others. ``technique`` is "" or one of the constants above.
+    place for the others. ``technique`` is "" or one of the constants above. ``arrival``:
+    where the wrist is at the chord's onset where that is not ``wrist`` (a key of the
+    chord before held into it that the pose cannot reach: ``posing.arrival``); the motion
+    stage moves on to ``wrist`` in the chord's hold.
     """
 
     source: FingeredChord
@@ -40,6 +43,7 @@ class KeyPose:
     fingertips: tuple[tuple[float, float, float], ...]
     instructed: tuple[bool, bool, bool, bool, bool]
     technique: str = ""
+    arrival: WristPose | None = None
 
     @property
     def hand(self) -> str:

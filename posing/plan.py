@@ -10,6 +10,7 @@ from ..fingering.model import FingeringPlan, HandPlan
 from ..score.model import Performance
 from . import arpeggio, crossover
 from . import constants as C
+from .arrival import with_arrivals
 from .fingertips import chord_targets
 from .kinematics import hand_model, mirror_points, mirror_rotation
 from .model import HandPoses, KeyPose, MotionCost, PosePlan, WristPose
@@ -73,7 +74,7 @@ def _let_go_for_the_palm(problem: Problem, size, chords, left, pos, infeasible) 
     """Chords whose held keys keep the palm lower than PALM_CLEARANCE by more than
     REACH_MARGIN (``Problem.palm_slack``: a stretch the hand makes flat, its palm in the
     keys) posed again with the keys they hold let go (their fingers free; motion lets a
-    key up once its finger no longer reaches it, ``motion.legato.last_chord``): where that
+    key up once its finger no longer reaches it, ``arrival.last_chord``): where that
     raises the palm, its targets, pose and chord (without the held notes) replace the
     chord's in ``problem``, ``pos``, ``infeasible`` and ``chords``. Returns the problem
     (a new one if any chord changed: its instructed fingers do)."""
@@ -141,9 +142,10 @@ def pose_hand(plan: HandPlan, size: HandSize, optimise_poses=True) -> HandPoses:
 def pose_performance(
     performance: Performance, fingering_plan: FingeringPlan, size: HandSize, optimise_poses=True
 ) -> PosePlan:
-    """Key poses of both hands of a fingered performance. ``performance`` is the one the
-    fingering was planned from; the plan holds it as played (``FingeringPlan.played``),
-    the notes of its key poses and those no finger plays."""
+    """Key poses of both hands of a fingered performance, each optimised one with its
+    legato arrival (``arrival.with_arrivals``). ``performance`` is the one the fingering
+    was planned from; the plan holds it as played (``FingeringPlan.played``), the notes of
+    its key poses and those no finger plays."""
     start = time.perf_counter()
     played = fingering_plan.played(performance)
     notes = set(played.notes)
@@ -154,4 +156,5 @@ def pose_performance(
             "pose the performance the fingering was planned from"
         )
     hands = {h: pose_hand(p, size, optimise_poses) for h, p in fingering_plan.hands.items()}
-    return PosePlan(hands, size, played, time.perf_counter() - start)
+    plan = with_arrivals(PosePlan(hands, size, played))
+    return replace(plan, seconds=time.perf_counter() - start)

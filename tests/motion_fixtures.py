@@ -17,6 +17,7 @@ from piano_anim.assets import keyboard as kb
 from piano_anim.assets.hand_size import hand_size
 from piano_anim.fingering.model import FingeredChord
 from piano_anim.motion import constants as C
+from piano_anim.posing.arrival import with_arrivals
 from piano_anim.posing.model import HandPoses, KeyPose, MotionCost, PosePlan, WristPose
 from piano_anim.score.chords import group_chords
 from piano_anim.score.model import Note, Performance
@@ -86,12 +87,13 @@ def key_poses(performance: Performance, side: str) -> list[KeyPose]:
 
 def pose_plan(performance: Performance, hands=None) -> PosePlan:
     """A PosePlan of the medium hand for ``performance``: ``hands`` (side -> KeyPoses in
-    time order; default: this module's key poses of both hands) as its optimised poses."""
+    time order; default: this module's key poses of both hands) as its optimised poses,
+    with their legato arrivals as posing gives them."""
     if hands is None:
         hands = {side: key_poses(performance, side) for side in ("R", "L")}
     cost = MotionCost(0.0, 0.0, 0.0)
     poses = {side: HandPoses(side, tuple(kps), tuple(kps), cost, cost) for side, kps in hands.items()}
-    return PosePlan(poses, hand_size("M"), performance)
+    return with_arrivals(PosePlan(poses, hand_size("M"), performance))
 
 
 def posed(performance: Performance) -> PosePlan:
@@ -100,8 +102,17 @@ def posed(performance: Performance) -> PosePlan:
 
 
 def with_poses(plan: PosePlan, side, poses) -> PosePlan:
-    """``plan`` with the optimised key poses of hand ``side`` replaced by ``poses``."""
-    return replace(plan, hands={**plan.hands, side: replace(plan.hands[side], optimised=tuple(poses))})
+    """``plan`` with the optimised key poses of hand ``side`` replaced by ``poses`` (their
+    legato arrivals found again)."""
+    return with_arrivals(replace(plan, hands={**plan.hands, side: replace(plan.hands[side], optimised=tuple(poses))}))
+
+
+def at_poses(plan: PosePlan) -> PosePlan:
+    """``plan`` with no legato arrival: the wrist at every pose at its onset."""
+    hands = {
+        s: replace(h, optimised=tuple(replace(kp, arrival=None) for kp in h.optimised)) for s, h in plan.hands.items()
+    }
+    return replace(plan, hands=hands)
 
 
 def performance_from(notes_rl, pedals=()):

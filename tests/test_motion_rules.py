@@ -4,7 +4,16 @@ notes, pedals, the wrist arc (eq. 17), compensation (6.3), non-instructed finger
 
 import numpy as np
 import pytest
-from motion_fixtures import deepest_below_keys, holds_off, onsets_off, performance_from, pose_plan, posed, with_poses
+from motion_fixtures import (
+    at_poses,
+    deepest_below_keys,
+    holds_off,
+    onsets_off,
+    performance_from,
+    pose_plan,
+    posed,
+    with_poses,
+)
 
 from piano_anim.assets import keyboard as kb
 from piano_anim.motion import constants as C
@@ -229,11 +238,7 @@ def test_legato_keys_are_held_to_their_end_unless_the_hand_must_leap():
     assert unheld.reason == motion_build.UNHELD_REASONS[1] and unheld.release_s == pytest.approx(rise)
 
 
-def _arrive_at_poses(hp, size):  # in place of posing.arrival.legato_arrivals
-    return hp.location[1:], hp.rotation[1:]
-
-
-def test_a_held_key_is_let_go_before_the_moving_wrist_takes_its_finger_out_of_reach(monkeypatch):
+def test_a_held_key_is_let_go_before_the_moving_wrist_takes_its_finger_out_of_reach():
     """C4 + F4 (fingers 1 and 4) held to 0.5 s, D4 (finger 2) from 0.5 s. With the wrist
     of D4 shifted towards the thumb by less than HOLD_REACH but far enough that the ring
     finger cannot stay on F4 on the way there, F4 rises before the wrist would drag its
@@ -242,7 +247,6 @@ def test_a_held_key_is_let_go_before_the_moving_wrist_takes_its_finger_out_of_re
     left out here, as for a chord F4 is not part of.)"""
     from dataclasses import replace
 
-    from piano_anim.motion import build as motion_build
     from piano_anim.posing.model import WristPose
 
     notes = [(60, 0.0, 0.5, 80, "R"), (65, 0.0, 0.5, 80, "R"), (62, 0.5, 1.0, 80, "R")]
@@ -255,8 +259,8 @@ def test_a_held_key_is_let_go_before_the_moving_wrist_takes_its_finger_out_of_re
     (x, y, z), rot = second.wrist.position, second.wrist.rotation
     plan = with_poses(plan, "R", [first, replace(second, wrist=WristPose((x - 0.8 * C.HOLD_REACH, y, z), rot))])
     assert build_motion(plan, fps=30.0).report["notes_released_early"] == 0  # arriving short
-    monkeypatch.setattr(motion_build, "legato_arrivals", _arrive_at_poses)
-    moved = build_motion(plan, fps=30.0)
+    assert plan.hands["R"].optimised[1].arrival is not None
+    moved = build_motion(at_poses(plan), fps=30.0)
     assert moved.report["notes_released_early"] == 1
     assert moved.keys[60].times[HOLD] == 0.5 - C.RELEASE_TIME / 2  # the thumb's key, in reach, is held
     assert moved.keys[65].times[HOLD + 1] < 0.5
@@ -302,15 +306,13 @@ def test_an_idle_hand_moves_aside_for_the_other_and_is_back_for_its_next_chord(m
 
 
 @pytest.mark.parametrize("step", [0.25, 0.4])
-def test_a_key_held_into_a_thumb_under_stays_down_to_its_end_and_the_wrist_moves_on_after(monkeypatch, step):
+def test_a_key_held_into_a_thumb_under_stays_down_to_its_end_and_the_wrist_moves_on_after(step):
     """C major up one octave, legato, 1 2 3 1 2 3 4 5: the middle finger holds E4 until
     the thumb, passed under, plays F4. The pose of F4 (the thumb's) is too far on for the
     middle finger, so the wrist is only part of the way there at F4's onset, with E4 and
     F4 both in reach, and covers the rest while F4 sounds: to F4's pose where the hold
     has time for it (0.4 s notes), straight on to G4's where not (0.25 s). Without that
     (every arrival at its pose) E4 rises as soon as the wrist sets off."""
-    from piano_anim.motion import build as motion_build
-
     notes = [(p, step * i, step * (i + 1), 80, "R") for i, p in enumerate([60, 62, 64, 65, 67, 69, 71, 72])]
     perf = performance_from(notes)
     plan = posed(perf)
@@ -344,8 +346,7 @@ def test_a_key_held_into_a_thumb_under_stays_down_to_its_end_and_the_wrist_moves
     assert (to_f < 1e-3) == (step == 0.4)
     assert reaches(motion, 1, f_tip, during[:-20], C.HELD_REACH_TOL).all()
 
-    monkeypatch.setattr(motion_build, "legato_arrivals", _arrive_at_poses)
-    plain = build_motion(plan, fps=30.0)
+    plain = build_motion(at_poses(plan), fps=30.0)
     assert plain.report["notes_released_early"] >= 1 and plain.keys[64].times[HOLD] < onset - 0.1
     np.testing.assert_allclose(wrist(onset, plain)[0][0], f_pose, atol=1e-9)
 
@@ -447,7 +448,7 @@ def test_where_no_wrist_on_the_way_keeps_a_held_key_a_shifted_or_turned_one_does
     motion = build_motion(plan, fps=30.0)
     monkeypatch.setattr(arrival, "_LEGATO_TURNS", np.zeros((1, 6)))
     monkeypatch.setattr(arrival, "_refined", _found_nowhere)
-    on_the_way = build_motion(plan, fps=30.0)
+    on_the_way = build_motion(arrival.with_arrivals(plan), fps=30.0)
     assert motion.report["notes_released_early"] < on_the_way.report["notes_released_early"]
 
     _assert_kept_keys_in_reach(motion, poses, "R")
@@ -472,7 +473,7 @@ def test_where_no_turn_of_the_grid_keeps_a_held_key_a_place_near_the_next_pose_d
     poses = plan.hands["L"].optimised
     motion = build_motion(plan, fps=30.0)
     monkeypatch.setattr(arrival, "_refined", _found_nowhere)
-    without = build_motion(plan, fps=30.0)
+    without = build_motion(arrival.with_arrivals(plan), fps=30.0)
     assert motion.report["notes_released_early"] < without.report["notes_released_early"]
 
     _assert_kept_keys_in_reach(motion, poses, "L")
@@ -490,6 +491,7 @@ def test_where_nothing_near_the_next_pose_keeps_a_held_key_a_place_near_the_pose
     At every onset a held key reaches, both it and
     the new key are in reach of their fingers from the wrist."""
     from piano_anim.posing import constants as posing_constants
+    from piano_anim.posing.arrival import with_arrivals
     from piano_anim.score import load_performance
 
     full = load_performance(shared_data / "beringer" / "midi" / f"{name}.mid")
@@ -504,7 +506,7 @@ def test_where_nothing_near_the_next_pose_keeps_a_held_key_a_place_near_the_pose
         _assert_kept_keys_in_reach(motion, plan.hands[side].optimised, side)
         with monkeypatch.context() as m:
             m.setattr(posing_constants, "LEGATO_REFINE_LEAVING", ((0.0, 0.0),) * 6)
-            without = build_motion(plan, fps=30.0)
+            without = build_motion(with_arrivals(plan), fps=30.0)
         early[side] = (motion.report["notes_released_early"], without.report["notes_released_early"])
     assert sum(a for a, _ in early.values()) < sum(b for _, b in early.values()) - 2, early
 
@@ -701,7 +703,6 @@ def test_keys_to_wait_for_are_those_out_of_reach_from_the_arrival():
     from piano_anim.motion.legato import keys_to_wait_for
     from piano_anim.motion.posing_input import hand_poses
     from piano_anim.motion.timing import key_timing
-    from piano_anim.posing.arrival import legato_arrivals
 
     perf = performance_from(
         [(60, 0.0, 0.4, 80, "R"), (67, 0.0, 0.5, 80, "R"), (72, 0.5, 1.0, 80, "R"), (76, 0.5, 1.0, 80, "R")]
@@ -711,7 +712,7 @@ def test_keys_to_wait_for_are_those_out_of_reach_from_the_arrival():
     strokes = key_timing(perf.notes, 30.0)
     row_of = {n: int(r) for n, r in zip(perf.notes, strokes.stroke_of)}
     hp = hand_poses("R", plan.hands["R"].optimised, row_of, strokes)
-    wait = keys_to_wait_for(hp, strokes, plan.hand_size, legato_arrivals(hp, plan.hand_size))
+    wait = keys_to_wait_for(hp, strokes, plan.hand_size, (hp.arrive_location[1:], hp.arrive_rotation[1:]))
     np.testing.assert_allclose(wait, [0.5 - C.UNHELD_ALLOWANCE])
     perf = performance_from(
         [(60, 0.0, 0.4, 80, "R"), (67, 0.0, 0.4, 80, "R"), (72, 0.5, 1.0, 80, "R"), (76, 0.5, 1.0, 80, "R")]
@@ -719,7 +720,7 @@ def test_keys_to_wait_for_are_those_out_of_reach_from_the_arrival():
     strokes = key_timing(perf.notes, 30.0)
     row_of = {n: int(r) for n, r in zip(perf.notes, strokes.stroke_of)}
     hp = hand_poses("R", posed(perf).hands["R"].optimised, row_of, strokes)
-    wait = keys_to_wait_for(hp, strokes, plan.hand_size, legato_arrivals(hp, plan.hand_size))
+    wait = keys_to_wait_for(hp, strokes, plan.hand_size, (hp.arrive_location[1:], hp.arrive_rotation[1:]))
     np.testing.assert_allclose(wait, [0.4 - C.UNHELD_ALLOWANCE])
 
 

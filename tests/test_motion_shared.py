@@ -322,6 +322,7 @@ def test_free_thumbs_of_both_hands_between_them_pass_one_over_the_other(shared_d
     from piano_anim.motion.hands_apart import over
     from piano_anim.motion.model import Curve
     from piano_anim.posing import constants as posing_constants
+    from piano_anim.posing.arrival import with_arrivals
 
     performance = load_performance(shared_data / "beringer/midi/scales_a_major.mid")
     left = list(performance.chords["L"])
@@ -338,6 +339,7 @@ def test_free_thumbs_of_both_hands_between_them_pass_one_over_the_other(shared_d
     )
     poses = pipeline.run_performance(performance, until="poses").poses
     monkeypatch.setattr(posing_constants, "LEGATO_REFINE_LEAVING", ((0.0, 0.0),) * 6)
+    poses = with_arrivals(poses)
     with_over = _closest_between_hands(build_motion(poses, fps=FPS))
     monkeypatch.setattr(fingertips, "over", lambda t, pos, other, side: pos)
     without = _closest_between_hands(build_motion(poses, fps=FPS))
