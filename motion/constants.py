@@ -100,7 +100,7 @@ LEAP_SPEED = 1.0
 # up before the next onset; or keys, legato too, that their fingers could not reach from
 # where the wrist arrives, legato.keys_to_wait_for), it waits for them to rise and moves
 # late and fast (keys down past that, until it: the way then with the turn's swing,
-# wrist_arc.pose_distance): in
+# posing.arrival.pose_distance): in
 # FAST_TRANSITION_TIME plus the way at FAST_LEAP_SPEED (m/s, mean over the minimum-jerk
 # move, peak 1.875 times that). Estimates: a pianist's jump is a horizontal move "greatly
 # accelerated" to leave time to find the keys (C. C. Chang, "Fundamentals of Piano

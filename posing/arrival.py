@@ -12,6 +12,7 @@ import numpy as np
 
 from ..assets import keyboard as kb
 from ..assets.hand_size import HandSize
+from ..score.model import Note
 from . import constants as C
 from .kinematics import hand_model, to_hand, wrist_frames
 from .model import PosePlan, WristPose
@@ -97,7 +98,7 @@ def hand_keys(side, poses, hold) -> HandKeys:
     )
 
 
-def key_rises(notes) -> dict:
+def key_rises(notes) -> dict[Note, float]:
     """Per note (score.model.Note): when its key starts rising, as the score times it:
     half its release before the note's end (half way up as the note ends), no sooner than
     MIN_HOLD_TIME after its onset (the motion stage's key timing before any finger must
@@ -149,7 +150,7 @@ def legato_arrivals(hp: HandKeys, size: HandSize):
     turns the hand to pass the thumb under or a finger over it; where none of those will
     do either, near the next pose in all six coordinates (``_refined``), then near the
     pose it leaves (the hand stays while the new finger reaches, then follows). The
-    wrist covers the rest in that chord's hold (wrist_arc.wrist_path). The paper's
+    wrist covers the rest in that chord's hold (motion.wrist_arc.wrist_path). The paper's
     crossover does the same (4.2): the wrist moves on to the next pose after the crossed
     finger lets go and the thumb is down."""
     n = len(hp.onset)
