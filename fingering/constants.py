@@ -98,7 +98,7 @@ FINGER_LEAVES_S = 0.11
 # canon); docs/tuning-log.md.
 CUT_SHORT_COST = 40.0
 # A held key changes finger (a silent substitution). Motion animates it as the key held
-# by the finger that struck it while that finger reaches it, then let go (motion.legato.
+# by the finger that struck it while that finger reaches it, then let go (posing.arrival.
 # last_chord: posing no longer holds it with that finger), so it costs what a second of a
 # note cut short does (docs/tuning-log.md, branch sinks17).
 SUBSTITUTION_COST = CUT_SHORT_COST
