@@ -21,7 +21,7 @@ into reach or the easing brought two together (_pads_apart); the FK pose blended
 between strokes reaches the same targets.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -38,6 +38,7 @@ from .finger_reach import (
     reachable_above_keys,
     reachable_on_key,
     relaxed_slack,
+    workspace_gap,
 )
 from .hands_apart import clear_of, near_times, over
 from .keys import pad_floor
@@ -150,6 +151,80 @@ def strike_limits(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, mode
     cut = ~out[:, -1] & out.any(1)
     last_out = out.shape[1] - 1 - np.argmax(out[:, ::-1], axis=1)
     return rows[cut], t[cut, last_out[cut] + 1]
+
+
+def keys_in_reach(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, model, fps) -> WristPath:
+    """The wrist raised where a finger would not meet its key's moving top from it (the
+    thumb at its extension limit, a finger near its base: posing reaches the pressed key,
+    not the key at rest above it), at the keys of each strike and RIDE_SAMPLES instants
+    of each rise: by the least of KEY_RAISES that brings the top within STRIKE_REACH_TOL
+    of the finger's workspace (``model``: posing's hand model), coming and going at
+    KEY_RAISE_SPEED, and no more than leaves that key and every key down then within
+    NEW_REACH_TOL of where they were. The hand goes down and up with the key, rather
+    than IK leaving the pad inside it. Looked at PALM_KEYS times a frame too (keys held)."""
+    rows = poses.note_stroke
+    if not len(rows):
+        return wrist
+    st, share = strike_keys(strokes, rows)
+    u = np.linspace(0.0, 1.0, C.RIDE_SAMPLES)
+    hold, up = strokes.hold_end[rows], strokes.up[rows]
+    rt = hold[:, None] + u * (up - hold)[:, None]
+    t = np.concatenate([st, rt], axis=1)
+    angle = np.concatenate([share, 1.0 - u * strokes.rise[rows][:, None]], axis=1) * kb.KEY_PRESS_ANGLE
+    note = np.repeat(np.arange(len(rows)), t.shape[1])
+    t, angle = t.ravel(), angle.ravel()
+    grid = np.arange(min(wrist.times[0], t.min()), max(wrist.times[-1], t.max()), 1.0 / (fps * C.PALM_KEYS))
+    # (time, note, key angle) pairs: the moving tops, then every key down at the grid's
+    # and the samples' times; one instant per half millisecond
+    at = np.unique(np.round(np.concatenate([t, grid]) / 5e-4) * 5e-4)
+    onset, order = strokes.onset[rows], np.argsort(strokes.onset[rows])
+    lo = np.searchsorted(at, onset[order])
+    hi = np.searchsorted(at, hold[order], side="right")
+    count = np.maximum(hi - lo, 0)
+    held = np.repeat(order, count)
+    ht = at[np.repeat(lo, count) + np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)]
+    sample = np.concatenate([np.searchsorted(at, np.round(t / 5e-4) * 5e-4), np.searchsorted(at, ht)])
+    note = np.concatenate([note, held])
+    angle = np.concatenate([angle, np.full(len(held), kb.KEY_PRESS_ANGLE)])
+    own = np.arange(len(note)) < len(t)
+    xy = poses.note_xy[note]
+    p = np.column_stack([xy, kb.key_top_z(poses.note_pitch[note], xy[:, 1], angle)])
+    dz = np.asarray(C.KEY_RAISES)
+
+    def gaps(i):  # (len(i), len(KEY_RAISES)): pairs i out of reach with each raise
+        loc, r = wrist_frames(*_wrist_at(wrist, at[sample[i]]), poses.side)
+        finger = poses.note_finger[note[i]]
+        return np.stack(
+            [workspace_gap(model, finger, to_hand(p[i] - [0.0, 0.0, z], loc, r, poses.side)) for z in dz], 1
+        )
+
+    # the least raise that brings a moving top in reach (where it is out) ...
+    mine = np.flatnonzero(own)
+    loc0, r0 = wrist_frames(*_wrist_at(wrist, at[sample[mine]]), poses.side)
+    gap0 = workspace_gap(model, poses.note_finger[note[mine]], to_hand(p[mine], loc0, r0, poses.side))
+    short = mine[gap0 >= C.STRIKE_REACH_TOL]
+    fits = gaps(short) < C.STRIKE_REACH_TOL
+    need_at = np.zeros(len(at))
+    np.maximum.at(need_at, sample[short], np.where(fits.any(axis=1), dz[np.argmax(fits, axis=1)], 0.0))
+    if not need_at.any():
+        return wrist
+    rise = gradual(at, need_at, C.KEY_RAISE_SPEED)
+    # ... and the most that keeps each key there (moving or held) as near as it was
+    near = np.flatnonzero(rise[sample] > 0)
+    g = gaps(near)
+    ok = g <= np.maximum(g[:, :1], np.where(own[near], C.STRIKE_REACH_TOL, 0.0)[:, None]) + C.NEW_REACH_TOL
+    most = dz[np.argmin(np.append(ok, np.zeros((len(ok), 1), bool), axis=1), axis=1) - 1]
+    cap = np.full(len(at), np.inf)
+    np.minimum.at(cap, sample[near], most)
+    rise = np.interp(grid, at, np.minimum(rise, cap))
+    # keyed on the grid only (denser wrist keys put more free keys pulled into reach
+    # beside approach and lift-off keys, which stay: target jumps)
+    keep = (rise > 0) | np.append(rise[1:] > 0, False) | np.insert(rise[:-1] > 0, 0, False)
+    times = np.union1d(wrist.times, grid[keep])
+    loc, rot = interp_rows(times, wrist.times, wrist.location), interp_rows(times, wrist.times, wrist.rotation)
+    loc[:, 2] += np.interp(times, grid, rise)
+    times, loc, rot = dedupe(times, loc, rot)
+    return replace(wrist, times=times, location=loc, rotation=rot)
 
 
 def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps) -> FingerPath:

@@ -199,3 +199,54 @@ def test_free_fingertip_keys_blender_would_merge_into_a_neighbour_are_dropped():
     assert (kept_pos == pos[[0, 1, 3, 5, 6, 7, 8]]).all() and len(kept_kind) == len(kept_t)
     # at 240 fps 0.3 ms is 0.07 frame: nothing to merge
     assert len(_apart_in_frames(t, pos, kind, 240.0)[0]) == len(t)
+
+
+def test_the_wrist_goes_down_with_a_key_its_finger_reaches_only_pressed():
+    """A thumb whose pose reaches its pressed key but not the key at rest above it (the
+    wrist lowered until it is so): the wrist is raised over the strike, so the key's top
+    is in the thumb's reach as the key starts down, and comes back down with the key, the
+    pressed key as near at the onset as it was; far from the stroke the path is as it was."""
+    from dataclasses import replace
+
+    from piano_anim.assets import keyboard as kb
+    from piano_anim.motion.build import _wrist
+    from piano_anim.motion.finger_reach import workspace_gap
+    from piano_anim.motion.fingertips import keys_in_reach
+    from piano_anim.motion.legato import key_targets
+    from piano_anim.motion.posing_input import hand_poses
+    from piano_anim.posing.kinematics import hand_model, to_hand, wrist_frames
+
+    plan = posed(performance_from([(60, 0.5, 1.0, 90, "R"), (64, 1.5, 2.0, 90, "R")]))
+    notes = plan.performance.notes
+    strokes = key_timing(notes, 30.0)
+    row_of = {n: int(r) for n, r in zip(notes, strokes.stroke_of)}
+    hp = hand_poses("R", sorted(plan.hands["R"].optimised, key=lambda kp: kp.time), row_of, strokes)
+    model = hand_model(plan.hand_size)
+    thumb = np.flatnonzero(hp.note_finger == 1)[0]
+    pressed = key_targets(hp, np.array([thumb]))
+    rest = pressed.copy()
+    rest[0, 2] = kb.key_top_z(hp.note_pitch[thumb : thumb + 1], hp.note_xy[thumb : thumb + 1, 1])[0]
+
+    def gap(wrist, point, t):
+        loc = np.array([[np.interp(t, wrist.times, wrist.location[:, d]) for d in range(3)]])
+        rot = np.array([[np.interp(t, wrist.times, wrist.rotation[:, d]) for d in range(3)]])
+        wl, wr = wrist_frames(loc, rot, "R")
+        return float(workspace_gap(model, np.array([1]), to_hand(point, wl, wr, "R"))[0])
+
+    wrist = _wrist(hp, strokes, 30.0, plan.hand_size)
+    row = hp.note_stroke[thumb]
+    strike, onset = float(strokes.strike[row]), float(strokes.onset[row])
+    for dz in np.arange(0.0, -0.03, -0.0005):
+        low = replace(wrist, location=wrist.location + [0.0, 0.0, dz])
+        if gap(low, pressed, onset) < 0.0005 and gap(low, rest, strike) > 0.005:
+            break
+    else:
+        pytest.fail("no wrist height reaches the pressed key and not the key at rest")
+    out = keys_in_reach(hp, strokes, low, model, 30.0)
+    assert gap(out, rest, strike) < C.STRIKE_REACH_TOL + 0.001
+    assert gap(out, pressed, onset) <= gap(low, pressed, onset) + C.NEW_REACH_TOL
+    lift = np.interp(out.times, low.times, low.location[:, 2])
+    assert (out.location[:, 2] >= lift - 1e-9).all() and (out.location[:, 2] - lift).max() <= max(C.KEY_RAISES) + 1e-9
+    far = np.abs(out.times - strike) > 0.2 + max(C.KEY_RAISES) / C.KEY_RAISE_SPEED
+    far &= np.abs(out.times - float(strokes.up[row])) > 0.2 + max(C.KEY_RAISES) / C.KEY_RAISE_SPEED
+    assert np.allclose(out.location[far, 2], lift[far])
