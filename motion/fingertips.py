@@ -211,9 +211,14 @@ def keys_in_reach(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, mode
     rise = gradual(at, need_at, C.KEY_RAISE_SPEED)
     # ... and the most that keeps each key there (moving or held) as near as it was
     near = np.flatnonzero(rise[sample] > 0)
+    # (a moving top out of reach: from the least raise that brings it within
+    # STRIKE_REACH_TOL to the last that keeps it there; none where none does)
     g = gaps(near)
-    ok = g <= np.maximum(g[:, :1], np.where(own[near], C.STRIKE_REACH_TOL, 0.0)[:, None]) + C.NEW_REACH_TOL
-    most = dz[np.argmin(np.append(ok, np.zeros((len(ok), 1), bool), axis=1), axis=1) - 1]
+    out = own[near] & (g[:, 0] >= C.STRIKE_REACH_TOL)
+    ok = g <= np.where(out, C.STRIKE_REACH_TOL, g[:, 0])[:, None] + C.NEW_REACH_TOL
+    k = np.arange(len(dz))
+    bad = ~ok & (k > np.where(out, np.argmax(ok, axis=1), 0)[:, None])
+    most = dz[np.where(bad.any(axis=1), np.argmax(bad, axis=1), len(dz)) - 1]
     cap = np.full(len(at), np.inf)
     np.minimum.at(cap, sample[near], most)
     rise = np.interp(grid, at, np.minimum(rise, cap))
