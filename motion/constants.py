@@ -224,9 +224,9 @@ PALM_KEYS = 4
 # extension limit, a finger near its base: the pressed key in reach, the key at rest
 # above it not), the wrist is raised over the strike and the rise by the least of
 # KEY_RAISES that brings the top within STRIKE_REACH_TOL of the workspace, the raise
-# coming and going at KEY_RAISE_SPEED (the key's own speed down: 10 mm in a strike of
-# 20-40 ms), no more than leaves every key down then within NEW_REACH_TOL of where it
-# was (fingertips.keys_in_reach).
+# coming and going at KEY_RAISE_SPEED (estimate, as PALM_RISE_SPEED), no more than
+# leaves every key down then no farther out than it was, or than NEW_REACH_TOL
+# (fingertips.keys_in_reach).
 KEY_RAISES = tuple(0.001 * k for k in range(16))
 KEY_RAISE_SPEED = 0.25
 
