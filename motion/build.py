@@ -7,7 +7,7 @@ from ..posing.kinematics import hand_model, mirror_points
 from ..posing.model import PosePlan
 from ..score.model import Note
 from . import constants as C
-from .fingertips import hand_fingertips, keys_in_reach, legato_limits, ride_limits, strike_limits
+from .fingertips import hand_fingertips, legato_limits, ride_limits, strike_limits
 from .keys import key_curves, pedal_curves
 from .legato import compensation_room, in_reach, keys_to_wait_for, last_chord, legato_arrivals, palm_height, reach_gap
 from .model import LINEAR, Curve, HandMotion, PerformanceMotion, Unheld, interp_rows
@@ -201,8 +201,6 @@ def build_motion(pose_plan: PosePlan, fps: float = 30.0) -> PerformanceMotion:
         # where they start down (the two change different times of a stroke)
         strokes = rise_by(strokes, *ride_limits(hp, strokes, wrists[side], model))
         strokes = strike_by(strokes, *strike_limits(hp, strokes, wrists[side], model))
-    # the hand goes down and up with a key its finger could not meet from the wrist
-    wrists = {side: keys_in_reach(hp, strokes, wrists[side], model, fps) for side, hp in plans.items()}
     report["notes_released_early"] = int((strokes.hold_end < before - C.MIN_KEY_STEP).sum())
     unheld = _unheld(performance.notes, strokes, why)
     report["notes_not_held"] = len(unheld)

@@ -220,15 +220,6 @@ CROSS_LIFT_SPEED = 0.5  # m/s: how fast that extra lift comes and goes (estimate
 PALM_STEP = 0.002
 PALM_RISE_SPEED = 0.25
 PALM_KEYS = 4
-# Where a finger would not meet its key's moving top from the wrist (a thumb at its
-# extension limit, a finger near its base: the pressed key in reach, the key at rest
-# above it not), the wrist is raised over the strike and the rise by the least of
-# KEY_RAISES that brings the top within STRIKE_REACH_TOL of the workspace, the raise
-# coming and going at KEY_RAISE_SPEED (estimate, as PALM_RISE_SPEED), no more than
-# leaves every key down then no farther out than it was, or than NEW_REACH_TOL
-# (fingertips.keys_in_reach).
-KEY_RAISES = tuple(0.001 * k for k in range(16))
-KEY_RAISE_SPEED = 0.25
 
 # Where a key kept as it is beside a stroke (an approach, a lift-off) is out of the
 # finger's relaxed reach, the free targets next to it come from its place over

@@ -21,7 +21,7 @@ into reach or the easing brought two together (_pads_apart); the FK pose blended
 between strokes reaches the same targets.
 """
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -38,7 +38,6 @@ from .finger_reach import (
     reachable_above_keys,
     reachable_on_key,
     relaxed_slack,
-    workspace_gap,
 )
 from .hands_apart import clear_of, near_times, over
 from .keys import pad_floor
@@ -151,107 +150,6 @@ def strike_limits(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, mode
     cut = ~out[:, -1] & out.any(1)
     last_out = out.shape[1] - 1 - np.argmax(out[:, ::-1], axis=1)
     return rows[cut], t[cut, last_out[cut] + 1]
-
-
-def keys_in_reach(poses: PoseArrays, strokes: KeyStrokes, wrist: WristPath, model, fps) -> WristPath:
-    """The wrist raised where a finger would not meet its key's moving top from it (the
-    thumb at its extension limit, a finger near its base: posing reaches the pressed key,
-    not the key at rest above it), at the keys of each strike and RIDE_SAMPLES instants
-    of each rise: by the least of KEY_RAISES that brings the top within STRIKE_REACH_TOL
-    of the finger's workspace (``model``: posing's hand model), coming and going at
-    KEY_RAISE_SPEED, and no more than leaves that key (once in reach) and every key down
-    then no farther out than it was, or than NEW_REACH_TOL. The hand goes down and up
-    with the key, rather than IK leaving the pad inside it. Looked at PALM_KEYS times a
-    frame too (keys held)."""
-    rows = poses.note_stroke
-    if not len(rows):
-        return wrist
-    st, share = strike_keys(strokes, rows)
-    u = np.linspace(0.0, 1.0, C.RIDE_SAMPLES)
-    hold, up = strokes.hold_end[rows], strokes.up[rows]
-    rt = hold[:, None] + u * (up - hold)[:, None]
-    t = np.concatenate([st, rt], axis=1)
-    angle = np.concatenate([share, 1.0 - u * strokes.rise[rows][:, None]], axis=1) * kb.KEY_PRESS_ANGLE
-    note = np.repeat(np.arange(len(rows)), t.shape[1])
-    t, angle = t.ravel(), angle.ravel()
-    grid = np.arange(min(wrist.times[0], t.min()), max(wrist.times[-1], t.max()), 1.0 / (fps * C.PALM_KEYS))
-    # (time, note, key angle) pairs: the moving tops, then every key down at the grid's
-    # and the samples' times; one instant per half millisecond
-    at = np.unique(np.round(np.concatenate([t, grid]) / 5e-4) * 5e-4)
-    onset, order = strokes.onset[rows], np.argsort(strokes.onset[rows])
-    lo = np.searchsorted(at, onset[order])
-    hi = np.searchsorted(at, hold[order], side="right")
-    count = np.maximum(hi - lo, 0)
-    held = np.repeat(order, count)
-    ht = at[np.repeat(lo, count) + np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)]
-    sample = np.concatenate([np.searchsorted(at, np.round(t / 5e-4) * 5e-4), np.searchsorted(at, ht)])
-    note = np.concatenate([note, held])
-    angle = np.concatenate([angle, np.full(len(held), kb.KEY_PRESS_ANGLE)])
-    own = np.arange(len(note)) < len(t)
-    xy = poses.note_xy[note]
-    p = np.column_stack([xy, kb.key_top_z(poses.note_pitch[note], xy[:, 1], angle)])
-    dz = np.asarray(C.KEY_RAISES)
-
-    def gaps(i, slack=0.0):  # (len(i), len(KEY_RAISES)): pairs i out of reach with each raise
-        loc, r = wrist_frames(*_wrist_at(wrist, at[sample[i]]), poses.side)
-        finger = poses.note_finger[note[i]]
-        out = np.zeros((len(i), len(dz)))
-        for k, z in enumerate(dz):
-            h = to_hand(p[i] - [0.0, 0.0, z], loc, r, poses.side)
-            for f in range(1, 6):
-                sel = finger == f
-                out[sel, k] = np.linalg.norm(into_workspace(model, f - 1, h[sel], slack) - h[sel], axis=1)
-        return out
-
-    # the least raise that brings a moving top in reach (where it is out) ...
-    mine = np.flatnonzero(own)
-    loc0, r0 = wrist_frames(*_wrist_at(wrist, at[sample[mine]]), poses.side)
-    h0 = to_hand(p[mine], loc0, r0, poses.side)
-    gap0 = workspace_gap(model, poses.note_finger[note[mine]], h0)
-    # (only where the finger's nearest reach is below the top: the pad would be in the key)
-    near0 = h0.copy()
-    for f in range(1, 6):
-        sel = poses.note_finger[note[mine]] == f
-        near0[sel] = into_workspace(model, f - 1, h0[sel], 0.0)
-    below = to_world(near0, loc0, r0, poses.side)[:, 2] < p[mine, 2] - C.NEW_REACH_TOL
-    short = mine[(gap0 >= C.STRIKE_REACH_TOL) & below]
-    lifts = np.zeros(len(note), bool)
-    lifts[short] = True
-    fits = gaps(short) < C.STRIKE_REACH_TOL
-    need_at = np.zeros(len(at))
-    np.maximum.at(need_at, sample[short], np.where(fits.any(axis=1), dz[np.argmax(fits, axis=1)], 0.0))
-    if not need_at.any():
-        return wrist
-    rise = gradual(at, need_at, C.KEY_RAISE_SPEED)
-    # ... and the most that keeps each key there (moving or held) as near as it was
-    near = np.flatnonzero(rise[sample] > 0)
-    # (a moving top out of reach: from the least raise that brings it within
-    # STRIKE_REACH_TOL to the last that keeps it there; none where none does)
-    # (the others judged with REACH_SLACK: IK falls short of a finger near full stretch)
-    # (a moving top out of reach otherwise, beside or above its finger: no raise)
-    g, gs = gaps(near), gaps(near, C.REACH_SLACK)
-    out = lifts[near]
-    aside = own[near] & (g[:, 0] >= C.STRIKE_REACH_TOL) & ~out
-    g = np.where(out[:, None], g, gs)
-    ok = g < np.where(out, C.STRIKE_REACH_TOL, np.maximum(g[:, 0] + 1e-6, C.NEW_REACH_TOL))[:, None]
-    ok[aside, 1:] = False
-    k = np.arange(len(dz))
-    bad = ~ok & (k > np.where(out, np.argmax(ok, axis=1), 0)[:, None])
-    most = dz[np.where(bad.any(axis=1), np.argmax(bad, axis=1), len(dz)) - 1]
-    cap = np.full(len(at), np.inf)
-    np.minimum.at(cap, sample[near], most)
-    rise = np.minimum(rise, cap)
-    # keyed on the grid and at the onsets and hold ends (where the keys must be reached
-    # as they are), no more densely: more wrist keys put more free keys pulled into reach
-    # beside approach and lift-off keys, which stay (target jumps)
-    kt = np.union1d(grid, np.concatenate([onset, hold]))
-    kv = np.interp(kt, at, rise)
-    keep = (kv > 0) | np.append(kv[1:] > 0, False) | np.insert(kv[:-1] > 0, 0, False)
-    times = np.union1d(wrist.times, kt[keep])
-    loc, rot = interp_rows(times, wrist.times, wrist.location), interp_rows(times, wrist.times, wrist.rotation)
-    loc[:, 2] += np.interp(times, kt, kv)
-    times, loc, rot = dedupe(times, loc, rot)
-    return replace(wrist, times=times, location=loc, rotation=rot)
 
 
 def finger_path(poses: PoseArrays, f, strokes: KeyStrokes, wrist: WristPath, fps) -> FingerPath:
