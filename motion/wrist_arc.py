@@ -11,7 +11,7 @@ velocity, D linear in the time the transition has, H the basic height, inversely
 proportional to the wrist translation (constants.LIFT_*).
 
 Where a key is held into chord i's onset and pose i cannot reach it, the wrist arrives
-only part of the way, or turned (``arrive``, from motion.legato), and catches up after the
+only part of the way, or turned (``arrive``, from posing.arrival), and catches up after the
 onset, as the paper's crossover does (4.2); compensation is added on top of the path.
 Last, the wrist rises where the path would bring the palm nearer the key tops than
 posing keeps it at the poses (a hand drawn back off the keys as it goes down passes its
@@ -185,7 +185,7 @@ def wrist_path(
     # before the next onset), or off keys ``hold_until`` names, not before they rise, the
     # move as late and fast as a pianist's leap, as far as the next onset allows (other
     # legato chords leave at ease: the wrist stops short of the next pose there instead,
-    # motion.legato).
+    # posing.arrival).
     dist = np.linalg.norm(step, axis=1)
     lead = approach[1:] + C.MIN_TRANSITION_TIME + dist / C.LEAP_SPEED
     leave = np.maximum(last_onset[:-1], np.minimum(release[:-1], nxt - lead))
