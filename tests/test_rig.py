@@ -285,6 +285,58 @@ def test_ik_reaches_every_key_within_reach_inside_limits(rigs):
     print(f"IK: {reached} reached, errors (mm) {np.round(np.sort(errors)[-4:] * 1000, 4)}; {out_of_reach} out of reach")
 
 
+def _workspace_faces(model, i, off):
+    """(gamma, phi, d) of finger index i's pads ``off`` (m) out of (negative: into) each
+    face of posing's workspace: full extension, the two spread limits, the base extension
+    limit (the upper flexion limit of a nearly straight finger is past the vertical)."""
+    (g0, g1), (p0, p1), d1 = model.gamma_lim[i], model.phi_lim[i], model.d_lim[i, 1]
+    out = [(g, p, d1 + off) for g in (g0, (g0 + g1) / 2, g1) for p in (p0, (p0 + p1) / 2, p1)]
+    d = d1 - 0.01
+    for p in (p0, 0.0, np.radians(45.0)):
+        u = d * np.cos(p + float(model.alpha(np.array([d]), np.array([i]))[0]))
+        out += [(g0 - off / u, p, d), (g1 + off / u, p, d)]
+    out += [(g, p0 - off / d, d) for g in (g0, (g0 + g1) / 2, g1)]
+    return np.array(out)
+
+
+def test_posing_workspaces_are_inside_the_rigs_ik_reach(rigs):
+    """Posing and motion judge reach by the hand model's workspaces (posing.reach): the
+    rig's IK reaches every target that model has in reach, and leaves one out of it no
+    farther off than the model's gap (benchmarks/rig_reach.py measures a finer grid).
+    Targets on each face of every finger's workspace and 3 mm either side, both hands,
+    IK from the natural curl."""
+    bpy, r = rigs
+    from piano_anim.assets.hand_size import hand_size
+    from piano_anim.blender import hand_rig as hr
+    from piano_anim.posing.kinematics import hand_model, to_world, wrist_frames
+    from piano_anim.posing.reach import workspace_gap
+
+    model = hand_model(hand_size("M"))
+    inside_worst, excess, outside = 0.0, 0.0, 0
+    for side, rig in r.items():
+        loc, rot = np.array([0.1 if side == "R" else -0.1, -0.08, 0.06]), np.radians([8.0, 0.0, 0.0])
+        hr.set_wrist(rig, loc, np.degrees(rot))
+        for f in range(1, 6):
+            for off in (-0.003, 0.0, 0.003):
+                s = _workspace_faces(model, f - 1, off)
+                hand_p = model.from_local(model.local_point(s[:, 0], s[:, 1], s[:, 2], np.full(len(s), f - 1)), f - 1)
+                gap = workspace_gap(model, np.full(len(s), f), hand_p)
+                for target, g in zip(to_world(hand_p, *wrist_frames(loc, rot, side), side), gap):
+                    hr.set_fk(rig, f, hr.natural_curl(side, f))
+                    rig.place_ik_target(f, target)
+                    rig.set_ik_influence(f, 1.0)
+                    bpy.context.view_layer.update()
+                    miss = float(np.linalg.norm(rig.fingertip_world(f) - target))
+                    if g <= 0.0:
+                        inside_worst = max(inside_worst, miss)
+                    else:
+                        excess = max(excess, miss - g)
+                        outside += g > 0.002
+    assert outside >= 100  # the outer targets are out of the model's reach
+    assert inside_worst < 1e-4, inside_worst
+    assert excess < 5e-5, excess
+
+
 def test_out_of_reach_targets_leave_joints_at_their_limits(rigs):
     bpy, r = rigs
     rig = r["R"]
