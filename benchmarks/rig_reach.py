@@ -7,8 +7,9 @@ place and turn do not change what a finger reaches in the hand's frame). For eac
 finger, IK targets are placed on a grid about four faces of the model's workspace: full
 extension (the tip-base distance d at its top, across side-to-side spread gamma and base
 flexion phi), the two spread limits and the base extension limit (across the other two
-coordinates; d in the outer half of its range), each moved by OFFSETS_MM in and out of
-the face (an arc at the pad's radius for the angles). The base flexion's upper limit is
+coordinates; d in the outer half of its range; for the spread, base flexion up to the pad
+20 mm out from below the base), each moved by OFFSETS_MM in and out of the face (an arc at the
+pad's radius for the angles). The base flexion's upper limit is
 left out: with the finger nearly straight it lies past the vertical, where the model's
 angles are not its inverse (``motion.finger_reach.workspace_grid``). One target at a
 time, the depsgraph is evaluated and the pad's world position read. The IK's start pose
@@ -17,8 +18,8 @@ where IK is blended), or with ``--start curl`` the natural curl.
 
 Prints the number of targets, how far the left hand's results differ from the right's,
 how many targets IK left farther off than the model's own gap (``workspace_gap``), then
-per finger (1 thumb .. 5 little) and face: the targets inside (offset <= 0) and the
-largest pad-to-target distance among them; the median (max) distance at 1, 2, 5 and 10
+per finger (1 thumb .. 5 little) and face: the targets inside (the model's gap 0) and
+the largest pad-to-target distance among them; the median (max) distance at 1, 2, 5 and 10
 mm out; how much nearer than the model's gap IK gets at 10 mm out (the rig's workspace
 beyond the model's face); and the first offset missed by more than 0.5 mm (median).
 ``--json PATH`` writes every target's row.
@@ -49,10 +50,13 @@ def face_samples(model, i, face, n=5):
                 for p in ps:
                     out.append((g, p, d1 + off, off))
         elif face.startswith("gamma"):
-            for p in ps:
-                for d in ds:
-                    # an arc of length off at the pad's horizontal radius about the base
-                    u = max(d * np.cos(p + float(model.alpha(np.array([d]), np.array([i]))[0])), 0.02)
+            for d in ds:
+                # base flexion up to the pad 20 mm out from below the base (nearer the
+                # vertical an arc of 10 mm turns the finger past the other spread limit;
+                # past it the model's angles are not its inverse); an arc of length off
+                alpha = float(model.alpha(np.array([d]), np.array([i]))[0])
+                for p in np.linspace(p0, min(p1, np.arccos(0.02 / d) - alpha), n):
+                    u = d * np.cos(p + alpha)
                     g = g0 - off / u if face == "gamma_lo" else g1 + off / u
                     out.append((g, p, d, off))
         else:
@@ -147,7 +151,7 @@ def report(rows):
     for f in range(1, 6):
         for face in FACES:
             sel = [r for r in right if r["finger"] == f and r["face"] == face]
-            inside = [r["miss_mm"] for r in sel if r["offset_mm"] <= 0]
+            inside = [r["miss_mm"] for r in sel if r["gap_mm"] <= 0.0]
 
             def at(off, sel=sel):
                 return np.array([r["miss_mm"] for r in sel if r["offset_mm"] == off])
