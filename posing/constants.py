@@ -45,10 +45,6 @@ THUMB_FLEX_RANGE = (0.0, 55.0)
 # checks with assets.hand_geometry.within_limits) never end up on a limit.
 ANGLE_MARGIN = 1.0  # degrees
 REACH_MARGIN = 0.001  # m
-# Prototype (branch reach32, not kept): the little finger's full extension taken this much
-# shorter (m, thumb first), the correction asked for if the rig's IK fell short of the model
-# there; benchmarks/rig_reach.py measured the rig 1 mm beyond it instead (docs/tuning-log.md).
-EXTENSION_MARGIN = (0.0, 0.0, 0.0, 0.0, 0.003)
 # The palm's lowest corners (assets.hand_geometry.palm_corners) stay this far above the
 # key tops under them: issue 17's 5 mm, and REACH_MARGIN's 1 mm of room. Under them: a
 # white key's top from PALM_FRONT in front of the keys' front edge (the front edge's

@@ -218,7 +218,7 @@ def hand_model(size: HandSize) -> HandModel:
         axes.append(f.axes())
         gl.append(np.radians(base_joint["z"]) + [m, -m])
         pl.append(np.radians(base_joint["x"]) + [m, -m])
-        dl.append((dmin + C.REACH_MARGIN, dmax - C.REACH_MARGIN - C.EXTENSION_MARGIN[f.finger - 1]))
+        dl.append((dmin + C.REACH_MARGIN, dmax - C.REACH_MARGIN))
         ap.append(alpha)
         tp.append(th)
         dn.append(norm)
