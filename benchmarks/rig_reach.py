@@ -37,14 +37,14 @@ FACES = ("d_max", "gamma_lo", "gamma_hi", "phi_lo")
 OFFSETS_MM = (-10, -5, -3, -2, -1, -0.5, 0, 0.5, 1, 2, 3, 5, 10, 20, 30, 40)
 
 
-def face_samples(model, i, face, n=5):
-    """Local (gamma, phi, d) samples of finger index i about one face: (k, 3) with their
-    signed offset (m) from the face, outward positive."""
+def face_samples(model, i, face, n=5, offsets_mm=OFFSETS_MM):
+    """Local (gamma, phi, d) samples of finger index i about one face, ``offsets_mm`` from
+    it (outward positive): (k, 4), the signed offset (m) last."""
     (g0, g1), (p0, p1), (d0, d1) = model.gamma_lim[i], model.phi_lim[i], model.d_lim[i]
     gs, ps = np.linspace(g0, g1, n), np.linspace(p0, p1, n)
     ds = np.linspace(d0 + 0.5 * (d1 - d0), d1, 3)  # the faces' outer part: a curled pad is behind its base
     out = []
-    for off in np.array(OFFSETS_MM) * 1e-3:
+    for off in np.array(offsets_mm) * 1e-3:
         if face == "d_max":
             for g in gs:
                 for p in ps:

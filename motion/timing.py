@@ -17,6 +17,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..posing.arrival import own_hold_end
 from . import constants as C
 
 
@@ -104,7 +105,7 @@ def key_timing(notes, fps=30.0) -> KeyStrokes:
     # way up at the note's end), it rises REPEAT_RISE of its travel (the repetition lever
     # resets there) and is struck again from there, the rest at the top shortened to what
     # is left (to the shortest Blender keeps apart where the notes abut) ...
-    own = s[nxt] - np.maximum(e[pair] - 0.5 * C.RELEASE_TIME, s[pair] + C.MIN_HOLD_TIME)
+    own = s[nxt] - own_hold_end(s[pair], e[pair])
     part = pair[release[pair] + rest[pair] + strike[nxt] > own]
     rise[part] = C.REPEAT_RISE
     release[part] *= C.REPEAT_RISE

@@ -98,12 +98,19 @@ def hand_keys(side, poses, hold) -> HandKeys:
     )
 
 
+def own_hold_end(start, end):
+    """When a key played from ``start`` to ``end`` (s; floats or arrays) starts rising of
+    itself: half its release before the note's end (half way up as the note ends), no
+    sooner than MIN_HOLD_TIME after its onset. The motion stage's key strokes start from
+    it (motion.timing.key_timing)."""
+    return np.maximum(end - 0.5 * C.RELEASE_TIME, start + C.MIN_HOLD_TIME)
+
+
 def key_rises(notes) -> dict[Note, float]:
-    """Per note (score.model.Note): when its key starts rising, as the score times it:
-    half its release before the note's end (half way up as the note ends), no sooner than
-    MIN_HOLD_TIME after its onset (the motion stage's key timing before any finger must
-    leave; a key struck again there rises up to 20 ms sooner)."""
-    return {n: max(n.end - C.RELEASE_TIME / 2, n.start + C.MIN_HOLD_TIME) for n in notes}
+    """Per note (score.model.Note): when its key starts rising, as the score times it
+    (``own_hold_end``: the motion stage's key timing before any finger must leave; a key
+    struck again there rises up to 20 ms sooner)."""
+    return {n: float(own_hold_end(n.start, n.end)) for n in notes}
 
 
 def with_arrivals(plan: PosePlan) -> PosePlan:

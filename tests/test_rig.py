@@ -1,9 +1,15 @@
 """The hand armatures in real bpy: DOF and locks, FK agrees with assets.hand_geometry,
 IK reaches keys within 1 mm inside the joint limits, out-of-reach targets stay sane."""
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.optimize import least_squares
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+from rig_reach import FACES, face_samples
 
 from piano_anim.assets import hand_geometry as hg
 from piano_anim.assets import keyboard as kb
@@ -285,26 +291,12 @@ def test_ik_reaches_every_key_within_reach_inside_limits(rigs):
     print(f"IK: {reached} reached, errors (mm) {np.round(np.sort(errors)[-4:] * 1000, 4)}; {out_of_reach} out of reach")
 
 
-def _workspace_faces(model, i, off):
-    """(gamma, phi, d) of finger index i's pads ``off`` (m) out of (negative: into) each
-    face of posing's workspace: full extension, the two spread limits, the base extension
-    limit (the upper flexion limit of a nearly straight finger is past the vertical)."""
-    (g0, g1), (p0, p1), d1 = model.gamma_lim[i], model.phi_lim[i], model.d_lim[i, 1]
-    out = [(g, p, d1 + off) for g in (g0, (g0 + g1) / 2, g1) for p in (p0, (p0 + p1) / 2, p1)]
-    d = d1 - 0.01
-    for p in (p0, 0.0, np.radians(45.0)):
-        u = d * np.cos(p + float(model.alpha(np.array([d]), np.array([i]))[0]))
-        out += [(g0 - off / u, p, d), (g1 + off / u, p, d)]
-    out += [(g, p0 - off / d, d) for g in (g0, (g0 + g1) / 2, g1)]
-    return np.array(out)
-
-
 def test_posing_workspaces_are_inside_the_rigs_ik_reach(rigs):
     """Posing and motion judge reach by the hand model's workspaces (posing.reach): the
     rig's IK reaches every target that model has in reach, and leaves one out of it no
-    farther off than the model's gap (benchmarks/rig_reach.py measures a finer grid).
-    Targets on each face of every finger's workspace and 3 mm either side, both hands,
-    IK from the natural curl."""
+    farther off than the model's gap. Targets on the faces of every finger's workspace
+    and 3 mm either side (benchmarks/rig_reach.py's samples, which it takes on a finer
+    grid), both hands, IK from the natural curl."""
     bpy, r = rigs
     from piano_anim.assets.hand_size import hand_size
     from piano_anim.blender import hand_rig as hr
@@ -317,8 +309,8 @@ def test_posing_workspaces_are_inside_the_rigs_ik_reach(rigs):
         loc, rot = np.array([0.1 if side == "R" else -0.1, -0.08, 0.06]), np.radians([8.0, 0.0, 0.0])
         hr.set_wrist(rig, loc, np.degrees(rot))
         for f in range(1, 6):
-            for off in (-0.003, 0.0, 0.003):
-                s = _workspace_faces(model, f - 1, off)
+            for face in FACES:
+                s = face_samples(model, f - 1, face, n=3, offsets_mm=(-3, 0, 3))
                 hand_p = model.from_local(model.local_point(s[:, 0], s[:, 1], s[:, 2], np.full(len(s), f - 1)), f - 1)
                 gap = workspace_gap(model, np.full(len(s), f), hand_p)
                 for target, g in zip(to_world(hand_p, *wrist_frames(loc, rot, side), side), gap):
